@@ -29,14 +29,20 @@ fn paper() -> Scenario {
 }
 
 #[test]
-fn virtual_goal_reaches_epsilon_like_the_paper_and_never_leaves_the_actuator_region() {
+fn virtual_goal_reaches_epsilon_like_the_paper_holds_it_and_never_leaves_the_actuator_region() {
     let (logs, s) = run("virtual-goal", &paper());
     // Paper: 8th throw for goal 1, 6th counting the switch throw for goal 2.
     assert!(s[0].throws_to_epsilon_median <= 10.0, "goal 1: {:?}", s[0]);
     assert!(s[1].throws_to_epsilon_median <= 8.0, "goal 2: {:?}", s[1]);
     assert_eq!(s[0].success_rate, 1.0);
     assert_eq!(s[1].success_rate, 1.0);
+    // Paper: every one of the 10 further throws held, at both goals. The `paper` preset's
+    // friction and placement spreads are calibrated to that (config docs of
+    // `FrictionConfig::mu_std`); with the former, twice as large spreads the held fraction
+    // after the switch was 0.56–0.60.
     assert!(s[0].held_fraction_median >= 0.7, "goal 1 held: {:?}", s[0]);
+    assert!(s[1].held_fraction_median >= 0.7, "goal 2 held: {:?}", s[1]);
+    assert!(s[1].final_error_mm_median <= 5.0, "goal 2: {:?}", s[1]);
     // Not one command outside h_M in any throw of any seed.
     let violations: usize = logs
         .iter()
@@ -47,16 +53,48 @@ fn virtual_goal_reaches_epsilon_like_the_paper_and_never_leaves_the_actuator_reg
 }
 
 #[test]
-fn virtual_goal_holds_goal_two_at_the_simulators_noise_floor() {
-    // Finding: at (0.15, 0.35) the `paper` preset's own apex spread for a fixed command is
-    // sd 3.5 mm (x) and 2.8 mm (y) (friction and placement jitter, see the README's
-    // repeatability table): only 74 % of identical throws land within 5 mm of their mean,
-    // and the k = 0.7 update feeds that noise back. The held fraction after the switch is
-    // therefore about 0.56 (the issue asks 0.7; the paper held 10 of 10 on its robot).
-    // This guards the measured level, not the paper's.
-    let (_, s) = run("virtual-goal", &paper());
-    assert!(s[1].held_fraction_median >= 0.45, "goal 2: {:?}", s[1]);
-    assert!(s[1].final_error_mm_median <= 5.0, "goal 2: {:?}", s[1]);
+fn goal_two_noise_floor_is_a_release_tick_lottery() {
+    // Finding: at the second goal the release happens at a control-tick boundary (the ZOH
+    // torque step is what pushes h below 0), and which of two neighbouring ticks it is
+    // flips with the throw's μ and r_c; one tick later moves the apex by about 4 mm. So
+    // identical commands land in two clusters, and that, not the size of the spreads,
+    // sets the noise floor there. This guards the finding; see the closing note of the
+    // calibration for what a torque-lag model would change.
+    use throwlab::env::{ArmCommand, EnvConfig, ThrowEnv};
+    let mut c = EnvConfig::default();
+    c.sim.camera.noise_std = 0.0;
+    c.max_throws = 200;
+    let mut env = ThrowEnv::new(c).unwrap();
+    env.reset(Some(9));
+    let command = ArmCommand::new(-2716.0, 224.4, -0.565);
+    let mut ticks = std::collections::BTreeMap::<i64, Vec<f64>>::new();
+    for _ in 0..200 {
+        let r = env.step(command).unwrap().report;
+        let release = r.release.unwrap().time;
+        let tick = (release * 1e3).round() as i64;
+        if (release * 1e3 - tick as f64).abs() < 1e-6 {
+            ticks
+                .entry(tick)
+                .or_default()
+                .push(r.measured_apex.unwrap()[0]);
+        }
+    }
+    let at_boundary: usize = ticks.values().map(Vec::len).sum();
+    assert!(
+        at_boundary >= 180,
+        "{at_boundary} of 200 releases at a tick boundary"
+    );
+    let big: Vec<(i64, f64)> = ticks
+        .iter()
+        .filter(|(_, v)| v.len() >= 20)
+        .map(|(&k, v)| (k, v.iter().sum::<f64>() / v.len() as f64))
+        .collect();
+    assert!(big.len() >= 2, "clusters {big:?}");
+    let jump = (big[0].1 - big[1].1).abs();
+    assert!(
+        jump > 2e-3 && jump < 8e-3,
+        "one tick moves the apex x by {jump:e} m"
+    );
 }
 
 #[test]

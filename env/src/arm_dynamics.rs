@@ -6,24 +6,54 @@
 //! (I + m(r_c² + h_c²)) θ̈ = τ − b θ̇ − τ_c sign(θ̇) − g(m_a l_a cos θ + m(r_c cos θ − h_c sin θ))
 //! ```
 //!
-//! with the sign regularised near zero speed ([`COULOMB_SMOOTHING_SPEED`]).
+//! with sign(θ̇) replaced by a smooth step ([`smoothed_sign`]), and after the release the
+//! object's terms vanish. τ is the motor torque, constant over a control tick (zero-order
+//! hold). The integrator is written by hand: it is a dozen lines, and a generic ODE crate
+//! would cost the allocation-free, branch-light inner loop that the throw's speed target
+//! needs (a whole throw should cost less than one step of Gymnasium's `Pendulum-v1`).
 //!
-//! and after the release the object's terms vanish. τ is the motor torque, constant over
-//! a control tick (zero-order hold). The integrator is written by hand: it is a dozen lines,
-//! and a generic ODE crate would cost the allocation-free, branch-light inner loop that the
-//! 20 µs-per-throw target needs.
+//! Two things keep a tick cheap. The Coulomb term is exactly constant above
+//! [`COULOMB_SMOOTHING_SPEED`], so on almost every stage it costs nothing; and the stages'
+//! gravity terms come from sin/cos of the tick's start by the angle-addition formulas with a
+//! Taylor series of the small stage offset, so a tick calls no `sin_cos`.
 
 use crate::config::SimConfig;
 
-/// Speed scale v_s of the regularised Coulomb friction τ_c θ̇ / √(θ̇² + v_s²), rad/s [ours].
+/// Speed v_s below which the Coulomb friction τ_c·sign(θ̇) is smoothed, rad/s [ours].
 ///
 /// An exact sign(θ̇) makes the arm chatter about θ̇ = 0 at the start of every throw, and
 /// the chatter depends on the step size; a linear ramp has a kink that drops RK4 to first
-/// order (measured: the release angle moved 3e-9 rad per halving). The smooth form keeps
-/// the integrator fourth order; its time constant I v_s / τ_c ≈ 4 ms is long against the
-/// 0.5 ms step, and above 0.1 rad/s it is within 0.5 % of τ_c.
-pub const COULOMB_SMOOTHING_SPEED: f64 = 0.1;
-const COULOMB_SMOOTHING_SPEED_SQ: f64 = COULOMB_SMOOTHING_SPEED * COULOMB_SMOOTHING_SPEED;
+/// order (measured: the release angle moved 3e-9 rad per halving). [`smoothed_sign`] is
+/// the odd polynomial step that is C³ at ±v_s, so RK4 stays fourth order, and it is exactly
+/// ±1 above v_s: the friction is the true Coulomb law at speed, and it costs nothing on
+/// the RK4 stages' critical path (the earlier v/√(v² + 0.1²) form put a square root and a
+/// division on every stage, and the arm phase was half of a throw).
+///
+/// Why 1 rad/s: the arm leaves rest with θ̈ of order 100 rad/s², so it crosses the
+/// smoothing zone within the first ticks, and the step's polynomial has derivatives of
+/// order v_s⁻ᵏ. Measured with `env/examples/halving_probe.rs` (1 → 2 arm substeps, five
+/// commands): at v_s = 0.2 rad/s the release angle moved by 2.4e-7 rad and the apex by
+/// 1.1 µm; at 0.5 rad/s one command's release jumped across a tick boundary; at 1 rad/s
+/// the apex moves by at most 0.12 µm. The friction is then 86 % of τ_c at 0.5 rad/s and
+/// its slope at rest 35 τ_c/(16 v_s) ≈ 0.44 N m s/rad; the throw's speeds are 5–14 rad/s.
+pub const COULOMB_SMOOTHING_SPEED: f64 = 1.0;
+const INVERSE_SMOOTHING_SPEED: f64 = 1.0 / COULOMB_SMOOTHING_SPEED;
+
+/// sign(v) smoothed below [`COULOMB_SMOOTHING_SPEED`] v_s: with x = v/v_s,
+/// x(35 − 35x² + 21x⁴ − 5x⁶)/16 for |x| < 1 (the odd step whose derivative 35(1 − x²)³/16
+/// vanishes to third order at |x| = 1), and ±1 outside.
+#[inline]
+pub fn smoothed_sign(v: f64) -> f64 {
+    let x = v * INVERSE_SMOOTHING_SPEED;
+    if x >= 1.0 {
+        1.0
+    } else if x <= -1.0 {
+        -1.0
+    } else {
+        let x2 = x * x;
+        x * (35.0 - x2 * (35.0 - x2 * (21.0 - 5.0 * x2))) / 16.0
+    }
+}
 
 /// Angle and speed of the arm.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -34,63 +64,79 @@ pub struct ArmState {
     pub velocity: f64,
 }
 
-/// The arm's rigid-body parameters, with or without the object on it.
+/// The arm's rigid-body parameters, with or without the object on it. The coefficients are
+/// stored divided by the inertia, so that θ̈ = τ/I − (b/I) θ̇ − (τ_c/I) sign~(θ̇) − G(θ)/I.
 #[derive(Debug, Clone, Copy)]
 pub struct ArmDynamics {
+    inertia: f64,
     inverse_inertia: f64,
     viscous: f64,
     coulomb: f64,
-    /// Gravity torque coefficients: G(θ) = gc cos θ − gs sin θ.
+    /// Gravity acceleration coefficients: G(θ)/I = gc cos θ − gs sin θ.
     gravity_cos: f64,
     gravity_sin: f64,
 }
 
 impl ArmDynamics {
+    fn with_inertia(c: &SimConfig, inertia: f64, gravity_cos: f64, gravity_sin: f64) -> Self {
+        let inv = 1.0 / inertia;
+        ArmDynamics {
+            inertia,
+            inverse_inertia: inv,
+            viscous: c.arm.viscous_friction * inv,
+            coulomb: c.arm.coulomb_friction * inv,
+            gravity_cos: gravity_cos * inv,
+            gravity_sin: gravity_sin * inv,
+        }
+    }
+
     /// The arm carrying an object whose centre is at (r_c, h_c) in the arm frame.
     pub fn loaded(c: &SimConfig, center_radius: f64, center_height: f64) -> Self {
         let m = c.object.mass;
         let g = c.gravity;
-        ArmDynamics {
-            inverse_inertia: 1.0
-                / (c.arm.inertia
-                    + m * (center_radius * center_radius + center_height * center_height)),
-            viscous: c.arm.viscous_friction,
-            coulomb: c.arm.coulomb_friction,
-            gravity_cos: g * (c.arm.link_mass * c.arm.link_center_of_mass + m * center_radius),
-            gravity_sin: g * m * center_height,
-        }
+        Self::with_inertia(
+            c,
+            c.arm.inertia + m * (center_radius * center_radius + center_height * center_height),
+            g * (c.arm.link_mass * c.arm.link_center_of_mass + m * center_radius),
+            g * m * center_height,
+        )
     }
 
     /// The arm alone (after the release).
     pub fn unloaded(c: &SimConfig) -> Self {
         let g = c.gravity;
-        ArmDynamics {
-            inverse_inertia: 1.0 / c.arm.inertia,
-            viscous: c.arm.viscous_friction,
-            coulomb: c.arm.coulomb_friction,
-            gravity_cos: g * c.arm.link_mass * c.arm.link_center_of_mass,
-            gravity_sin: 0.0,
-        }
+        Self::with_inertia(
+            c,
+            c.arm.inertia,
+            g * c.arm.link_mass * c.arm.link_center_of_mass,
+            0.0,
+        )
     }
 
     /// Gravity torque on the joint at angle θ, N m (positive pulls the arm down).
     #[inline]
     pub fn gravity_torque(&self, angle: f64) -> f64 {
         let (s, c) = angle.sin_cos();
-        self.gravity_cos * c - self.gravity_sin * s
+        (self.gravity_cos * c - self.gravity_sin * s) * self.inertia
+    }
+
+    /// θ̈ from the torque's share τ/I, the speed and the gravity share G(θ)/I.
+    #[inline]
+    fn combine(&self, torque_share: f64, velocity: f64, gravity_share: f64) -> f64 {
+        torque_share
+            - self.viscous * velocity
+            - self.coulomb * smoothed_sign(velocity)
+            - gravity_share
     }
 
     /// θ̈ for motor torque `torque` at `state`, with sin/cos of the angle precomputed.
     #[inline]
     pub fn acceleration_with(&self, state: ArmState, torque: f64, sin: f64, cos: f64) -> f64 {
-        // Coulomb friction, smoothly regularised below COULOMB_SMOOTHING_SPEED.
-        let v = state.velocity;
-        let coulomb = self.coulomb * v / (v * v + COULOMB_SMOOTHING_SPEED_SQ).sqrt();
-        (torque
-            - self.viscous * state.velocity
-            - coulomb
-            - (self.gravity_cos * cos - self.gravity_sin * sin))
-            * self.inverse_inertia
+        self.combine(
+            torque * self.inverse_inertia,
+            state.velocity,
+            self.gravity_cos * cos - self.gravity_sin * sin,
+        )
     }
 
     /// θ̈ for motor torque `torque` at `state`.
@@ -109,11 +155,10 @@ impl ArmDynamics {
     }
 
     /// [`ArmDynamics::rk4_step`] given sin θ and cos θ of `state`; also returns sin and
-    /// cos of the new angle. The stages' sines and cosines come from the angle-addition
-    /// formulas with a Taylor series of the small stage offset (exact to rounding for
-    /// offsets below 0.02 rad, and a direct `sin_cos` above), which removes four of the
-    /// five `sin_cos` calls per step.
-    #[inline]
+    /// cos of the new angle. With G/I = gc cos θ − gs sin θ, the gravity share at θ + d is
+    /// A cos d − B sin d with A = G(θ)/I and B = gc sin θ + gs cos θ, and sin d, cos d of
+    /// the small stage offset come from [`offset_sin_cos`].
+    #[inline(always)]
     pub fn rk4_step_trig(
         &self,
         state: ArmState,
@@ -123,68 +168,53 @@ impl ArmDynamics {
         torque: f64,
         h: f64,
     ) -> (ArmState, f64, f64) {
+        let p = torque * self.inverse_inertia;
+        let ga = self.gravity_cos * cos - self.gravity_sin * sin;
+        let gb = self.gravity_cos * sin + self.gravity_sin * cos;
+        let stage = |d: f64, v: f64| {
+            let (sd, cd) = offset_sin_cos(d);
+            self.combine(p, v, ga * cd - gb * sd)
+        };
         let half = 0.5 * h;
-        let trig = |d: f64| offset_sin_cos(state.angle, sin, cos, d);
-        let d1 = half * state.velocity;
-        let v1 = state.velocity + half * a0;
-        let (s1, c1) = trig(d1);
-        let a1 = self.acceleration_with(
-            ArmState {
-                angle: state.angle + d1,
-                velocity: v1,
-            },
-            torque,
-            s1,
-            c1,
-        );
-        let d2 = half * v1;
-        let v2 = state.velocity + half * a1;
-        let (s2, c2) = trig(d2);
-        let a2 = self.acceleration_with(
-            ArmState {
-                angle: state.angle + d2,
-                velocity: v2,
-            },
-            torque,
-            s2,
-            c2,
-        );
-        let d3 = h * v2;
-        let v3 = state.velocity + h * a2;
-        let (s3, c3) = trig(d3);
-        let a3 = self.acceleration_with(
-            ArmState {
-                angle: state.angle + d3,
-                velocity: v3,
-            },
-            torque,
-            s3,
-            c3,
-        );
-        let d_end = h / 6.0 * (state.velocity + 2.0 * v1 + 2.0 * v2 + v3);
-        let (s_end, c_end) = trig(d_end);
+        let v0 = state.velocity;
+        let v1 = v0 + half * a0;
+        let a1 = stage(half * v0, v1);
+        let v2 = v0 + half * a1;
+        let a2 = stage(half * v1, v2);
+        let v3 = v0 + h * a2;
+        let a3 = stage(h * v2, v3);
+        let sixth = h * (1.0 / 6.0);
+        let d_end = sixth * (v0 + 2.0 * v1 + 2.0 * v2 + v3);
+        let (sd, cd) = offset_sin_cos(d_end);
         (
             ArmState {
                 angle: state.angle + d_end,
-                velocity: state.velocity + h / 6.0 * (a0 + 2.0 * a1 + 2.0 * a2 + a3),
+                velocity: v0 + sixth * (a0 + 2.0 * a1 + 2.0 * a2 + a3),
             },
-            s_end,
-            c_end,
+            sin * cd + cos * sd,
+            cos * cd - sin * sd,
         )
     }
 }
 
-/// sin and cos of θ + d from those of θ: Taylor series of d for |d| ≤ 0.02 rad (truncation
-/// error below 1e-20), else a direct evaluation.
+/// (sin d, cos d) of a stage offset d: Taylor series for |d| ≤ 0.02 rad (truncation error
+/// below 1e-20; a stage moves the arm by at most 0.007 rad at 1 ms), else `sin_cos`.
 #[inline]
-fn offset_sin_cos(angle: f64, sin: f64, cos: f64, d: f64) -> (f64, f64) {
+fn offset_sin_cos(d: f64) -> (f64, f64) {
     if d.abs() > 0.02 {
-        return (angle + d).sin_cos();
+        return d.sin_cos();
     }
+    // Horner in d² with the reciprocal factorials as constants (no division in the loop).
+    const S3: f64 = -1.0 / 6.0;
+    const S5: f64 = 1.0 / 120.0;
+    const S7: f64 = -1.0 / 5040.0;
+    const C4: f64 = 1.0 / 24.0;
+    const C6: f64 = -1.0 / 720.0;
+    const C8: f64 = 1.0 / 40320.0;
     let d2 = d * d;
-    let sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)));
-    let cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0)));
-    (sin * cd + cos * sd, cos * cd - sin * sd)
+    let sd = d + d * d2 * (S3 + d2 * (S5 + d2 * S7));
+    let cd = 1.0 + d2 * (-0.5 + d2 * (C4 + d2 * (C6 + d2 * C8)));
+    (sd, cd)
 }
 
 #[cfg(test)]
@@ -219,11 +249,38 @@ mod tests {
 
     #[test]
     fn offset_trig_matches_libm() {
-        for &(a, d) in &[(0.3, 0.001), (-1.2, -0.019), (2.0, 0.0), (0.1, 0.5)] {
-            let (s, c) = offset_sin_cos(a, a.sin(), a.cos(), d);
-            assert!((s - (a + d).sin()).abs() < 1e-15);
-            assert!((c - (a + d).cos()).abs() < 1e-15);
+        for &d in &[0.001, -0.019, 0.0, 0.5, 0.02, -0.0200001] {
+            let (s, c) = offset_sin_cos(d);
+            assert!((s - d.sin()).abs() < 1e-17, "sin {d}");
+            assert!((c - d.cos()).abs() < 2e-16, "cos {d}");
         }
+    }
+
+    #[test]
+    fn smoothed_sign_is_a_c3_step_that_is_exact_above_the_smoothing_speed() {
+        let vs = COULOMB_SMOOTHING_SPEED;
+        assert_eq!(smoothed_sign(vs), 1.0);
+        assert_eq!(smoothed_sign(-3.0), -1.0);
+        assert_eq!(smoothed_sign(0.0), 0.0);
+        // Odd and monotone on (−v_s, v_s).
+        let mut last = -1.0;
+        for k in -99..100 {
+            let v = vs * f64::from(k) / 100.0;
+            let y = smoothed_sign(v);
+            assert_eq!(y, -smoothed_sign(-v));
+            assert!(y > last, "not increasing at {v}");
+            last = y;
+        }
+        // Value and first three derivatives continuous at v_s: the one-sided finite
+        // differences from inside vanish like (v_s − v)^3, (…)^2, (…)^1.
+        let e = 1e-3 * vs;
+        let inside = |k: f64| smoothed_sign(vs - k * e);
+        assert!((1.0 - inside(1.0)) < 1e-8);
+        let d1 = (inside(0.0) - inside(1.0)) / e;
+        assert!(d1.abs() < 1e-5, "first derivative {d1}");
+        // Slope at rest 35/(16 v_s).
+        let slope = smoothed_sign(1e-9) / 1e-9;
+        assert!((slope - 35.0 / (16.0 * vs)).abs() < 1e-6);
     }
 
     #[test]

@@ -13,10 +13,31 @@
 //! residual (scale from the median absolute residual), which rejects outliers. Fewer than
 //! `min_frames` frames give `OutOfView`; a singular fit or b2 ≥ 0 gives `BadFit`: no
 //! measurement is ever made up.
+//!
+//! ## Sampling the noise of the plain fit exactly, with six normals instead of 600
+//!
+//! The plain least-squares fit sees the frames only through the sums of its normal
+//! equations: M = Aᵀ A (A has the rows (1, τᵢ, τᵢ²)) and Aᵀx, Aᵀy. With independent
+//! Gaussian noise nᵢ ~ N(0, σ²) per frame and axis, Aᵀn is exactly N(0, σ² M). So unless
+//! outliers or the robust fit need every frame's residual (or `per_frame_noise` asks for
+//! it), [`Camera::observe`] records the true positions, and [`Camera::measure`] adds
+//! σ L z to each axis' sums, with M = L Lᵀ and z ~ N(0, I₃). The measured apex then has
+//! exactly the distribution it has with per-frame noise (a test compares the two), and a
+//! throw draws 6 normals instead of 2 per frame: the 600 normals took about 2 µs, a fifth
+//! of the whole throw. We wrote this by hand: it is a few lines on top of the fit, and no
+//! crate samples least-squares sufficient statistics.
+//!
+//! A traced throw shows noisy frames that are consistent with that measurement: per-frame
+//! noise w drawn from a second generator (seeded from the sums' noise, so the
+//! environment's random stream is the same with and without a trace) and projected so that
+//! Aᵀn equals the noise the measurement used: n = w + A M⁻¹(σ L z − Aᵀw). That is the
+//! exact conditional distribution of the per-frame noise given its sums, and refitting
+//! the traced frames gives the reported apex (to rounding).
 
-use nalgebra::{Matrix3, Vector3};
-use rand::Rng;
+use nalgebra::{Cholesky, Matrix3, U3, Vector3};
+use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, StandardNormal};
+use rand_xoshiro::Xoshiro256PlusPlus;
 
 use crate::config::CameraConfig;
 
@@ -38,6 +59,11 @@ pub struct CameraFrames {
     residual: Vec<f64>,
     /// Copy of the residuals reordered by the median selection (scratch).
     scratch: Vec<f64>,
+    /// Sums of the plain fit over the kept frames.
+    sums: FitSums,
+    /// The noise [`Camera::measure`] added to the x and y sums (sufficient-statistics
+    /// sampling), for the traced frames.
+    sums_noise: Option<[[f64; 3]; 2]>,
 }
 
 impl CameraFrames {
@@ -51,6 +77,8 @@ impl CameraFrames {
             weight: Vec::with_capacity(capacity),
             residual: Vec::with_capacity(capacity),
             scratch: Vec::with_capacity(capacity),
+            sums: FitSums::new(0.0),
+            sums_noise: None,
         }
     }
 
@@ -64,20 +92,26 @@ impl CameraFrames {
         self.time.is_empty()
     }
 
-    /// Forgets all frames, keeping the allocation.
-    pub fn clear(&mut self) {
+    /// Forgets all frames, keeping the allocation; the fit's sums use the time origin
+    /// `reference_time` (s; best near the middle of the frames, for conditioning).
+    pub fn clear(&mut self, reference_time: f64) {
         self.time.clear();
         self.x.clear();
         self.y.clear();
+        self.sums = FitSums::new(reference_time);
+        self.sums_noise = None;
     }
 
-    fn push(&mut self, t: f64, x: f64, y: f64) {
+    /// Adds a frame at time `t` (s) at (x, y) (m).
+    #[inline]
+    pub fn push(&mut self, t: f64, x: f64, y: f64) {
         // The buffer is sized for the whole window; a frame past it would be outside the
         // window, but guard against growing anyway.
         if self.time.len() < self.limit {
             self.time.push(t);
             self.x.push(x);
             self.y.push(y);
+            self.sums.add(t, x, y, 1.0);
         }
     }
 }
@@ -91,7 +125,83 @@ impl Clone for CameraFrames {
         c.weight.extend_from_slice(&self.weight);
         c.residual.extend_from_slice(&self.residual);
         c.scratch.extend_from_slice(&self.scratch);
+        c.sums = self.sums;
+        c.sums_noise = self.sums_noise;
         c
+    }
+}
+
+/// Running sums of the normal equations of the quadratic fit, in the time τ = t − t_ref:
+/// Σw τᵏ (k = 0..4), Σw x τᵏ and Σw y τᵏ (k = 0..2).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct FitSums {
+    reference_time: f64,
+    moments: [f64; 5],
+    x: [f64; 3],
+    y: [f64; 3],
+}
+
+impl FitSums {
+    fn new(reference_time: f64) -> Self {
+        FitSums {
+            reference_time,
+            moments: [0.0; 5],
+            x: [0.0; 3],
+            y: [0.0; 3],
+        }
+    }
+
+    #[inline]
+    fn add(&mut self, t: f64, x: f64, y: f64, w: f64) {
+        let tau = t - self.reference_time;
+        let tau2 = tau * tau;
+        let m = &mut self.moments;
+        m[0] += w;
+        m[1] += w * tau;
+        m[2] += w * tau2;
+        m[3] += w * tau2 * tau;
+        m[4] += w * tau2 * tau2;
+        let (wx, wy) = (w * x, w * y);
+        self.x[0] += wx;
+        self.x[1] += wx * tau;
+        self.x[2] += wx * tau2;
+        self.y[0] += wy;
+        self.y[1] += wy * tau;
+        self.y[2] += wy * tau2;
+    }
+
+    /// The Cholesky factor of M, or `BadFit` when M is singular or so badly conditioned
+    /// (frames bunched in time) that the quadratic is unobservable.
+    fn cholesky(&self) -> Result<Cholesky<f64, U3>, FitFailure> {
+        let s = &self.moments;
+        if s[0] <= 0.0 {
+            return Err(FitFailure::BadFit);
+        }
+        let m = Matrix3::new(s[0], s[1], s[2], s[1], s[2], s[3], s[2], s[3], s[4]);
+        let scale = s[0].max(s[4]);
+        let chol = m.cholesky().ok_or(FitFailure::BadFit)?;
+        let diag_min = (0..3)
+            .map(|i| chol.l_dirty()[(i, i)])
+            .fold(f64::INFINITY, f64::min);
+        if diag_min.is_nan() || diag_min * diag_min <= 1e-14 * scale {
+            return Err(FitFailure::BadFit);
+        }
+        Ok(chol)
+    }
+
+    fn solve(&self, chol: &Cholesky<f64, U3>) -> Result<ParabolaFit, FitFailure> {
+        let a = chol.solve(&Vector3::from(self.x));
+        let b = chol.solve(&Vector3::from(self.y));
+        let fit = ParabolaFit {
+            time_offset: self.reference_time,
+            x: [a[0], a[1], a[2]],
+            y: [b[0], b[1], b[2]],
+        };
+        if fit.x.iter().chain(&fit.y).all(|v| v.is_finite()) {
+            Ok(fit)
+        } else {
+            Err(FitFailure::BadFit)
+        }
     }
 }
 
@@ -169,10 +279,19 @@ impl Camera {
         p[0] >= c.fov_x[0] && p[0] <= c.fov_x[1] && p[1] >= c.fov_y[0] && p[1] <= c.fov_y[1]
     }
 
-    /// Takes a frame of the object at true position `p` at time `t` (inside the window and
-    /// the field of view), with noise, drop-out and outlier as configured.
+    /// Whether the noise goes onto the plain fit's sums instead of every frame (see the
+    /// module doc).
     #[inline]
-    pub fn capture<R: Rng + ?Sized>(
+    pub fn samples_sufficient_statistics(&self) -> bool {
+        let c = &self.config;
+        !c.per_frame_noise && !c.robust_fit && c.outlier_probability <= 0.0
+    }
+
+    /// Takes a frame of the object at true position `p` at time `t` (inside the window and
+    /// the field of view), with drop-out as configured; with per-frame noise, also the
+    /// noise and outliers (else the noise comes in [`Camera::measure`]).
+    #[inline]
+    pub fn observe<R: Rng + ?Sized>(
         &self,
         t: f64,
         p: [f64; 2],
@@ -181,6 +300,10 @@ impl Camera {
     ) {
         let c = &self.config;
         if c.dropout_probability > 0.0 && rng.random::<f64>() < c.dropout_probability {
+            return;
+        }
+        if self.samples_sufficient_statistics() {
+            frames.push(t, p[0], p[1]);
             return;
         }
         let (mut x, mut y) = (p[0], p[1]);
@@ -199,31 +322,110 @@ impl Camera {
         frames.push(t, x, y);
     }
 
-    /// The apex estimate from the kept frames.
+    /// The apex measurement from the frames taken by [`Camera::observe`]: with
+    /// sufficient-statistics sampling, the noise is added to the sums here (six normals);
+    /// otherwise the frames already carry it and this is [`Camera::fit`].
+    pub fn measure<R: Rng + ?Sized>(
+        &self,
+        frames: &mut CameraFrames,
+        rng: &mut R,
+    ) -> Result<ParabolaFit, FitFailure> {
+        let sigma = self.config.noise_std;
+        if !self.samples_sufficient_statistics() || sigma <= 0.0 {
+            return self.fit(frames);
+        }
+        if frames.len() < self.config.min_frames as usize {
+            return Err(FitFailure::TooFewFrames);
+        }
+        let chol = frames.sums.cholesky()?;
+        let l = chol.l_dirty();
+        let mut noisy = frames.sums;
+        let mut injected = [[0.0; 3]; 2];
+        for (axis, sums) in [&mut noisy.x, &mut noisy.y].into_iter().enumerate() {
+            let z: [f64; 3] = std::array::from_fn(|_| StandardNormal.sample(rng));
+            // σ L z, L lower triangular.
+            for i in 0..3 {
+                let e = sigma * (0..=i).map(|j| l[(i, j)] * z[j]).sum::<f64>();
+                injected[axis][i] = e;
+                sums[i] += e;
+            }
+        }
+        frames.sums_noise = Some(injected);
+        let fit = noisy.solve(&chol)?;
+        check_apex(fit)
+    }
+
+    /// Gives the frames of a throw measured with sufficient-statistics sampling their
+    /// per-frame noise, drawn from its conditional distribution given the noise of the
+    /// sums (module doc), so that refitting them gives the measured apex. For traces and
+    /// pictures only; it does not touch the environment's random stream. Does nothing for
+    /// frames that already carry their noise.
+    pub fn noise_frames_for_display(&self, frames: &mut CameraFrames) {
+        let Some([ex, ey]) = frames.sums_noise.take() else {
+            return;
+        };
+        let Ok(chol) = frames.sums.cholesky() else {
+            return;
+        };
+        let sigma = self.config.noise_std;
+        let seed = ex[0].to_bits() ^ ey[0].to_bits().rotate_left(29) ^ ex[2].to_bits();
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+        let t_ref = frames.sums.reference_time;
+        let mut atw = [[0.0f64; 3]; 2];
+        for i in 0..frames.len() {
+            let tau = frames.time[i] - t_ref;
+            let basis = [1.0, tau, tau * tau];
+            let wx = sigma * Distribution::<f64>::sample(&StandardNormal, &mut rng);
+            let wy = sigma * Distribution::<f64>::sample(&StandardNormal, &mut rng);
+            frames.x[i] += wx;
+            frames.y[i] += wy;
+            for k in 0..3 {
+                atw[0][k] += basis[k] * wx;
+                atw[1][k] += basis[k] * wy;
+            }
+        }
+        let cx = chol.solve(&Vector3::from(std::array::from_fn(|k| ex[k] - atw[0][k])));
+        let cy = chol.solve(&Vector3::from(std::array::from_fn(|k| ey[k] - atw[1][k])));
+        for i in 0..frames.len() {
+            let tau = frames.time[i] - t_ref;
+            frames.x[i] += cx[0] + tau * (cx[1] + tau * cx[2]);
+            frames.y[i] += cy[0] + tau * (cy[1] + tau * cy[2]);
+        }
+    }
+
+    /// The apex estimate from the frames as they are (plain least squares, or the robust
+    /// fit when configured).
     pub fn fit(&self, frames: &mut CameraFrames) -> Result<ParabolaFit, FitFailure> {
         let n = frames.len();
         if n < self.config.min_frames as usize {
             return Err(FitFailure::TooFewFrames);
         }
+        if !self.config.robust_fit {
+            let fit = frames.sums.solve(&frames.sums.cholesky()?)?;
+            return check_apex(fit);
+        }
         frames.weight.clear();
         frames.weight.resize(n, 1.0);
         let mut fit = weighted_fit(frames)?;
-        if self.config.robust_fit {
-            for _ in 0..20 {
-                if !reweight(frames, &fit) {
-                    break;
-                }
-                fit = weighted_fit(frames)?;
+        for _ in 0..20 {
+            if !reweight(frames, &fit) {
+                break;
             }
+            fit = weighted_fit(frames)?;
         }
-        if fit.y[2] >= 0.0 || !fit.apex_time().is_finite() {
-            return Err(FitFailure::BadFit);
-        }
-        Ok(fit)
+        check_apex(fit)
     }
 }
 
-/// Weighted least squares of both coordinates on the centred time.
+/// `BadFit` unless the fitted y parabola opens downwards with a finite apex time.
+fn check_apex(fit: ParabolaFit) -> Result<ParabolaFit, FitFailure> {
+    if fit.y[2] >= 0.0 || !fit.apex_time().is_finite() {
+        return Err(FitFailure::BadFit);
+    }
+    Ok(fit)
+}
+
+/// Weighted least squares of both coordinates on the time centred on the weighted mean.
 fn weighted_fit(f: &CameraFrames) -> Result<ParabolaFit, FitFailure> {
     let mut sw = 0.0;
     let mut swt = 0.0;
@@ -234,51 +436,14 @@ fn weighted_fit(f: &CameraFrames) -> Result<ParabolaFit, FitFailure> {
     if sw <= 0.0 {
         return Err(FitFailure::BadFit);
     }
-    let t0 = swt / sw;
-    let mut s = [0.0f64; 5];
-    let mut rx = [0.0f64; 3];
-    let mut ry = [0.0f64; 3];
+    let mut sums = FitSums::new(swt / sw);
     for i in 0..f.len() {
         let w = f.weight[i];
-        if w == 0.0 {
-            continue;
+        if w != 0.0 {
+            sums.add(f.time[i], f.x[i], f.y[i], w);
         }
-        let tau = f.time[i] - t0;
-        let tau2 = tau * tau;
-        s[0] += w;
-        s[1] += w * tau;
-        s[2] += w * tau2;
-        s[3] += w * tau2 * tau;
-        s[4] += w * tau2 * tau2;
-        rx[0] += w * f.x[i];
-        rx[1] += w * f.x[i] * tau;
-        rx[2] += w * f.x[i] * tau2;
-        ry[0] += w * f.y[i];
-        ry[1] += w * f.y[i] * tau;
-        ry[2] += w * f.y[i] * tau2;
     }
-    let m = Matrix3::new(s[0], s[1], s[2], s[1], s[2], s[3], s[2], s[3], s[4]);
-    // Relative conditioning guard: frames bunched in time make the quadratic unobservable.
-    let scale = s[0].max(s[4]);
-    let chol = m.cholesky().ok_or(FitFailure::BadFit)?;
-    let diag_min = (0..3)
-        .map(|i| chol.l_dirty()[(i, i)])
-        .fold(f64::INFINITY, f64::min);
-    if diag_min.is_nan() || diag_min * diag_min <= 1e-14 * scale {
-        return Err(FitFailure::BadFit);
-    }
-    let a = chol.solve(&Vector3::from(rx));
-    let b = chol.solve(&Vector3::from(ry));
-    let fit = ParabolaFit {
-        time_offset: t0,
-        x: [a[0], a[1], a[2]],
-        y: [b[0], b[1], b[2]],
-    };
-    if fit.x.iter().chain(&fit.y).all(|v| v.is_finite()) {
-        Ok(fit)
-    } else {
-        Err(FitFailure::BadFit)
-    }
+    sums.solve(&sums.cholesky()?)
 }
 
 /// Tukey-biweight weights from the current fit; returns whether any weight moved by more

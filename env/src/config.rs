@@ -190,7 +190,9 @@ pub struct ObjectConfig {
     pub center_radius: f64,
     /// Height h_c of the object's centre above the arm surface, m. Default d/2 = 0.025 [ours].
     pub center_height: f64,
-    /// Per-throw placement jitter of r_c, standard deviation, m. Default 0.001 [ours].
+    /// Per-throw placement jitter of r_c, standard deviation, m. Default 0.0005 [ours;
+    /// halved from 0.001 together with `friction.mu_std`, because the paper's robot is more
+    /// repeatable than the former values allow: see [`FrictionConfig::mu_std`]].
     pub placement_std: f64,
 }
 
@@ -201,7 +203,7 @@ impl Default for ObjectConfig {
             diameter: 0.05,
             center_radius: 0.275,
             center_height: 0.025,
-            placement_std: 0.001,
+            placement_std: 0.0005,
         }
     }
 }
@@ -212,7 +214,18 @@ impl Default for ObjectConfig {
 pub struct FrictionConfig {
     /// Nominal friction coefficient μ, dimensionless. Default 0.3 [ours].
     pub mu_nominal: f64,
-    /// Per-throw spread of μ, standard deviation. Default 0.03 [ours].
+    /// Per-throw spread of μ, standard deviation. Default 0.015 [ours].
+    ///
+    /// Calibrated, with `object.placement_std`, against the one repeatability figure the
+    /// paper gives: after converging, its robot kept ‖e‖ ≤ ε = 5 mm on all 10 further
+    /// throws at each goal (Fig. 9). With the former values (0.03 and 1 mm) identical
+    /// commands at the second goal land within 5 mm of their own mean only 73 % of the
+    /// time (`env/examples/repeatability.rs`), so even a learner that aimed perfectly would
+    /// hold 10 of 10 there with probability 0.73¹⁰ ≈ 4 %, and the paper's learner (held
+    /// fraction 0.60 in our runs) with 0.6 %: the paper's data rule those values out.
+    /// Halving both gives 98 % within 5 mm at goal 2 (the README's noise-floor table).
+    /// Nothing else about the world changed; the `drift`, `windy` and `noisy-camera`
+    /// presets stay harder variants.
     pub mu_std: f64,
     /// Lower clip of the drawn μ. Default 0.05 [ours].
     pub mu_min: f64,
@@ -227,7 +240,7 @@ impl Default for FrictionConfig {
     fn default() -> Self {
         FrictionConfig {
             mu_nominal: 0.3,
-            mu_std: 0.03,
+            mu_std: 0.015,
             mu_min: 0.05,
             mu_max: 1.0,
             mu_drift_std: 0.0,
@@ -307,6 +320,12 @@ pub struct CameraConfig {
     /// Frames at exact release-aligned times instead of a random clock phase; only the
     /// `ideal` preset sets it. Default false [ours].
     pub release_aligned: bool,
+    /// Draw the Gaussian noise of every frame (two normals per frame) instead of the
+    /// exactly equivalent noise of the plain fit's sufficient statistics (six normals per
+    /// throw; see [`crate::camera`]). The measured apex has the same distribution either
+    /// way; only the random numbers differ. Outliers and the robust fit always use
+    /// per-frame noise. Default false [ours].
+    pub per_frame_noise: bool,
 }
 
 impl Default for CameraConfig {
@@ -324,6 +343,7 @@ impl Default for CameraConfig {
             robust_fit: false,
             min_frames: 20,
             release_aligned: false,
+            per_frame_noise: false,
         }
     }
 }
@@ -348,9 +368,12 @@ pub struct IntegratorConfig {
     /// tick, during which the torque is constant; halving the step moves the measured apex
     /// by well under 1 µm, see `env/tests/integration_step.rs`) [ours].
     pub arm_substeps: u32,
-    /// RK4 step of the flight, s, at most 0.02. Camera frames between steps are placed by
-    /// cubic Hermite interpolation of the step's end states (error ~h⁴·|x⁗|/384 < 1e-10 m
-    /// at the default). Default 0.01 [ours].
+    /// RK4 step of the flight, s, at most 0.05. Camera frames between steps are placed by
+    /// cubic Hermite interpolation of the step's end states. Measured against a 1.25 ms
+    /// step (`env/examples/flight_step_study.rs`, with and without 4 m/s wind): the
+    /// measured apex moves by 2e-11 m at 10 ms, 3e-10 m at 20 ms, 8e-9 m at 40 ms and
+    /// 2e-8 m at 50 ms (it scales as h⁴). Default 0.04 [ours; it was 0.01 until the
+    /// throw had to cost less than a Gymnasium `Pendulum-v1` step].
     pub flight_step: f64,
     /// Release instant tolerance of the root finder, s. Default 1e-10 [ours].
     pub release_time_tolerance: f64,
@@ -360,7 +383,7 @@ impl Default for IntegratorConfig {
     fn default() -> Self {
         IntegratorConfig {
             arm_substeps: 1,
-            flight_step: 0.01,
+            flight_step: 0.04,
             release_time_tolerance: 1e-10,
         }
     }
@@ -588,11 +611,11 @@ impl SimConfig {
             ));
         }
         positive("integrator.flight_step", i.flight_step)?;
-        if i.flight_step > 0.02 {
+        if i.flight_step > 0.05 {
             return Err(invalid(
                 "integrator.flight_step",
                 i.flight_step,
-                "must be at most 0.02 s",
+                "must be at most 0.05 s",
             ));
         }
         positive(

@@ -72,14 +72,15 @@ impl Ballistics {
         let a3 = self.acceleration(v3);
         let v4 = [vx + h * a3[0], vy + h * a3[1]];
         let a4 = self.acceleration(v4);
+        let sixth = h * (1.0 / 6.0);
         BodyState {
             position: [
-                x + h / 6.0 * (vx + 2.0 * v2[0] + 2.0 * v3[0] + v4[0]),
-                y + h / 6.0 * (vy + 2.0 * v2[1] + 2.0 * v3[1] + v4[1]),
+                x + sixth * (vx + 2.0 * v2[0] + 2.0 * v3[0] + v4[0]),
+                y + sixth * (vy + 2.0 * v2[1] + 2.0 * v3[1] + v4[1]),
             ],
             velocity: [
-                vx + h / 6.0 * (a1[0] + 2.0 * a2[0] + 2.0 * a3[0] + a4[0]),
-                vy + h / 6.0 * (a1[1] + 2.0 * a2[1] + 2.0 * a3[1] + a4[1]),
+                vx + sixth * (a1[0] + 2.0 * a2[0] + 2.0 * a3[0] + a4[0]),
+                vy + sixth * (a1[1] + 2.0 * a2[1] + 2.0 * a3[1] + a4[1]),
             ],
         }
     }
@@ -88,20 +89,7 @@ impl Ballistics {
     /// Hermite interpolation of positions and velocities.
     #[inline]
     pub fn interpolate(a: &BodyState, b: &BodyState, h: f64, tau: f64) -> [f64; 2] {
-        let s = tau / h;
-        let s2 = s * s;
-        let s3 = s2 * s;
-        let h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
-        let h10 = s3 - 2.0 * s2 + s;
-        let h01 = -2.0 * s3 + 3.0 * s2;
-        let h11 = s3 - s2;
-        let p = |i: usize| {
-            h00 * a.position[i]
-                + h10 * h * a.velocity[i]
-                + h01 * b.position[i]
-                + h11 * h * b.velocity[i]
-        };
-        [p(0), p(1)]
+        HermiteSegment::new(a, b, h).position(tau)
     }
 
     /// Given `start` with v_y > 0 and a step of length `h` after which v_y ≤ 0, the offset
@@ -124,6 +112,42 @@ impl Ballistics {
             s = self.rk4_step(start, tau);
         }
         (tau, s)
+    }
+}
+
+/// The cubic Hermite interpolant of one flight step in the power basis,
+/// p(τ) = p₀ + v₀ τ + c₂ τ² + c₃ τ³ per axis, so that a camera frame costs three
+/// multiply-adds per axis.
+#[derive(Debug, Clone, Copy)]
+pub struct HermiteSegment {
+    coefficients: [[f64; 4]; 2],
+}
+
+impl HermiteSegment {
+    /// The interpolant of a step of length `h` from `a` to `b`.
+    #[inline]
+    pub fn new(a: &BodyState, b: &BodyState, h: f64) -> Self {
+        let inv_h = 1.0 / h;
+        let axis = |i: usize| {
+            let slope = (b.position[i] - a.position[i]) * inv_h;
+            let (v0, v1) = (a.velocity[i], b.velocity[i]);
+            [
+                a.position[i],
+                v0,
+                (3.0 * slope - 2.0 * v0 - v1) * inv_h,
+                (v0 + v1 - 2.0 * slope) * inv_h * inv_h,
+            ]
+        };
+        HermiteSegment {
+            coefficients: [axis(0), axis(1)],
+        }
+    }
+
+    /// The position at offset τ from the step's start.
+    #[inline]
+    pub fn position(&self, tau: f64) -> [f64; 2] {
+        let p = |c: &[f64; 4]| c[0] + tau * (c[1] + tau * (c[2] + tau * c[3]));
+        [p(&self.coefficients[0]), p(&self.coefficients[1])]
     }
 }
 
@@ -163,13 +187,21 @@ mod tests {
             position: [0.1, 0.2],
             velocity: [-0.5, 2.0],
         };
-        let h = 0.005;
+        // At the default 40 ms step, against RK4 straight to each offset: the interpolation
+        // error is about 1e-8 m (it scales as h⁴: 1e-11 m at the former 5 ms).
+        let h = 0.04;
         let end = b.rk4_step(s0, h);
-        for k in 1..5 {
-            let tau = h * f64::from(k) / 5.0;
+        let p0 = Ballistics::interpolate(&s0, &end, h, 0.0);
+        let p1 = Ballistics::interpolate(&s0, &end, h, h);
+        assert!((p0[0] - s0.position[0]).abs() < 1e-15 && (p1[1] - end.position[1]).abs() < 1e-15);
+        for k in 1..8 {
+            let tau = h * f64::from(k) / 8.0;
             let fine = b.rk4_step(s0, tau).position;
             let p = Ballistics::interpolate(&s0, &end, h, tau);
-            assert!((p[0] - fine[0]).abs() < 1e-11 && (p[1] - fine[1]).abs() < 1e-11);
+            assert!(
+                (p[0] - fine[0]).abs() < 2e-8 && (p[1] - fine[1]).abs() < 2e-8,
+                "{p:?} {fine:?}"
+            );
         }
     }
 

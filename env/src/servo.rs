@@ -93,7 +93,7 @@ impl PdServo {
     /// The encoder's reading of the true angle, rad.
     #[inline]
     pub fn quantise(&self, angle: f64) -> f64 {
-        (angle * self.counts_per_radian).round() * self.radians_per_count
+        round_half_away(angle * self.counts_per_radian) * self.radians_per_count
     }
 
     /// Puts the servo at rest holding `angle` with `holding_torque` in every pending slot,
@@ -119,14 +119,65 @@ impl PdServo {
         // pending holds `delay` torques, oldest at `head`.
         let acting = self.pending[self.head];
         self.pending[self.head] = torque;
-        self.head = (self.head + 1) % self.delay;
+        self.head += 1;
+        if self.head == self.delay {
+            self.head = 0;
+        }
         acting
+    }
+}
+
+/// `x.round()` (half away from zero) without the libm call that `f64::round` is on the
+/// baseline x86-64 target: the truncation is an SSE2 conversion and `x − trunc(x)` is exact.
+/// Values beyond ±2^52 are integers already (and NaN stays NaN).
+#[inline]
+fn round_half_away(x: f64) -> f64 {
+    if !(x.abs() < 4_503_599_627_370_496.0) {
+        return x;
+    }
+    let t = x as i64 as f64;
+    let frac = x - t;
+    if frac >= 0.5 {
+        t + 1.0
+    } else if frac <= -0.5 {
+        t - 1.0
+    } else {
+        t
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fast_round_equals_f64_round() {
+        let cases = [
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.5,
+            2.5,
+            -2.5,
+            0.49999999999999994,
+            -0.49999999999999994,
+            123456.5,
+            -98765.49999,
+            4_503_599_627_370_495.5,
+            1e300,
+            f64::INFINITY,
+        ];
+        for x in cases {
+            assert_eq!(round_half_away(x), x.round(), "{x}");
+        }
+        assert!(round_half_away(f64::NAN).is_nan());
+        let mut x = -3.7e5;
+        while x < 3.7e5 {
+            assert_eq!(round_half_away(x), x.round(), "{x}");
+            x += 0.123_456_7;
+        }
+    }
 
     #[test]
     fn envelope_falls_linearly_above_rated_speed() {

@@ -18,7 +18,7 @@ use crate::arm_dynamics::{ArmDynamics, ArmState};
 use crate::camera::{Camera, CameraFrames, FitFailure};
 use crate::config::SimConfig;
 use crate::error::ConfigError;
-use crate::flight::{Ballistics, BodyState};
+use crate::flight::{Ballistics, BodyState, HermiteSegment};
 use crate::release::{ContactForces, ReleaseState, locate_first_root};
 use crate::report::{ThrowReport, ThrowStatus, ThrowTrace};
 use crate::servo::{MotorEnvelope, PdServo};
@@ -26,6 +26,9 @@ use crate::trajectory::ArmCommand;
 
 /// How long the arm is traced after the command ends (trace only), s [ours].
 const TRACE_SETTLE_TIME: f64 = 0.1;
+
+/// Longest interval between two traced points of the object's path, s [ours].
+const TRACE_PATH_INTERVAL: f64 = 0.005;
 
 /// The random conditions of one throw, drawn by [`Simulator::draw_disturbance`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -203,7 +206,8 @@ impl Simulator {
         let period = c.servo.control_period;
         let n_sub = c.integrator.arm_substeps;
         let h = period / f64::from(n_sub);
-        let command_ticks = (2.0 * command.stop_time() / period).ceil() as usize;
+        let t_stop = command.stop_time();
+        let command_ticks = (2.0 * t_stop / period).ceil() as usize;
         let total_ticks = if trace.is_some() {
             command_ticks + (TRACE_SETTLE_TIME / period).ceil() as usize
         } else {
@@ -222,7 +226,7 @@ impl Simulator {
         let (mut sin, mut cos) = state.angle.sin_cos();
         for k in 0..total_ticks {
             let t = k as f64 * period;
-            let desired = command.desired(t);
+            let desired = command.desired_with_stop_time(t, t_stop);
             let requested = servo.tick(&desired, state.angle);
             let (torque, clipped) = self.envelope.clip(requested, state.velocity);
             if on_arm {
@@ -463,7 +467,8 @@ impl Simulator {
             tr.object_time.push(0.0);
             tr.object_path.push(s.position);
         }
-        self.frames.clear();
+        self.frames
+            .clear(t_release + cam.start_delay + 0.5 * cam.window);
         let mut rising = s.velocity[1] > 0.0;
         loop {
             let h = step.min(t_max - t);
@@ -481,6 +486,7 @@ impl Simulator {
                 rising = false;
             }
             let t_end = t + h;
+            let segment = HermiteSegment::new(&s, &next, h);
             // Camera frames inside (t, t_end].
             loop {
                 let t_frame = phase + j as f64 * period;
@@ -491,29 +497,38 @@ impl Simulator {
                 if t_frame < t || !self.camera.in_window(t_frame, t_release) {
                     continue;
                 }
-                let p = Ballistics::interpolate(&s, &next, h, t_frame - t);
+                let p = segment.position(t_frame - t);
                 if self.camera.in_view(p) {
-                    self.camera.capture(t_frame, p, rng, &mut self.frames);
+                    self.camera.observe(t_frame, p, rng, &mut self.frames);
                 }
+            }
+            if let Some(tr) = trace.as_deref_mut() {
+                // The path is drawn every TRACE_PATH_INTERVAL at most, from the interpolant.
+                let pieces = (h / TRACE_PATH_INTERVAL).ceil().max(1.0);
+                for k in 1..pieces as usize {
+                    let tau = h * k as f64 / pieces;
+                    tr.object_time.push(t + tau - t_release);
+                    tr.object_path.push(segment.position(tau));
+                }
+                tr.object_time.push(t_end - t_release);
+                tr.object_path.push(next.position);
             }
             s = next;
             t = t_end;
-            if let Some(tr) = trace.as_deref_mut() {
-                tr.object_time.push(t - t_release);
-                tr.object_path.push(s.position);
-            }
             if s.position[1] < floor || (trace.is_none() && t > window_end && !rising) {
                 break;
             }
         }
         report.camera_frames = self.frames.len() as u32;
+        let measurement = self.camera.measure(&mut self.frames, rng);
         if let Some(tr) = trace {
+            self.camera.noise_frames_for_display(&mut self.frames);
             for i in 0..self.frames.len() {
                 tr.camera_frames
                     .push([self.frames.time[i], self.frames.x[i], self.frames.y[i]]);
             }
         }
-        match self.camera.fit(&mut self.frames) {
+        match measurement {
             Ok(fit) => {
                 report.status = ThrowStatus::Measured;
                 report.measured_apex = Some(fit.apex());

@@ -113,7 +113,13 @@ impl ArmCommand {
     /// t = 0, the mirrored return and the hold after 2 t_stop.
     #[inline]
     pub fn desired(&self, t: f64) -> DesiredState {
-        let t_stop = self.stop_time();
+        self.desired_with_stop_time(t, self.stop_time())
+    }
+
+    /// [`ArmCommand::desired`] with t_stop = [`ArmCommand::stop_time`] given (the arm loop
+    /// computes it once per throw).
+    #[inline]
+    pub(crate) fn desired_with_stop_time(&self, t: f64, t_stop: f64) -> DesiredState {
         if t <= 0.0 || t >= 2.0 * t_stop {
             DesiredState {
                 angle: self.theta_s,
