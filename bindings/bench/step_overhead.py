@@ -3,7 +3,9 @@
     python bindings/bench/step_overhead.py [--envs 256] [--seconds 2]
 
 1. One ``ThrowEnv.step`` (a whole simulated throw, Rust) against one step of Gymnasium's
-   ``Pendulum-v1`` (pure Python/NumPy), both unwrapped, in the same process; and the same
+   ``Pendulum-v1`` (pure Python/NumPy), both unwrapped, in the same process, timed in
+   interleaved rounds of ~5 ms batches (the median of the per-round ratios is the figure
+   least moved by other load on the machine); and the same
    throw stepped in Rust alone (``_native.ThrowEnv.bench_steps``), so that
    ``step - rust`` is the Python binding's overhead per step.
 2. ``ThrowVectorEnv`` throughput with 256 envs (target >= 50,000 throws/s on 2 cores), with
@@ -26,17 +28,21 @@ import throwlab
 from throwlab.sb3 import ThrowVecEnv
 
 
-def per_call(fn, seconds: float) -> float:
-    """Median seconds per call over batches lasting about `seconds` in total."""
+def batch_size(fn, target: float = 0.005) -> int:
+    """Calls per batch so that a batch lasts about `target` seconds."""
     n = 1
-    while True:  # calibrate a batch of ~10 ms
+    while True:
         t0 = time.perf_counter()
         for _ in range(n):
             fn()
-        dt = time.perf_counter() - t0
-        if dt > 0.01:
-            break
+        if time.perf_counter() - t0 > target:
+            return n
         n *= 2
+
+
+def per_call(fn, seconds: float) -> float:
+    """Median seconds per call over batches lasting about `seconds` in total."""
+    n = batch_size(fn, 0.01)
     samples = []
     end = time.perf_counter() + seconds
     while time.perf_counter() < end:
@@ -45,6 +51,21 @@ def per_call(fn, seconds: float) -> float:
             fn()
         samples.append((time.perf_counter() - t0) / n)
     return float(np.median(samples))
+
+
+def interleaved(fns, seconds: float) -> list[list[float]]:
+    """Seconds per call of each function, in rounds that time one short batch of each in
+    turn, so that load from elsewhere on the machine hits all of them alike."""
+    sizes = [batch_size(fn) for fn in fns]
+    samples: list[list[float]] = [[] for _ in fns]
+    end = time.perf_counter() + seconds * len(fns)
+    while time.perf_counter() < end:
+        for fn, n, out in zip(fns, sizes, samples):
+            t0 = time.perf_counter()
+            for _ in range(n):
+                fn()
+            out.append((time.perf_counter() - t0) / n)
+    return samples
 
 
 def main() -> None:
@@ -57,13 +78,18 @@ def main() -> None:
     env = throwlab.ThrowEnv(goals="random", max_throws=1_000_000_000)
     env.reset(seed=0)
     action = np.array(env.normalize_command(-2400.0, 184.0, -0.1), dtype=np.float32)
-    throw_s = per_call(lambda: env.step(action), args.seconds)
-    rust_s = env.unwrapped._env.bench_steps(tuple(float(x) for x in action), 50_000)
-
     pendulum = gym.make("Pendulum-v1").unwrapped
     pendulum.reset(seed=0)
     p_action = np.array([0.5], dtype=np.float32)
-    pendulum_s = per_call(lambda: pendulum.step(p_action), args.seconds)
+    throw_samples, pendulum_samples = interleaved(
+        [lambda: env.step(action), lambda: pendulum.step(p_action)], args.seconds
+    )
+    throw_s = float(np.median(throw_samples))
+    pendulum_s = float(np.median(pendulum_samples))
+    # The ratio of each round's pair: the two batches ran back to back, so a disturbance
+    # that slows one round slows both.
+    round_ratio = float(np.median(np.array(throw_samples) / np.array(pendulum_samples)))
+    rust_s = env.unwrapped._env.bench_steps(tuple(float(x) for x in action), 50_000)
 
     n = args.envs
     actions = rng.uniform(-1, 1, size=(n, 3)).astype(np.float32)
@@ -84,6 +110,8 @@ def main() -> None:
         "throwenv_step_us": throw_s * 1e6,
         "pendulum_v1_step_us": pendulum_s * 1e6,
         "ratio_throw_over_pendulum": throw_s / pendulum_s,
+        "ratio_median_of_rounds": round_ratio,
+        "rounds": len(throw_samples),
         "rust_throw_only_us": rust_s * 1e6,
         "binding_overhead_us": (throw_s - rust_s) * 1e6,
         "num_envs": n,
@@ -95,6 +123,7 @@ def main() -> None:
     print(f"ThrowEnv.step (one whole throw): {report['throwenv_step_us']:8.2f} us")
     print(f"Pendulum-v1 step:                {report['pendulum_v1_step_us']:8.2f} us")
     print(f"  ratio throw / pendulum step:   {report['ratio_throw_over_pendulum']:8.2f}")
+    print(f"  median ratio of {len(throw_samples)} rounds:   {round_ratio:8.2f}")
     print(f"the throw in Rust alone:         {report['rust_throw_only_us']:8.2f} us")
     print(f"  binding overhead per step:     {report['binding_overhead_us']:8.2f} us")
     print(f"ThrowVectorEnv({n}) copy=False: {results['vector_copy_False']:10.0f} throws/s")

@@ -139,6 +139,13 @@ impl ArmDynamics {
         )
     }
 
+    /// θ̈ at the same state as `acceleration` (computed with `old_torque`) under
+    /// `new_torque`: θ̈ is linear in τ.
+    #[inline]
+    pub fn with_torque_step(&self, acceleration: f64, old_torque: f64, new_torque: f64) -> f64 {
+        acceleration + (new_torque - old_torque) * self.inverse_inertia
+    }
+
     /// θ̈ for motor torque `torque` at `state`.
     #[inline]
     pub fn acceleration(&self, state: ArmState, torque: f64) -> f64 {

@@ -27,6 +27,14 @@
 //! of the whole throw. We wrote this by hand: it is a few lines on top of the fit, and no
 //! crate samples least-squares sufficient statistics.
 //!
+//! The true positions need not be visited frame by frame either. Between two flight steps
+//! the simulator's path is a cubic in time and the frames are evenly spaced, so a run of
+//! frames adds Σ τᵏ (k ≤ 4) and Σ (x, y) τᵏ (k ≤ 2) that are sums of polynomials of degree
+//! ≤ 5 over j = 0..n: [`CameraFrames::add_run`] adds them in closed form from the power
+//! sums Σ jᵐ (Faulhaber), when the whole run is provably inside the field of view
+//! ([`Camera::contains_run`]; otherwise frame by frame). A test checks it against the
+//! frame-by-frame sums.
+//!
 //! A traced throw shows noisy frames that are consistent with that measurement: per-frame
 //! noise w drawn from a second generator (seeded from the sums' noise, so the
 //! environment's random stream is the same with and without a trace) and projected so that
@@ -35,6 +43,8 @@
 //! the traced frames gives the reported apex (to rounding).
 
 use nalgebra::{Cholesky, Matrix3, U3, Vector3};
+
+use crate::flight::HermiteSegment;
 use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, StandardNormal};
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -64,6 +74,10 @@ pub struct CameraFrames {
     /// The noise [`Camera::measure`] added to the x and y sums (sufficient-statistics
     /// sampling), for the traced frames.
     sums_noise: Option<[[f64; 3]; 2]>,
+    /// Frames kept, stored or not.
+    count: usize,
+    /// Whether frames added as a run are stored too (for a trace).
+    store_runs: bool,
 }
 
 impl CameraFrames {
@@ -79,27 +93,32 @@ impl CameraFrames {
             scratch: Vec::with_capacity(capacity),
             sums: FitSums::new(0.0),
             sums_noise: None,
+            count: 0,
+            store_runs: true,
         }
     }
 
-    /// Number of kept frames.
+    /// Number of kept frames (stored or, for runs, only summed).
     pub fn len(&self) -> usize {
-        self.time.len()
+        self.count
     }
 
     /// Whether no frame was kept.
     pub fn is_empty(&self) -> bool {
-        self.time.is_empty()
+        self.count == 0
     }
 
     /// Forgets all frames, keeping the allocation; the fit's sums use the time origin
-    /// `reference_time` (s; best near the middle of the frames, for conditioning).
-    pub fn clear(&mut self, reference_time: f64) {
+    /// `reference_time` (s; best near the middle of the frames, for conditioning), and
+    /// runs of frames ([`CameraFrames::add_run`]) are stored only if `store_runs`.
+    pub fn clear(&mut self, reference_time: f64, store_runs: bool) {
         self.time.clear();
         self.x.clear();
         self.y.clear();
         self.sums = FitSums::new(reference_time);
         self.sums_noise = None;
+        self.count = 0;
+        self.store_runs = store_runs;
     }
 
     /// Adds a frame at time `t` (s) at (x, y) (m).
@@ -107,12 +126,37 @@ impl CameraFrames {
     pub fn push(&mut self, t: f64, x: f64, y: f64) {
         // The buffer is sized for the whole window; a frame past it would be outside the
         // window, but guard against growing anyway.
-        if self.time.len() < self.limit {
-            self.time.push(t);
-            self.x.push(x);
-            self.y.push(y);
+        if self.count < self.limit {
+            self.store(t, x, y);
             self.sums.add(t, x, y, 1.0);
+            self.count += 1;
         }
+    }
+
+    #[inline]
+    fn store(&mut self, t: f64, x: f64, y: f64) {
+        self.time.push(t);
+        self.x.push(x);
+        self.y.push(y);
+    }
+
+    /// Adds `n` frames at the times t₀ + j·`period` (j = 0..n), whose positions are
+    /// `segment` at the offsets τ₀ + j·`period` from its step's start, with the sums in
+    /// closed form (module doc). The caller has checked that they are all in view.
+    pub fn add_run(&mut self, t0: f64, tau0: f64, period: f64, n: usize, segment: &HermiteSegment) {
+        let n = n.min(self.limit - self.count);
+        if n == 0 {
+            return;
+        }
+        if self.store_runs {
+            for j in 0..n {
+                let dt = j as f64 * period;
+                let p = segment.position(tau0 + dt);
+                self.store(t0 + dt, p[0], p[1]);
+            }
+        }
+        self.sums.add_run(t0, period, n, &segment.shifted(tau0));
+        self.count += n;
     }
 }
 
@@ -127,18 +171,20 @@ impl Clone for CameraFrames {
         c.scratch.extend_from_slice(&self.scratch);
         c.sums = self.sums;
         c.sums_noise = self.sums_noise;
+        c.count = self.count;
+        c.store_runs = self.store_runs;
         c
     }
 }
 
 /// Running sums of the normal equations of the quadratic fit, in the time τ = t − t_ref:
-/// Σw τᵏ (k = 0..4), Σw x τᵏ and Σw y τᵏ (k = 0..2).
+/// Σw τᵏ (k = 0..4) and Σw (x, y) τᵏ (k = 0..2), the two coordinates side by side so that
+/// the compiler can update them as one pair.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 struct FitSums {
     reference_time: f64,
     moments: [f64; 5],
-    x: [f64; 3],
-    y: [f64; 3],
+    xy: [[f64; 2]; 3],
 }
 
 impl FitSums {
@@ -146,8 +192,7 @@ impl FitSums {
         FitSums {
             reference_time,
             moments: [0.0; 5],
-            x: [0.0; 3],
-            y: [0.0; 3],
+            xy: [[0.0; 2]; 3],
         }
     }
 
@@ -161,13 +206,65 @@ impl FitSums {
         m[2] += w * tau2;
         m[3] += w * tau2 * tau;
         m[4] += w * tau2 * tau2;
-        let (wx, wy) = (w * x, w * y);
-        self.x[0] += wx;
-        self.x[1] += wx * tau;
-        self.x[2] += wx * tau2;
-        self.y[0] += wy;
-        self.y[1] += wy * tau;
-        self.y[2] += wy * tau2;
+        for (axis, v) in [w * x, w * y].into_iter().enumerate() {
+            self.xy[0][axis] += v;
+            self.xy[1][axis] += v * tau;
+            self.xy[2][axis] += v * tau2;
+        }
+    }
+
+    /// Adds n unit-weight frames at t₀ + u_j, u_j = j·T (j = 0..n), at the positions
+    /// q(u_j) = Σ_m q_m u_jᵐ per axis: with r = t₀ − t_ref, the sums are
+    /// Σ_j (r + u_j)ᵏ q(u_j) = Σ_{a,b} C(k, a) r^(k−a) q_b T^(a+b) S_(a+b)(n), where
+    /// S_m(n) = Σ_j jᵐ.
+    fn add_run(&mut self, t0: f64, period: f64, n: usize, q: &[[f64; 2]; 4]) {
+        let r = t0 - self.reference_time;
+        // Power sums Σ_{j<n} (jT)^m, m = 0..5, from Faulhaber's formulas (exact integers
+        // in f64 for the window's few hundred frames).
+        let big_n = (n - 1) as f64;
+        let n1 = big_n + 1.0;
+        let s = [
+            n as f64,
+            big_n * n1 / 2.0,
+            big_n * n1 * (2.0 * big_n + 1.0) / 6.0,
+            (big_n * n1 / 2.0).powi(2),
+            big_n * n1 * (2.0 * big_n + 1.0) * (3.0 * big_n * big_n + 3.0 * big_n - 1.0) / 30.0,
+            big_n * big_n * n1 * n1 * (2.0 * big_n * big_n + 2.0 * big_n - 1.0) / 12.0,
+        ];
+        let mut power = [0.0; 6];
+        let mut tm = 1.0;
+        for m in 0..6 {
+            power[m] = tm * s[m];
+            tm *= period;
+        }
+        // (r + u)^k as polynomials in u, k = 0..4 (binomial coefficients).
+        let r2 = r * r;
+        let rk: [[f64; 5]; 5] = [
+            [1.0, 0.0, 0.0, 0.0, 0.0],
+            [r, 1.0, 0.0, 0.0, 0.0],
+            [r2, 2.0 * r, 1.0, 0.0, 0.0],
+            [r2 * r, 3.0 * r2, 3.0 * r, 1.0, 0.0],
+            [r2 * r2, 4.0 * r2 * r, 6.0 * r2, 4.0 * r, 1.0],
+        ];
+        for (k, row) in rk.iter().enumerate() {
+            self.moments[k] += (0..=k).map(|a| row[a] * power[a]).sum::<f64>();
+        }
+        for (k, row) in rk.iter().take(3).enumerate() {
+            for axis in 0..2 {
+                let mut sum = 0.0;
+                for (a, &ra) in row.iter().enumerate().take(k + 1) {
+                    for (b, qb) in q.iter().enumerate() {
+                        sum += ra * qb[axis] * power[a + b];
+                    }
+                }
+                self.xy[k][axis] += sum;
+            }
+        }
+    }
+
+    /// Σ (x, y) τᵏ of one axis (0: x, 1: y).
+    fn axis(&self, axis: usize) -> [f64; 3] {
+        [self.xy[0][axis], self.xy[1][axis], self.xy[2][axis]]
     }
 
     /// The Cholesky factor of M, or `BadFit` when M is singular or so badly conditioned
@@ -190,8 +287,8 @@ impl FitSums {
     }
 
     fn solve(&self, chol: &Cholesky<f64, U3>) -> Result<ParabolaFit, FitFailure> {
-        let a = chol.solve(&Vector3::from(self.x));
-        let b = chol.solve(&Vector3::from(self.y));
+        let a = chol.solve(&Vector3::from(self.axis(0)));
+        let b = chol.solve(&Vector3::from(self.axis(1)));
         let fit = ParabolaFit {
             time_offset: self.reference_time,
             x: [a[0], a[1], a[2]],
@@ -279,6 +376,23 @@ impl Camera {
         p[0] >= c.fov_x[0] && p[0] <= c.fov_x[1] && p[1] >= c.fov_y[0] && p[1] <= c.fov_y[1]
     }
 
+    /// Whether the path `segment` stays inside the field of view for offsets τ ∈ [τa, τb]:
+    /// per axis the cubic lies within (2|q₂| + 6|q₃|U)·U²/8 of its chord (U = τb − τa,
+    /// q the coefficients at τa), so it suffices that both ends are that far inside.
+    /// `false` means "not sure": the caller then checks frame by frame.
+    pub fn contains_run(&self, segment: &HermiteSegment, tau_a: f64, tau_b: f64) -> bool {
+        let q = segment.shifted(tau_a);
+        let u = tau_b - tau_a;
+        let (a, b) = (segment.position(tau_a), segment.position(tau_b));
+        let c = &self.config;
+        let limits = [c.fov_x, c.fov_y];
+        (0..2).all(|i| {
+            let margin = (2.0 * q[2][i].abs() + 6.0 * q[3][i].abs() * u) * u * u / 8.0;
+            let (lo, hi) = (limits[i][0] + margin, limits[i][1] - margin);
+            a[i] >= lo && a[i] <= hi && b[i] >= lo && b[i] <= hi
+        })
+    }
+
     /// Whether the noise goes onto the plain fit's sums instead of every frame (see the
     /// module doc).
     #[inline]
@@ -341,13 +455,13 @@ impl Camera {
         let l = chol.l_dirty();
         let mut noisy = frames.sums;
         let mut injected = [[0.0; 3]; 2];
-        for (axis, sums) in [&mut noisy.x, &mut noisy.y].into_iter().enumerate() {
+        for (axis, injected) in injected.iter_mut().enumerate() {
             let z: [f64; 3] = std::array::from_fn(|_| StandardNormal.sample(rng));
             // σ L z, L lower triangular.
             for i in 0..3 {
                 let e = sigma * (0..=i).map(|j| l[(i, j)] * z[j]).sum::<f64>();
-                injected[axis][i] = e;
-                sums[i] += e;
+                injected[i] = e;
+                noisy.xy[i][axis] += e;
             }
         }
         frames.sums_noise = Some(injected);
@@ -372,7 +486,7 @@ impl Camera {
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
         let t_ref = frames.sums.reference_time;
         let mut atw = [[0.0f64; 3]; 2];
-        for i in 0..frames.len() {
+        for i in 0..frames.time.len() {
             let tau = frames.time[i] - t_ref;
             let basis = [1.0, tau, tau * tau];
             let wx = sigma * Distribution::<f64>::sample(&StandardNormal, &mut rng);
@@ -386,7 +500,7 @@ impl Camera {
         }
         let cx = chol.solve(&Vector3::from(std::array::from_fn(|k| ex[k] - atw[0][k])));
         let cy = chol.solve(&Vector3::from(std::array::from_fn(|k| ey[k] - atw[1][k])));
-        for i in 0..frames.len() {
+        for i in 0..frames.time.len() {
             let tau = frames.time[i] - t_ref;
             frames.x[i] += cx[0] + tau * (cx[1] + tau * cx[2]);
             frames.y[i] += cy[0] + tau * (cy[1] + tau * cy[2]);
@@ -528,6 +642,88 @@ mod tests {
         let (plain, robust) = (err(false), err(true));
         assert!(robust < 0.5e-3, "robust error {robust}");
         assert!(plain > 2.0 * robust, "plain {plain} robust {robust}");
+    }
+
+    fn flight_segment(vy: f64) -> HermiteSegment {
+        use crate::flight::{Ballistics, BodyState};
+        let b = Ballistics::new(9.81, 0.011, 1.5);
+        let a = BodyState {
+            position: [0.05, 0.3],
+            velocity: [-0.7, vy],
+        };
+        HermiteSegment::new(&a, &b.rk4_step(a, 0.04), 0.04)
+    }
+
+    #[test]
+    fn closed_form_run_sums_equal_frame_by_frame_sums() {
+        for (vy, t0, tau0, n) in [
+            (2.0, 0.123, 0.0013, 37),
+            (-1.0, 0.31, 0.0, 40),
+            (0.5, 0.2, 0.02, 1),
+        ] {
+            let seg = flight_segment(vy);
+            let mut runs = CameraFrames::with_capacity(64);
+            runs.clear(0.17, false);
+            runs.add_run(t0, tau0, 1e-3, n, &seg);
+            let mut frames = CameraFrames::with_capacity(64);
+            frames.clear(0.17, true);
+            for j in 0..n {
+                let dt = j as f64 * 1e-3;
+                let p = seg.position(tau0 + dt);
+                frames.push(t0 + dt, p[0], p[1]);
+            }
+            assert_eq!(runs.len(), n);
+            assert!(runs.time.is_empty(), "a run is not stored unless asked");
+            let (a, b) = (runs.sums, frames.sums);
+            for k in 0..5 {
+                let scale = b.moments[k].abs().max(1e-30);
+                assert!(
+                    (a.moments[k] - b.moments[k]).abs() <= 1e-12 * scale,
+                    "moment {k}: {} vs {}",
+                    a.moments[k],
+                    b.moments[k]
+                );
+            }
+            for k in 0..3 {
+                for axis in 0..2 {
+                    let (x, y) = (a.xy[k][axis], b.xy[k][axis]);
+                    assert!(
+                        (x - y).abs() <= 1e-12 * y.abs().max(1e-30),
+                        "xy {k} {axis}: {x} vs {y}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_run_counts_as_in_view_only_when_every_frame_is() {
+        let cam = Camera::new(CameraConfig::default());
+        let seg = flight_segment(2.0);
+        assert!(cam.contains_run(&seg, 0.0, 0.039));
+        // Lower the field of view's top edge through the run: not sure any more.
+        let top = seg.position(0.02)[1];
+        let low = Camera::new(CameraConfig {
+            fov_y: [-0.1, top - 1e-4],
+            ..CameraConfig::default()
+        });
+        assert!(!low.contains_run(&seg, 0.0, 0.039));
+        // Never a false "inside": sweep the top edge across the run's heights.
+        for k in 0..200 {
+            let edge = 0.30 + f64::from(k) * 0.0005;
+            let cam = Camera::new(CameraConfig {
+                fov_y: [-0.1, edge],
+                ..CameraConfig::default()
+            });
+            if cam.contains_run(&seg, 0.0, 0.039) {
+                for j in 0..40 {
+                    assert!(
+                        cam.in_view(seg.position(f64::from(j) * 1e-3)),
+                        "edge {edge}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]

@@ -117,10 +117,10 @@ impl Ballistics {
 
 /// The cubic Hermite interpolant of one flight step in the power basis,
 /// p(τ) = p₀ + v₀ τ + c₂ τ² + c₃ τ³ per axis, so that a camera frame costs three
-/// multiply-adds per axis.
+/// multiply-adds per axis (the two axes side by side, one pair per power).
 #[derive(Debug, Clone, Copy)]
 pub struct HermiteSegment {
-    coefficients: [[f64; 4]; 2],
+    coefficients: [[f64; 2]; 4],
 }
 
 impl HermiteSegment {
@@ -138,16 +138,32 @@ impl HermiteSegment {
                 (v0 + v1 - 2.0 * slope) * inv_h * inv_h,
             ]
         };
+        let (x, y) = (axis(0), axis(1));
         HermiteSegment {
-            coefficients: [axis(0), axis(1)],
+            coefficients: std::array::from_fn(|m| [x[m], y[m]]),
         }
+    }
+
+    /// The coefficients q of the same cubic in u = τ − τ₀ (Taylor shift): q₀ = p(τ₀),
+    /// q₁ = p′(τ₀), q₂ = p″(τ₀)/2, q₃ = c₃; `[power][axis]`.
+    pub fn shifted(&self, tau0: f64) -> [[f64; 2]; 4] {
+        let c = &self.coefficients;
+        let t = tau0;
+        let mut q = [[0.0; 2]; 4];
+        for i in 0..2 {
+            q[0][i] = c[0][i] + t * (c[1][i] + t * (c[2][i] + t * c[3][i]));
+            q[1][i] = c[1][i] + t * (2.0 * c[2][i] + 3.0 * t * c[3][i]);
+            q[2][i] = c[2][i] + 3.0 * t * c[3][i];
+            q[3][i] = c[3][i];
+        }
+        q
     }
 
     /// The position at offset τ from the step's start.
     #[inline]
     pub fn position(&self, tau: f64) -> [f64; 2] {
-        let p = |c: &[f64; 4]| c[0] + tau * (c[1] + tau * (c[2] + tau * c[3]));
-        [p(&self.coefficients[0]), p(&self.coefficients[1])]
+        let c = &self.coefficients;
+        std::array::from_fn(|i| c[0][i] + tau * (c[1][i] + tau * (c[2][i] + tau * c[3][i])))
     }
 }
 

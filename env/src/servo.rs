@@ -132,7 +132,7 @@ impl PdServo {
 /// Values beyond ±2^52 are integers already (and NaN stays NaN).
 #[inline]
 fn round_half_away(x: f64) -> f64 {
-    if !(x.abs() < 4_503_599_627_370_496.0) {
+    if x.is_nan() || x.abs() >= 4_503_599_627_370_496.0 {
         return x;
     }
     let t = x as i64 as f64;

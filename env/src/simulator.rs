@@ -223,6 +223,8 @@ impl Simulator {
             saturated_ticks: 0,
         };
         let mut on_arm = true;
+        // θ̈ at the end of the last tick and the torque it was computed with.
+        let mut carried: Option<(f64, f64)> = None;
         let (mut sin, mut cos) = state.angle.sin_cos();
         for k in 0..total_ticks {
             let t = k as f64 * period;
@@ -238,8 +240,14 @@ impl Simulator {
                 tr.push_tick(t, state.angle, desired.angle, state.velocity, torque);
             }
             // θ̈ at the start of the tick with this tick's torque (the torque jumps at tick
-            // boundaries, so the acceleration does too).
-            let mut a0 = dynamics.acceleration_with(state, torque, sin, cos);
+            // boundaries, so the acceleration does too): θ̈ is linear in τ, so it is the end
+            // of the last tick's θ̈ plus the torque step over the inertia.
+            let mut a0 = match carried {
+                Some((a_end, old_torque)) if on_arm => {
+                    dynamics.with_torque_step(a_end, old_torque, torque)
+                }
+                _ => dynamics.acceleration_with(state, torque, sin, cos),
+            };
             for j in 0..n_sub {
                 let t0 = t + f64::from(j) * h;
                 // Within a tick the start of a substep is the end of the last one, which
@@ -333,6 +341,7 @@ impl Simulator {
                     dynamics.acceleration_with(state, torque, sin, cos)
                 };
             }
+            carried = Some((a0, torque));
         }
         out
     }
@@ -467,8 +476,12 @@ impl Simulator {
             tr.object_time.push(0.0);
             tr.object_path.push(s.position);
         }
-        self.frames
-            .clear(t_release + cam.start_delay + 0.5 * cam.window);
+        self.frames.clear(
+            t_release + cam.start_delay + 0.5 * cam.window,
+            trace.is_some(),
+        );
+        // Runs of frames go in closed form when nothing random happens per frame.
+        let runs = self.camera.samples_sufficient_statistics() && cam.dropout_probability <= 0.0;
         let mut rising = s.velocity[1] > 0.0;
         loop {
             let h = step.min(t_max - t);
@@ -487,7 +500,8 @@ impl Simulator {
             }
             let t_end = t + h;
             let segment = HermiteSegment::new(&s, &next, h);
-            // Camera frames inside (t, t_end].
+            // Camera frames inside (t, t_end] (and the window): one by one, or as a run.
+            let (mut run_start, mut run_len) = (0.0, 0usize);
             loop {
                 let t_frame = phase + j as f64 * period;
                 if t_frame > t_end {
@@ -497,9 +511,32 @@ impl Simulator {
                 if t_frame < t || !self.camera.in_window(t_frame, t_release) {
                     continue;
                 }
+                if runs {
+                    if run_len == 0 {
+                        run_start = t_frame;
+                    }
+                    run_len += 1;
+                    continue;
+                }
                 let p = segment.position(t_frame - t);
                 if self.camera.in_view(p) {
                     self.camera.observe(t_frame, p, rng, &mut self.frames);
+                }
+            }
+            if run_len > 0 {
+                let tau_a = run_start - t;
+                let tau_b = tau_a + (run_len - 1) as f64 * period;
+                if self.camera.contains_run(&segment, tau_a, tau_b) {
+                    self.frames
+                        .add_run(run_start, tau_a, period, run_len, &segment);
+                } else {
+                    for k in 0..run_len {
+                        let t_frame = run_start + k as f64 * period;
+                        let p = segment.position(t_frame - t);
+                        if self.camera.in_view(p) {
+                            self.camera.observe(t_frame, p, rng, &mut self.frames);
+                        }
+                    }
                 }
             }
             if let Some(tr) = trace.as_deref_mut() {
@@ -523,7 +560,7 @@ impl Simulator {
         let measurement = self.camera.measure(&mut self.frames, rng);
         if let Some(tr) = trace {
             self.camera.noise_frames_for_display(&mut self.frames);
-            for i in 0..self.frames.len() {
+            for i in 0..self.frames.time.len() {
                 tr.camera_frames
                     .push([self.frames.time[i], self.frames.x[i], self.frames.y[i]]);
             }

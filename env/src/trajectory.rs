@@ -103,8 +103,8 @@ impl ArmCommand {
     #[inline]
     pub fn cubic(&self, t: f64) -> DesiredState {
         DesiredState {
-            angle: self.alpha * t * t * t / 6.0 + self.beta * t * t / 2.0 + self.theta_s,
-            velocity: self.alpha * t * t / 2.0 + self.beta * t,
+            angle: self.alpha * t * t * t * (1.0 / 6.0) + self.beta * t * t * 0.5 + self.theta_s,
+            velocity: self.alpha * t * t * 0.5 + self.beta * t,
             acceleration: self.alpha * t + self.beta,
         }
     }
