@@ -81,15 +81,25 @@ def main() -> None:
     pendulum = gym.make("Pendulum-v1").unwrapped
     pendulum.reset(seed=0)
     p_action = np.array([0.5], dtype=np.float32)
-    throw_samples, pendulum_samples = interleaved(
-        [lambda: env.step(action), lambda: pendulum.step(p_action)], args.seconds
+    rust_env = throwlab.ThrowEnv(goals="random", max_throws=1_000_000_000)
+    rust_env.reset(seed=1)
+    rust_action = tuple(float(x) for x in action)
+    rust_batch = 64
+    throw_samples, pendulum_samples, rust_samples = interleaved(
+        [
+            lambda: env.step(action),
+            lambda: pendulum.step(p_action),
+            # 64 throws in one call, no Python per throw.
+            lambda: rust_env.unwrapped._env.bench_steps(rust_action, rust_batch),
+        ],
+        args.seconds,
     )
     throw_s = float(np.median(throw_samples))
     pendulum_s = float(np.median(pendulum_samples))
+    rust_s = float(np.median(rust_samples)) / rust_batch
     # The ratio of each round's pair: the two batches ran back to back, so a disturbance
     # that slows one round slows both.
     round_ratio = float(np.median(np.array(throw_samples) / np.array(pendulum_samples)))
-    rust_s = env.unwrapped._env.bench_steps(tuple(float(x) for x in action), 50_000)
 
     n = args.envs
     actions = rng.uniform(-1, 1, size=(n, 3)).astype(np.float32)
