@@ -1,5 +1,6 @@
 //! One throw of the `paper` preset without a trace (target: median ≤ 20 µs on the 2-core
-//! reference machine), and one with the full trace.
+//! reference machine, and in Python no more than one Gymnasium `Pendulum-v1` step, which
+//! is about 9.5 µs there), and one with the full trace.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;

@@ -223,9 +223,12 @@ pub struct FrictionConfig {
     /// time (`env/examples/repeatability.rs`), so even a learner that aimed perfectly would
     /// hold 10 of 10 there with probability 0.73¹⁰ ≈ 4 %, and the paper's learner (held
     /// fraction 0.60 in our runs) with 0.6 %: the paper's data rule those values out.
-    /// Halving both gives 98 % within 5 mm at goal 2 (the README's noise-floor table).
-    /// Nothing else about the world changed; the `drift`, `windy` and `noisy-camera`
-    /// presets stay harder variants.
+    /// Halving both gives 95 % within 5 mm at goal 2 (the README's noise-floor table);
+    /// what is left there is mostly the release-tick lottery (the release falls on one of
+    /// two neighbouring control ticks, about 4 mm apart in the apex;
+    /// `tests/paper_reproduction.rs`), which is why halving the placement jitter barely
+    /// shrinks its share. Nothing else about the world changed; the `drift`, `windy` and
+    /// `noisy-camera` presets stay harder variants.
     pub mu_std: f64,
     /// Lower clip of the drawn μ. Default 0.05 [ours].
     pub mu_min: f64,

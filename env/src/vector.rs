@@ -159,9 +159,11 @@ impl VecThrowEnv {
             self.commands.par_iter(),
         )
             .into_par_iter()
-            // One throw is ~15 µs; chunks of 8 keep rayon's splitting and the cache lines
-            // shared between threads' output slices negligible.
-            .with_min_len(8)
+            // One throw is ~6 µs; chunks of 16 keep rayon's splitting and the cache lines
+            // shared between threads' output slices negligible (256 envs on 2 threads,
+            // criterion `vector_env`: 1.80x the 1-thread throughput with chunks of 8,
+            // 1.85x with 16, 1.95x with 32, which would leave too few chunks for 16 cores).
+            .with_min_len(16)
             .for_each(
                 |(env, obs, reward, term, trunc, report, needs_reset, cmd)| {
                     if autoreset && *needs_reset {
