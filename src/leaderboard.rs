@@ -33,6 +33,11 @@ pub struct LeaderboardArgs {
     /// exit non-zero naming every learner and metric past its limit.
     #[arg(long)]
     pub check: Option<PathBuf>,
+    /// Episodes run elsewhere, one EpisodeLog as JSON per line (e.g. from
+    /// `bindings/examples/sb3_compare.py --episodes`), ranked beside the Rust learners on
+    /// their scenario and preset (which must be part of the run). Repeatable.
+    #[arg(long)]
+    pub external: Vec<PathBuf>,
     /// Hide the progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -66,6 +71,15 @@ pub fn run(args: LeaderboardArgs) -> Result<(), String> {
         .as_ref()
         .map(|p| Thresholds::load(p))
         .transpose()?;
+    let mut external = Vec::new();
+    for path in &args.external {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("cannot read --external {}: {e}", path.display()))?;
+        external.extend(
+            leaderboard::parse_external_episodes(&text, &path.display().to_string())
+                .map_err(|e| e.to_string())?,
+        );
+    }
     let config = LeaderboardConfig {
         learners,
         scenarios,
@@ -73,6 +87,7 @@ pub fn run(args: LeaderboardArgs) -> Result<(), String> {
         seeds: args.seeds,
         params: ModelParams::default(),
         progress: !args.quiet,
+        external,
     };
     let board = leaderboard::run(&config).map_err(|e| e.to_string())?;
     board.write(&args.out).map_err(|e| e.to_string())?;
@@ -87,7 +102,7 @@ pub fn run(args: LeaderboardArgs) -> Result<(), String> {
     }
     println!(
         "\n{} episodes in {:.1} s on {} threads; wrote {}",
-        board.cells.len() as u64 * board.seeds,
+        board.episodes(),
         board.wall_seconds,
         board.threads,
         args.out.join("leaderboard.md").display()

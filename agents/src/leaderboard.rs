@@ -44,6 +44,13 @@ pub struct LeaderboardConfig {
     pub params: ModelParams,
     /// Show an indicatif progress bar.
     pub progress: bool,
+    /// Episodes run outside this process, in the runner's [`EpisodeLog`] form (for
+    /// example stable-baselines3 agents from `bindings/examples/sb3_compare.py
+    /// --episodes`): each (learner, scenario, preset) that has episodes becomes a cell
+    /// beside the Rust learners, with the same metrics. Their learner names must differ
+    /// from `learners`, and their scenario and preset must be part of the run. Default
+    /// none.
+    pub external: Vec<EpisodeLog>,
 }
 
 impl Default for LeaderboardConfig {
@@ -61,8 +68,30 @@ impl Default for LeaderboardConfig {
             seeds: 32,
             params: ModelParams::default(),
             progress: false,
+            external: Vec::new(),
         }
     }
+}
+
+/// Reads external episodes, one [`EpisodeLog`] as JSON per line (blank lines skipped);
+/// `source` names the input in errors.
+pub fn parse_external_episodes(
+    text: &str,
+    source: &str,
+) -> Result<Vec<EpisodeLog>, LeaderboardError> {
+    text.lines()
+        .enumerate()
+        .filter(|(_, line)| !line.trim().is_empty())
+        .map(|(i, line)| {
+            serde_json::from_str(line).map_err(|e| {
+                LeaderboardError::Config(format!(
+                    "{source}, line {}: not an episode log ({e}); write one EpisodeLog as \
+                     JSON per line (see `bindings/examples/sb3_compare.py --episodes`)",
+                    i + 1
+                ))
+            })
+        })
+        .collect()
 }
 
 /// Error of a leaderboard run.
@@ -173,6 +202,10 @@ pub struct Leaderboard {
     pub overall: Vec<OverallRow>,
     /// Per-learner cost.
     pub costs: Vec<LearnerCost>,
+    /// Learners whose episodes came from outside the run ([`LeaderboardConfig::external`]),
+    /// in order of first appearance.
+    #[serde(default)]
+    pub external_learners: Vec<String>,
     /// Wall time of the whole run, s (timing).
     pub wall_seconds: f64,
     /// Worker threads used (timing context).
@@ -208,6 +241,7 @@ pub fn run(config: &LeaderboardConfig) -> Result<Leaderboard, LeaderboardError> 
         .iter()
         .flat_map(|&k| config.presets.iter().map(move |&p| Scenario::new(k, p)))
         .collect();
+    let external_learners = check_external(config, &scenarios)?;
     // Jobs: (learner index, scenario index, seed).
     let mut jobs = Vec::new();
     for (li, _) in config.learners.iter().enumerate() {
@@ -269,65 +303,40 @@ pub fn run(config: &LeaderboardConfig) -> Result<Leaderboard, LeaderboardError> 
         .collect();
     let mut costs = Vec::new();
     for (li, name) in config.learners.iter().enumerate() {
-        let mut updates = Vec::new();
+        let mut episodes: Vec<&EpisodeLog> = Vec::new();
         let mut total = 0.0;
-        let mut throws = 0;
         for (si, scenario) in scenarios.iter().enumerate() {
             let start = (li * ns + si) * seeds;
             let chunk = &results[start..start + seeds];
-            let per_seed: Vec<_> = chunk
-                .iter()
-                .map(|(l, _)| episode_metrics(scenario, l, EPSILON))
-                .collect();
-            let segments = summarize(&per_seed);
+            let logs: Vec<&EpisodeLog> = chunk.iter().map(|(l, _)| l).collect();
             let secs: f64 = chunk.iter().map(|(_, s)| s).sum();
             total += secs;
-            for (l, _) in chunk {
-                throws += l.throws.len();
-                updates.extend(l.throws.iter().map(|r| r.update_micros));
-            }
-            let k = segments.len().max(1) as f64;
-            cells.push(Cell {
-                learner: name.clone(),
-                scenario: scenario.kind.name().into(),
-                preset: scenario.preset.name().into(),
-                rank: 0,
-                score_throws_to_epsilon: segments
-                    .iter()
-                    .map(|s| s.throws_to_epsilon_median)
-                    .sum::<f64>()
-                    / k,
-                score_final_error_mm: segments
-                    .iter()
-                    .map(|s| {
-                        if s.final_error_mm_median.is_finite() {
-                            s.final_error_mm_median
-                        } else {
-                            1e3
-                        }
-                    })
-                    .sum::<f64>()
-                    / k,
-                segments,
-                training_throws: chunk.first().map_or(0, |(l, _)| l.training_throws),
-                episode_millis: secs / seeds as f64 * 1e3,
-            });
-            curves[si].1.push((
-                name.clone(),
-                chunk
-                    .iter()
-                    .map(|(l, _)| l.throws.iter().map(|r| r.error_norm).collect())
-                    .collect(),
-            ));
+            cells.push(cell_of(name, scenario, &logs, secs));
+            curves[si].1.push((name.clone(), error_curves(&logs)));
+            episodes.extend(logs);
         }
-        costs.push(LearnerCost {
-            learner: name.clone(),
-            episodes: ns * seeds,
-            throws,
-            total_seconds: total,
-            update_micros_median: median(&updates),
-            update_micros_mean: updates.iter().sum::<f64>() / updates.len().max(1) as f64,
-        });
+        costs.push(cost_of(name, &episodes, total));
+    }
+    for name in &external_learners {
+        let mut episodes: Vec<&EpisodeLog> = Vec::new();
+        for (si, scenario) in scenarios.iter().enumerate() {
+            let logs: Vec<&EpisodeLog> = config
+                .external
+                .iter()
+                .filter(|l| {
+                    &l.learner == name
+                        && l.scenario == scenario.kind.name()
+                        && l.preset == scenario.preset.name()
+                })
+                .collect();
+            if logs.is_empty() {
+                continue;
+            }
+            cells.push(cell_of(name, scenario, &logs, 0.0));
+            curves[si].1.push((name.clone(), error_curves(&logs)));
+            episodes.extend(logs);
+        }
+        costs.push(cost_of(name, &episodes, 0.0));
     }
     // Group by (scenario, preset) in run order, rank within.
     let mut grouped = Vec::with_capacity(cells.len());
@@ -347,7 +356,13 @@ pub fn run(config: &LeaderboardConfig) -> Result<Leaderboard, LeaderboardError> 
         }
         grouped.extend(group);
     }
-    let overall = overall_rows(&config.learners, &grouped);
+    let everyone: Vec<String> = config
+        .learners
+        .iter()
+        .chain(&external_learners)
+        .cloned()
+        .collect();
+    let overall = overall_rows(&everyone, &grouped);
     Ok(Leaderboard {
         seeds: config.seeds,
         learners: config.learners.clone(),
@@ -361,10 +376,113 @@ pub fn run(config: &LeaderboardConfig) -> Result<Leaderboard, LeaderboardError> 
         cells: grouped,
         overall,
         costs,
+        external_learners,
         wall_seconds: t0.elapsed().as_secs_f64(),
         threads: rayon::current_num_threads(),
         curves,
     })
+}
+
+/// Checks the external episodes against the run; returns their learners in order of
+/// first appearance.
+fn check_external(
+    config: &LeaderboardConfig,
+    scenarios: &[Scenario],
+) -> Result<Vec<String>, LeaderboardError> {
+    let mut names: Vec<String> = Vec::new();
+    for log in &config.external {
+        if config.learners.contains(&log.learner) {
+            return Err(LeaderboardError::Config(format!(
+                "external episodes are named `{}`, like a learner of this run; give them \
+                 another name (e.g. `ext-{}`)",
+                log.learner, log.learner
+            )));
+        }
+        let Some(scenario) = scenarios
+            .iter()
+            .find(|s| s.kind.name() == log.scenario && s.preset.name() == log.preset)
+        else {
+            return Err(LeaderboardError::Config(format!(
+                "external episode of `{}` (seed {}) is on {} / {}, which this run does not \
+                 include; add them with --scenarios and --presets",
+                log.learner, log.seed, log.scenario, log.preset
+            )));
+        };
+        let len = scenario.env.max_throws as usize;
+        if log.throws.len() != len {
+            return Err(LeaderboardError::Config(format!(
+                "external episode of `{}` (seed {}) on {} / {} has {} throws; the scenario has {}",
+                log.learner,
+                log.seed,
+                log.scenario,
+                log.preset,
+                log.throws.len(),
+                len
+            )));
+        }
+        if !names.contains(&log.learner) {
+            names.push(log.learner.clone());
+        }
+    }
+    Ok(names)
+}
+
+/// The cell of `name` on `scenario` from its episodes; `seconds` is their wall time.
+fn cell_of(name: &str, scenario: &Scenario, logs: &[&EpisodeLog], seconds: f64) -> Cell {
+    let per_seed: Vec<_> = logs
+        .iter()
+        .map(|l| episode_metrics(scenario, l, EPSILON))
+        .collect();
+    let segments = summarize(&per_seed);
+    let k = segments.len().max(1) as f64;
+    Cell {
+        learner: name.to_owned(),
+        scenario: scenario.kind.name().into(),
+        preset: scenario.preset.name().into(),
+        rank: 0,
+        score_throws_to_epsilon: segments
+            .iter()
+            .map(|s| s.throws_to_epsilon_median)
+            .sum::<f64>()
+            / k,
+        score_final_error_mm: segments
+            .iter()
+            .map(|s| {
+                if s.final_error_mm_median.is_finite() {
+                    s.final_error_mm_median
+                } else {
+                    1e3
+                }
+            })
+            .sum::<f64>()
+            / k,
+        segments,
+        training_throws: logs.first().map_or(0, |l| l.training_throws),
+        episode_millis: seconds / logs.len().max(1) as f64 * 1e3,
+    }
+}
+
+/// ‖e‖ per throw per episode.
+fn error_curves(logs: &[&EpisodeLog]) -> crate::figures::SeedCurves {
+    logs.iter()
+        .map(|l| l.throws.iter().map(|r| r.error_norm).collect())
+        .collect()
+}
+
+/// The cost row of `name` over its episodes; `seconds` is their total wall time.
+fn cost_of(name: &str, episodes: &[&EpisodeLog], seconds: f64) -> LearnerCost {
+    let updates: Vec<f64> = episodes
+        .iter()
+        .flat_map(|l| l.throws.iter().map(|r| r.update_micros))
+        .collect();
+    LearnerCost {
+        learner: name.to_owned(),
+        episodes: episodes.len(),
+        throws: episodes.iter().map(|l| l.throws.len()).sum(),
+        total_seconds: seconds,
+        update_micros_median: median(&updates),
+        update_micros_mean: updates.iter().sum::<f64>() / updates.len().max(1) as f64,
+    }
 }
 
 fn overall_rows(learners: &[String], cells: &[Cell]) -> Vec<OverallRow> {
@@ -472,6 +590,14 @@ impl Leaderboard {
         s
     }
 
+    /// Episodes behind the tables (the run's and the external ones).
+    pub fn episodes(&self) -> usize {
+        self.cells
+            .iter()
+            .map(|c| c.segments.first().map_or(0, |s| s.seeds))
+            .sum()
+    }
+
     /// The whole leaderboard as Markdown.
     pub fn to_markdown(&self) -> String {
         let mut s = String::new();
@@ -487,10 +613,23 @@ impl Leaderboard {
             self.learners.join(","),
             self.epsilon * 1e3,
             self.seeds,
-            self.cells.len() as u64 * self.seeds,
+            self.episodes(),
             self.wall_seconds,
             self.threads
         );
+        if !self.external_learners.is_empty() {
+            let _ = writeln!(
+                s,
+                "External learners (episodes run elsewhere, read with `--external`, scored by \
+                 the same metrics; their own seeds and training budgets, see the cost table): \
+                 {}.\n",
+                self.external_learners
+                    .iter()
+                    .map(|n| format!("`{n}`"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+        }
         let _ = writeln!(
             s,
             "Metrics per goal segment, over seeds: throws to ε (1-based index of the first throw \
@@ -963,6 +1102,85 @@ mod tests {
         assert!(a.to_markdown().contains("| 1 | `newton-ilc` |"));
         assert_eq!(a.to_csv().lines().count(), 1 + 2 * 2);
         assert_eq!(a.figures().expect("figures").len(), 1);
+    }
+
+    #[test]
+    fn external_episodes_are_scored_like_the_runs_own() {
+        // Write a run's episodes as JSON lines under another name, read them back as
+        // external episodes: their cell must equal the original learner's cell.
+        let plain = run(&small()).expect("run");
+        let runner = Runner::new(ModelParams::default());
+        let scenario = Scenario::new(ScenarioKind::Paper, NoisePreset::Paper);
+        let text: String = (0..2)
+            .map(|seed| {
+                let mut learner = build_learner("model-inverse", ModelParams::default()).unwrap();
+                let mut log = runner
+                    .run_episode(&scenario, learner.as_mut(), seed, &mut [])
+                    .unwrap();
+                log.learner = "ext-model-inverse".into();
+                serde_json::to_string(&log).unwrap() + "\n"
+            })
+            .collect();
+        let external = parse_external_episodes(&text, "test").expect("parse");
+        let board = run(&LeaderboardConfig {
+            external,
+            ..small()
+        })
+        .expect("run");
+        assert_eq!(
+            board.external_learners,
+            vec!["ext-model-inverse".to_owned()]
+        );
+        let ours = plain.cell("model-inverse", "paper", "paper").unwrap();
+        let theirs = board.cell("ext-model-inverse", "paper", "paper").unwrap();
+        let strip = |c: &Cell| {
+            c.segments
+                .iter()
+                .map(|s| {
+                    let mut s = s.clone();
+                    s.update_micros_median = 0.0;
+                    s
+                })
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(strip(ours), strip(theirs));
+        assert_eq!(board.episodes(), 2 * 2 + 2);
+        assert!(board.to_markdown().contains("`ext-model-inverse`"));
+        // The thresholds check covers the run's own learners only.
+        assert!(!board.learners.contains(&"ext-model-inverse".to_owned()));
+    }
+
+    #[test]
+    fn bad_external_episodes_are_named_errors() {
+        let runner = Runner::new(ModelParams::default());
+        let scenario = Scenario::new(ScenarioKind::Paper, NoisePreset::Paper);
+        let mut learner = build_learner("model-inverse", ModelParams::default()).unwrap();
+        let log = runner
+            .run_episode(&scenario, learner.as_mut(), 0, &mut [])
+            .unwrap();
+        let with = |f: &dyn Fn(&mut EpisodeLog)| {
+            let mut l = log.clone();
+            l.learner = "ext".into();
+            f(&mut l);
+            run(&LeaderboardConfig {
+                external: vec![l],
+                ..small()
+            })
+            .map(|_| ())
+            .unwrap_err()
+            .to_string()
+        };
+        assert!(with(&|l| l.learner = "newton-ilc".into()).contains("like a learner of this run"));
+        assert!(with(&|l| l.scenario = "juggle".into()).contains("does not include"));
+        assert!(with(&|l| l.preset = "windy".into()).contains("--presets"));
+        assert!(
+            with(&|l| {
+                l.throws.pop();
+            })
+            .contains("has 31 throws; the scenario has 32")
+        );
+        let e = parse_external_episodes("\n{\"learner\": 1}\n", "f.jsonl").unwrap_err();
+        assert!(e.to_string().contains("f.jsonl, line 2"), "{e}");
     }
 
     #[test]

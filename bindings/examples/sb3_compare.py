@@ -19,6 +19,14 @@ SB3 or Rust, seeds the env's Rust RNG with 10000 + seed (``reset(options={"rust_
 ...})``, the runner's seeding), and the metrics are computed by the same function here.
 ``--no-sb3`` skips the SB3 training (Rust rows only).
 
+``--episodes FILE`` also writes every evaluation episode, SB3 or Rust, as the Rust runner's
+``EpisodeLog`` (one JSON object per line, per-throw records as ``run_scenario`` returns
+them), which ``throwlab leaderboard --external FILE`` ranks beside the Rust learners with
+the leaderboard's own metrics. The Rust learners' episodes are renamed ``py-<name>`` there
+(the leaderboard runs its own ``<name>``); for SB3 episodes the record's ``u`` is the
+command with the simulated release time (there is no model), and ``delta_u`` the change
+of the scaled command.
+
 The policies are goal-conditioned: the observation holds the goal and the last error, so a
 policy can correct itself within an episode, but it does not learn during the evaluation.
 """
@@ -44,18 +52,71 @@ PAPER_SWITCH = 18  # 1-based throw of the second goal
 EVAL_SEED_OFFSET = 10_000  # Rust seed of evaluation episode `seed`: 10000 + seed
 
 
-def evaluate(model: Any, preset: str, seed: int) -> list[float | None]:
+# The scale s of SPEC §9 for the scaled command change (alpha, beta, theta_s).
+U_SCALE = (4000.0, 18.0 / 0.074, math.pi / 2)
+
+
+def throw_record(throw: int, info: dict[str, Any], reward: float, previous: Any) -> dict[str, Any]:
+    """One throw in the Rust runner's `ThrowRecord` form, from the env's info dict."""
+    alpha, beta, theta_s = info["command"]
+    e = info["error"]
+    release = info["release"]
+    delta_u = (
+        0.0
+        if previous is None
+        else math.sqrt(
+            sum(((a - b) / s) ** 2 for a, b, s in zip(info["command"], previous, U_SCALE))
+        )
+    )
+    return {
+        "throw": throw,
+        "segment": "goal-1" if throw < PAPER_SWITCH else "goal-2",
+        "goal": list(info["goal"]),
+        "command": {"alpha": alpha, "beta": beta, "theta_s": theta_s},
+        "u": [alpha, beta, theta_s, release["time"] if release else 0.0],
+        "delta_u": delta_u,
+        "status": info["status"],
+        "measured_apex": None if info["measured_apex"] is None else list(info["measured_apex"]),
+        # ‖e‖ as Rust computes it (the reward is −‖e‖ for a measured throw)
+        "error_norm": None if e is None else -float(reward),
+        "reward": float(reward),
+        "saturated_ticks": int(info["saturated_ticks"]),
+        "violation": bool(info["outside_actuator_region"]),
+        "update_micros": 0.0,
+    }
+
+
+def evaluate(model: Any, preset: str, seed: int) -> tuple[list[float | None], list[dict[str, Any]]]:
+    """Errors (mm) and throw records of one evaluation episode on the paper scenario."""
     env = throwlab.ThrowEnv(preset=preset, goals="paper", max_throws=32)
     obs, _ = env.reset(options={"rust_seed": EVAL_SEED_OFFSET + seed})
     errors: list[float | None] = []
+    records: list[dict[str, Any]] = []
     done = False
+    previous = None
     while not done:
         action, _ = model.predict(obs, deterministic=True)
-        obs, _, terminated, truncated, info = env.step(action)
+        obs, reward, terminated, truncated, info = env.step(action)
         e = info["error"]
         errors.append(None if e is None else 1000.0 * math.hypot(*e))
+        records.append(throw_record(len(records) + 1, info, float(reward), previous))
+        previous = info["command"]
         done = terminated or truncated
-    return errors
+    return errors, records
+
+
+def episode_log(
+    learner: str, preset: str, seed: int, training_throws: int, throws: list[dict[str, Any]]
+) -> dict[str, Any]:
+    """An evaluation episode in the Rust runner's `EpisodeLog` form."""
+    return {
+        "learner": learner,
+        "scenario": "paper",
+        "preset": preset,
+        "seed": EVAL_SEED_OFFSET + seed,
+        "training_throws": training_throws,
+        "throws": throws,
+    }
 
 
 def segment_metrics(errors: list[float | None]) -> tuple[list[int | None], list[float | None]]:
@@ -72,13 +133,19 @@ def segment_metrics(errors: list[float | None]) -> tuple[list[int | None], list[
     return to_eps, final
 
 
-def rust_rows(name: str, preset: str, seeds: list[int]) -> list[dict[str, Any]]:
-    """Rows of the Rust learner `name` on the paper scenario, one per seed."""
+def rust_rows(
+    name: str, preset: str, seeds: list[int]
+) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+    """Rows and episode logs of the Rust learner `name` on the paper scenario, per seed."""
     episodes = throwlab.run_scenario(
         name, "paper", preset, [EVAL_SEED_OFFSET + s for s in seeds]
     )
     rows = []
+    logs = []
     for seed, ep in zip(seeds, episodes):
+        logs.append(
+            episode_log(f"py-{name}", preset, seed, int(ep["training_throws"]), ep["throws"])
+        )
         errors = [
             None if t["error_norm"] is None else 1000.0 * t["error_norm"] for t in ep["throws"]
         ]
@@ -95,7 +162,7 @@ def rust_rows(name: str, preset: str, seeds: list[int]) -> list[dict[str, Any]]:
                 "final_error_mm": final,
             }
         )
-    return rows
+    return rows, logs
 
 
 def train(learner: str, preset: str, seed: int, throws: int) -> Any:
@@ -133,11 +200,19 @@ def main() -> None:
         help=f"also rows of these Rust learners (of {', '.join(throwlab.learner_names())})",
     )
     ap.add_argument("--no-sb3", action="store_true", help="skip PPO and SAC")
+    ap.add_argument(
+        "--episodes",
+        help="also write every evaluation episode as an EpisodeLog JSON line "
+        "(for `throwlab leaderboard --external`)",
+    )
     args = ap.parse_args()
     torch.set_num_threads(args.threads)
     rows = []
+    logs: list[dict[str, Any]] = []
     for name in args.rust_learners:
-        for row in rust_rows(name, args.preset, args.seeds):
+        name_rows, name_logs = rust_rows(name, args.preset, args.seeds)
+        logs.extend(name_logs)
+        for row in name_rows:
             rows.append(row)
             print(
                 f"{name} seed {row['seed']}: throws_to_eps {row['throws_to_eps']}, "
@@ -149,7 +224,8 @@ def main() -> None:
         for seed in args.seeds:
             t0 = time.perf_counter()
             model = train(learner, args.preset, seed, budget)
-            errors = evaluate(model, args.preset, seed)
+            errors, records = evaluate(model, args.preset, seed)
+            logs.append(episode_log(learner, args.preset, seed, int(model.num_timesteps), records))
             to_eps, final = segment_metrics(errors)
             row = {
                 "learner": learner,
@@ -172,6 +248,11 @@ def main() -> None:
         for row in rows:
             f.write(json.dumps(row) + "\n")
     print(f"wrote {len(rows)} rows to {args.out}")
+    if args.episodes:
+        with open(args.episodes, "w", encoding="utf-8") as f:
+            for log in logs:
+                f.write(json.dumps(log) + "\n")
+        print(f"wrote {len(logs)} episodes to {args.episodes}")
 
 
 if __name__ == "__main__":

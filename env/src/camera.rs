@@ -7,10 +7,10 @@
 //! outliers of a fixed size in a random direction.
 //!
 //! The apex is estimated as the paper does: least-squares fits x(t) = a0 + a1 t + a2 t² and
-//! y(t) = b0 + b1 t + b2 t² over the kept frames (times centred on their mean for
-//! conditioning), apex time t* = −b1/(2 b2), measured apex (x(t*), y(t*)). With
-//! `robust_fit` the fit is iteratively re-weighted with Tukey's biweight on the 2-d
-//! residual (scale from the median absolute residual), which rejects outliers. Fewer than
+//! y(t) = b0 + b1 t + b2 t² over the kept frames (times centred for conditioning), apex
+//! time t* = −b1/(2 b2), measured apex (x(t*), y(t*)). With `robust_fit` the fit is
+//! iteratively re-weighted with Tukey's biweight on the 2-d residual (scale from the
+//! median absolute residual), which rejects outliers. Fewer than
 //! `min_frames` frames give `OutOfView`; a singular fit or b2 ≥ 0 gives `BadFit`: no
 //! measurement is ever made up.
 //!
@@ -315,7 +315,9 @@ pub enum FitFailure {
 /// time τ = t − t̄.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ParabolaFit {
-    /// Mean frame time t̄, s.
+    /// Centre t̄ of the time axis, s: the middle of the observation window for the plain
+    /// fit, the weighted mean frame time for the robust fit (conditioning only; the fitted
+    /// curves do not depend on it).
     pub time_offset: f64,
     /// (a0, a1, a2).
     pub x: [f64; 3],
