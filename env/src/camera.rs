@@ -569,7 +569,10 @@ fn reweight(f: &mut CameraFrames, fit: &ParabolaFit) -> bool {
     f.scratch.clear();
     for i in 0..f.len() {
         let p = fit.position(f.time[i]);
-        let r = (f.x[i] - p[0]).hypot(f.y[i] - p[1]);
+        // √(dx² + dy²) rather than `hypot` (a libm call that took 40 % of a robust
+        // throw): residuals are metres at most, far from overflow.
+        let (dx, dy) = (f.x[i] - p[0], f.y[i] - p[1]);
+        let r = (dx * dx + dy * dy).sqrt();
         f.residual.push(r);
         f.scratch.push(r);
     }
