@@ -24,6 +24,14 @@ fn run(learner: &str, scenario: &Scenario) -> (Vec<EpisodeLog>, Vec<SegmentSumma
     (logs, summarize(&per_seed))
 }
 
+/// Commands outside h_M, over every throw of every seed.
+fn violations(logs: &[EpisodeLog]) -> usize {
+    logs.iter()
+        .flat_map(|l| &l.throws)
+        .filter(|r| r.violation)
+        .count()
+}
+
 fn paper() -> Scenario {
     Scenario::new(ScenarioKind::Paper, NoisePreset::Paper)
 }
@@ -44,12 +52,7 @@ fn virtual_goal_reaches_epsilon_like_the_paper_holds_it_and_never_leaves_the_act
     assert!(s[1].held_fraction_median >= 0.7, "goal 2 held: {:?}", s[1]);
     assert!(s[1].final_error_mm_median <= 5.0, "goal 2: {:?}", s[1]);
     // Not one command outside h_M in any throw of any seed.
-    let violations: usize = logs
-        .iter()
-        .flat_map(|l| &l.throws)
-        .filter(|r| r.violation)
-        .count();
-    assert_eq!(violations, 0);
+    assert_eq!(violations(&logs), 0);
 }
 
 #[test]
@@ -115,12 +118,7 @@ fn nolimits_ablation_stays_inside_on_the_paper_goals_and_leaves_the_region_for_f
     // (0.15, 0.35) stay inside (beta ~ 225 < tau_max/I ~ 243), so the ablation behaves like
     // the full learner there.
     let (logs, s_nolimits) = run("virtual-goal-nolimits", &paper());
-    let violations: usize = logs
-        .iter()
-        .flat_map(|l| &l.throws)
-        .filter(|r| r.violation)
-        .count();
-    assert_eq!(violations, 0);
+    assert_eq!(violations(&logs), 0);
     let (_, s_full) = run("virtual-goal", &paper());
     assert!((s_nolimits[1].final_error_mm_median - s_full[1].final_error_mm_median).abs() < 1.5);
     // For a farther second goal it does leave the region, and saturates more...

@@ -43,13 +43,12 @@
 //! the traced frames gives the reported apex (to rounding).
 
 use nalgebra::{Cholesky, Matrix3, U3, Vector3};
-
-use crate::flight::HermiteSegment;
 use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, StandardNormal};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
 use crate::config::CameraConfig;
+use crate::flight::HermiteSegment;
 
 /// The frames kept during one throw, in a buffer allocated once (its `Clone` keeps the
 /// capacity, so a cloned environment does not allocate in its step either).
@@ -140,10 +139,11 @@ impl CameraFrames {
         self.y.push(y);
     }
 
-    /// Adds `n` frames at the times t₀ + j·`period` (j = 0..n), whose positions are
-    /// `segment` at the offsets τ₀ + j·`period` from its step's start, with the sums in
-    /// closed form (module doc). The caller has checked that they are all in view.
-    pub fn add_run(&mut self, t0: f64, tau0: f64, period: f64, n: usize, segment: &HermiteSegment) {
+    /// Adds `n` frames at the times t₀ + j·`period` (j = 0..n), whose positions are `run`
+    /// at the offsets j·`period` (the flight segment shifted to the first frame), with the
+    /// sums in closed form (module doc). The caller has checked that they are all in view
+    /// ([`Camera::contains_run`]).
+    pub fn add_run(&mut self, t0: f64, period: f64, n: usize, run: &HermiteSegment) {
         let n = n.min(self.limit - self.count);
         if n == 0 {
             return;
@@ -151,11 +151,11 @@ impl CameraFrames {
         if self.store_runs {
             for j in 0..n {
                 let dt = j as f64 * period;
-                let p = segment.position(tau0 + dt);
+                let p = run.position(dt);
                 self.store(t0 + dt, p[0], p[1]);
             }
         }
-        self.sums.add_run(t0, period, n, &segment.shifted(tau0));
+        self.sums.add_run(t0, period, n, run.coefficients());
         self.count += n;
     }
 }
@@ -378,14 +378,13 @@ impl Camera {
         p[0] >= c.fov_x[0] && p[0] <= c.fov_x[1] && p[1] >= c.fov_y[0] && p[1] <= c.fov_y[1]
     }
 
-    /// Whether the path `segment` stays inside the field of view for offsets τ ∈ [τa, τb]:
-    /// per axis the cubic lies within (2|q₂| + 6|q₃|U)·U²/8 of its chord (U = τb − τa,
-    /// q the coefficients at τa), so it suffices that both ends are that far inside.
-    /// `false` means "not sure": the caller then checks frame by frame.
-    pub fn contains_run(&self, segment: &HermiteSegment, tau_a: f64, tau_b: f64) -> bool {
-        let q = segment.shifted(tau_a);
-        let u = tau_b - tau_a;
-        let (a, b) = (segment.position(tau_a), segment.position(tau_b));
+    /// Whether the path `run` (a cubic q in u) stays inside the field of view for
+    /// u ∈ [0, U]: per axis the cubic lies within (2|q₂| + 6|q₃|U)·U²/8 of its chord, so
+    /// it suffices that both ends are that far inside. `false` means "not sure": the
+    /// caller then checks frame by frame.
+    pub fn contains_run(&self, run: &HermiteSegment, u: f64) -> bool {
+        let q = run.coefficients();
+        let (a, b) = (run.position(0.0), run.position(u));
         let c = &self.config;
         let limits = [c.fov_x, c.fov_y];
         (0..2).all(|i| {
@@ -669,7 +668,7 @@ mod tests {
             let seg = flight_segment(vy);
             let mut runs = CameraFrames::with_capacity(64);
             runs.clear(0.17, false);
-            runs.add_run(t0, tau0, 1e-3, n, &seg);
+            runs.add_run(t0, 1e-3, n, &seg.shifted(tau0));
             let mut frames = CameraFrames::with_capacity(64);
             frames.clear(0.17, true);
             for j in 0..n {
@@ -705,14 +704,14 @@ mod tests {
     fn a_run_counts_as_in_view_only_when_every_frame_is() {
         let cam = Camera::new(CameraConfig::default());
         let seg = flight_segment(2.0);
-        assert!(cam.contains_run(&seg, 0.0, 0.039));
+        assert!(cam.contains_run(&seg, 0.039));
         // Lower the field of view's top edge through the run: not sure any more.
         let top = seg.position(0.02)[1];
         let low = Camera::new(CameraConfig {
             fov_y: [-0.1, top - 1e-4],
             ..CameraConfig::default()
         });
-        assert!(!low.contains_run(&seg, 0.0, 0.039));
+        assert!(!low.contains_run(&seg, 0.039));
         // Never a false "inside": sweep the top edge across the run's heights.
         for k in 0..200 {
             let edge = 0.30 + f64::from(k) * 0.0005;
@@ -720,7 +719,7 @@ mod tests {
                 fov_y: [-0.1, edge],
                 ..CameraConfig::default()
             });
-            if cam.contains_run(&seg, 0.0, 0.039) {
+            if cam.contains_run(&seg, 0.039) {
                 for j in 0..40 {
                     assert!(
                         cam.in_view(seg.position(f64::from(j) * 1e-3)),

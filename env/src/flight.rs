@@ -144,9 +144,9 @@ impl HermiteSegment {
         }
     }
 
-    /// The coefficients q of the same cubic in u = τ − τ₀ (Taylor shift): q₀ = p(τ₀),
-    /// q₁ = p′(τ₀), q₂ = p″(τ₀)/2, q₃ = c₃; `[power][axis]`.
-    pub fn shifted(&self, tau0: f64) -> [[f64; 2]; 4] {
+    /// The same cubic with its origin moved to τ₀ (Taylor shift), as a function of
+    /// u = τ − τ₀: q₀ = p(τ₀), q₁ = p′(τ₀), q₂ = p″(τ₀)/2, q₃ = c₃.
+    pub fn shifted(&self, tau0: f64) -> Self {
         let c = &self.coefficients;
         let t = tau0;
         let mut q = [[0.0; 2]; 4];
@@ -156,7 +156,12 @@ impl HermiteSegment {
             q[2][i] = c[2][i] + 3.0 * t * c[3][i];
             q[3][i] = c[3][i];
         }
-        q
+        HermiteSegment { coefficients: q }
+    }
+
+    /// The power-basis coefficients, `[power][axis]`.
+    pub fn coefficients(&self) -> &[[f64; 2]; 4] {
+        &self.coefficients
     }
 
     /// The position at offset τ from the step's start.

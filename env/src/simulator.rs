@@ -524,11 +524,12 @@ impl Simulator {
                 }
             }
             if run_len > 0 {
-                let tau_a = run_start - t;
-                let tau_b = tau_a + (run_len - 1) as f64 * period;
-                if self.camera.contains_run(&segment, tau_a, tau_b) {
-                    self.frames
-                        .add_run(run_start, tau_a, period, run_len, &segment);
+                let run = segment.shifted(run_start - t);
+                if self
+                    .camera
+                    .contains_run(&run, (run_len - 1) as f64 * period)
+                {
+                    self.frames.add_run(run_start, period, run_len, &run);
                 } else {
                     for k in 0..run_len {
                         let t_frame = run_start + k as f64 * period;

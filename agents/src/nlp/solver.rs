@@ -480,20 +480,7 @@ impl SqpSolver {
             };
             fill_p(ws, h);
             ws.q.copy_from_slice(e.g.as_slice());
-            for c in 0..n {
-                for r in 0..me {
-                    ws.set_a(r, c, e.jeq[(r, c)]);
-                }
-                for r in 0..mi {
-                    ws.set_a(me + r, c, e.jin[(r, c)]);
-                }
-            }
-            for r in 0..me {
-                ws.b[r] = -e.ceq[r];
-            }
-            for r in 0..mi {
-                ws.b[me + r] = -e.cin[r];
-            }
+            fill_linearised_constraints(ws, e);
             match ws.solve() {
                 QpStatus::Solved => {
                     return Ok(Step {
@@ -521,22 +508,13 @@ impl SqpSolver {
         ws.q[..n].copy_from_slice(e.g.as_slice());
         ws.q[n..].iter_mut().for_each(|v| *v = nu_elastic);
         ws.clear_a();
-        for c in 0..n {
-            for r in 0..me {
-                ws.set_a(r, c, e.jeq[(r, c)]);
-            }
-            for r in 0..mi {
-                ws.set_a(me + r, c, e.jin[(r, c)]);
-            }
-        }
+        fill_linearised_constraints(ws, e);
         for r in 0..me {
             ws.set_a(r, n + r, -1.0);
             ws.set_a(r, n + me + r, 1.0);
-            ws.b[r] = -e.ceq[r];
         }
         for r in 0..mi {
             ws.set_a(me + r, n + 2 * me + r, -1.0);
-            ws.b[me + r] = -e.cin[r];
         }
         for k in 0..ns {
             ws.set_a(me + mi + k, n + k, -1.0);
@@ -800,6 +778,27 @@ impl SqpSolver {
             elastic_iterations,
             nu,
         ))
+    }
+}
+
+/// The linearised constraints J d ≤/= −c in the QP's first n columns and first
+/// me + mi rows: equality rows, then inequality rows (the elastic QP adds its slack
+/// columns after them).
+fn fill_linearised_constraints(ws: &mut QpWorkspace, e: &Eval) {
+    let (me, mi) = (e.ceq.len(), e.cin.len());
+    for c in 0..e.g.len() {
+        for r in 0..me {
+            ws.set_a(r, c, e.jeq[(r, c)]);
+        }
+        for r in 0..mi {
+            ws.set_a(me + r, c, e.jin[(r, c)]);
+        }
+    }
+    for r in 0..me {
+        ws.b[r] = -e.ceq[r];
+    }
+    for r in 0..mi {
+        ws.b[me + r] = -e.cin[r];
     }
 }
 

@@ -25,6 +25,25 @@ def rust_seed(rng: np.random.Generator) -> int:
     return int(rng.integers(np.iinfo(np.uint64).max, dtype=np.uint64, endpoint=True))
 
 
+Float32Space = spaces.Space[NDArray[np.float32]]
+
+
+def config_and_spaces(toml_text: str) -> tuple[dict[str, Any], Float32Space, Float32Space]:
+    """The parsed configuration and one environment's observation and action spaces
+    (float32 boxes: the observation's finite bounds from the config, actions in [-1, 1]^3)."""
+    config = parse_toml(toml_text)
+    low, high = observation_bounds(config)
+    observation_space = spaces.Box(low, high, dtype=np.float32)
+    action_space = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
+    return config, observation_space, action_space
+
+
+def check_render_mode(render_mode: str | None) -> None:
+    """Raises `InvalidConfigError` unless `render_mode` is None or 'rgb_array'."""
+    if render_mode is not None and render_mode != "rgb_array":
+        raise InvalidConfigError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+
+
 def as_action(action: Any, shape: tuple[int, ...]) -> NDArray[np.float64]:
     """``action`` as a C-contiguous float64 array of ``shape``, or InvalidActionError."""
     try:
@@ -166,10 +185,7 @@ class ThrowEnv(gym.Env[ObsArray, NDArray[np.float32]]):
         render_width: int = 600,
         render_height: int = 400,
     ) -> None:
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise InvalidConfigError(
-                f"render_mode must be None or 'rgb_array', got {render_mode!r}"
-            )
+        check_render_mode(render_mode)
         if render_mode == "rgb_array":
             record_trace = True
         self.render_mode = render_mode
@@ -188,10 +204,8 @@ class ThrowEnv(gym.Env[ObsArray, NDArray[np.float32]]):
         )
         self._env = _native.ThrowEnv(toml_text)
         #: The complete configuration (the Rust ``EnvConfig``) as a dict.
-        self.config: dict[str, Any] = parse_toml(toml_text)
-        low, high = observation_bounds(self.config)
-        self.observation_space = spaces.Box(low, high, dtype=np.float32)
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
+        self.config: dict[str, Any]
+        self.config, self.observation_space, self.action_space = config_and_spaces(toml_text)
         self._rust_seeded = False
 
     @property

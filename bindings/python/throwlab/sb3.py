@@ -25,12 +25,11 @@ from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
-from gymnasium import spaces
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn
 
-from ._config import GoalsArg, build_config, observation_bounds, parse_toml
+from ._config import GoalsArg, build_config
 from ._native import OBS_DIM
-from .env import as_action, rust_seed
+from .env import as_action, config_and_spaces, rust_seed
 from .vector import _native_vec, native_seeds
 
 __all__ = ["ThrowVecEnv"]
@@ -69,11 +68,9 @@ class ThrowVecEnv(VecEnv):
             config_file=config_file,
         )
         self._native = _native_vec(toml_text, num_envs, False)
-        self.config: dict[str, Any] = parse_toml(toml_text)
+        self.config: dict[str, Any]
+        self.config, observation_space, action_space = config_and_spaces(toml_text)
         self.render_mode: str | None = None
-        low, high = observation_bounds(self.config)
-        observation_space = spaces.Box(low, high, dtype=np.float32)
-        action_space = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
         n = int(num_envs)
         self._obs = np.zeros((n, OBS_DIM), dtype=np.float32)
         self._rewards = np.zeros(n, dtype=np.float64)

@@ -8,16 +8,15 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
 from . import _native
-from ._config import GoalsArg, build_config, observation_bounds, parse_toml
+from ._config import GoalsArg, build_config
 from ._native import InvalidConfigError
-from .env import as_action, rust_seed
+from .env import as_action, check_render_mode, config_and_spaces, rust_seed
 
 __all__ = ["ThrowVectorEnv", "native_seeds"]
 
@@ -91,10 +90,7 @@ class ThrowVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], NDArray
         render_width: int = 600,
         render_height: int = 400,
     ) -> None:
-        if render_mode is not None and render_mode != "rgb_array":
-            raise InvalidConfigError(
-                f"render_mode must be None or 'rgb_array', got {render_mode!r}"
-            )
+        check_render_mode(render_mode)
         if render_mode == "rgb_array":
             record_trace = True
         toml_text = build_config(
@@ -114,10 +110,10 @@ class ThrowVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], NDArray
         self.render_width = int(render_width)
         self.render_height = int(render_height)
         self.copy = copy
-        self.config: dict[str, Any] = parse_toml(toml_text)
-        low, high = observation_bounds(self.config)
-        self.single_observation_space = spaces.Box(low, high, dtype=np.float32)
-        self.single_action_space = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
+        self.config: dict[str, Any]
+        self.config, self.single_observation_space, self.single_action_space = (
+            config_and_spaces(toml_text)
+        )
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         n = self.num_envs
