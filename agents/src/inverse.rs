@@ -55,6 +55,8 @@ use crate::nlp::{
 };
 use nalgebra::{DMatrix, SVector};
 use num_dual::{Dual2SVec64, DualNum, DualSVec64, gradient, hessian, jacobian};
+use rand::{RngCore, SeedableRng};
+use rand_xoshiro::SplitMix64;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::FRAC_PI_2;
 
@@ -583,21 +585,9 @@ pub struct InverseInstance {
     pub solve_time_us: f64,
 }
 
-/// SplitMix64, a small deterministic generator for [`benchmark_instances`].
-struct SplitMix(u64);
-
-impl SplitMix {
-    fn next_f64(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next_f64()
-    }
+/// A uniform draw in [lo, hi) from the 53 high bits of a SplitMix64 output.
+fn uniform(rng: &mut SplitMix64, lo: f64, hi: f64) -> f64 {
+    lo + (hi - lo) * ((rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
 }
 
 /// `count` realistic warm-started instances of eq. 19 with our solutions, deterministic
@@ -607,7 +597,7 @@ impl SplitMix {
 /// fifth instance drops the actuator-limit rows (the paper's ablation), still warm from
 /// the cold command with limits. The paper's weights and the default model are used.
 pub fn benchmark_instances(count: usize, seed: u64) -> Vec<InverseInstance> {
-    let mut rng = SplitMix(seed ^ 0x5EED_0019);
+    let mut rng = SplitMix64::seed_from_u64(seed ^ 0x5EED_0019);
     let with = InverseSettings::default();
     let without = InverseSettings {
         with_actuator_limits: false,
@@ -616,10 +606,10 @@ pub fn benchmark_instances(count: usize, seed: u64) -> Vec<InverseInstance> {
     let mut cold_solver = InverseSolver::new(with.clone()).expect("default settings are valid");
     let mut out = Vec::with_capacity(count);
     for k in 0..count {
-        let base = [rng.uniform(0.10, 0.35), rng.uniform(0.30, 0.42)];
+        let base = [uniform(&mut rng, 0.10, 0.35), uniform(&mut rng, 0.30, 0.42)];
         let goal = [
-            base[0] + rng.uniform(-0.008, 0.008),
-            base[1] + rng.uniform(-0.008, 0.008),
+            base[0] + uniform(&mut rng, -0.008, 0.008),
+            base[1] + uniform(&mut rng, -0.008, 0.008),
         ];
         let settings = if k % 5 == 4 { &without } else { &with };
         let mut solver = InverseSolver::new(settings.clone()).expect("default settings");

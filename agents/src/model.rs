@@ -18,7 +18,8 @@
 
 use num_dual::DualNum;
 use serde::{Deserialize, Serialize};
-use std::f64::consts::{FRAC_PI_2, PI};
+use std::f64::consts::FRAC_PI_2;
+use throwlab_env::{ActuatorLimits, SimConfig};
 
 /// Error returned by [`ModelParams::validate`].
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -37,34 +38,30 @@ pub enum ModelError {
     BadFriction(f64),
 }
 
-/// Parameters of the throwing model. `Default` is the paper's robot [paper, §IV-B].
+/// Parameters of the throwing model: the nominal robot a model-based learner believes in.
+/// `Default` is [`ModelParams::nominal`] of the default [`SimConfig`], the paper's robot
+/// [paper, §IV-B]: every value is the simulator's, written once in `throwlab_env::config`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct ModelParams {
-    /// Arm radius `l` (m): distance from the joint axis to the object. Default 0.3 [paper].
+    /// Arm radius `l` (m): distance from the joint axis to the object (`arm.radius`).
     pub l: f64,
-    /// Gravitational acceleration `g` (m/s²). Default 9.81.
+    /// Gravitational acceleration `g` (m/s²) (`gravity`).
     pub g: f64,
-    /// Nominal friction coefficient `μ` between object and arm wall (–). Default 0.3 [ours].
+    /// Nominal friction coefficient `μ` between object and arm wall (–)
+    /// (`friction.mu_nominal`).
     pub mu: f64,
-    /// Maximum motor torque `τmax` (N m). Default 18 [paper].
+    /// Maximum motor torque `τmax` (N m) (`motor.torque_max`).
     pub tau_max: f64,
-    /// Maximum motor speed `θ̇max` (rad/s). Default 4π [paper].
+    /// Maximum motor speed `θ̇max` (rad/s) (`motor.speed_max`).
     pub theta_dot_max: f64,
-    /// Total moment of inertia `I` of arm and rotor (kg m²). Default 0.074 [paper].
+    /// Total moment of inertia `I` of arm and rotor (kg m²) (`arm.inertia`).
     pub inertia: f64,
 }
 
 impl Default for ModelParams {
     fn default() -> Self {
-        Self {
-            l: 0.3,
-            g: 9.81,
-            mu: 0.3,
-            tau_max: 18.0,
-            theta_dot_max: 4.0 * PI,
-            inertia: 0.074,
-        }
+        Self::nominal(&SimConfig::default())
     }
 }
 
@@ -118,9 +115,34 @@ impl ModelParams {
         Ok(())
     }
 
+    /// The model of the robot `config` describes, with its nominal values: the arm
+    /// radius, gravity, nominal μ, motor limits and inertia. What the paper's model leaves
+    /// out (servo, gravity load, joint friction, drag, the object's offset) is the
+    /// reality gap the learners must learn.
+    pub fn nominal(config: &SimConfig) -> Self {
+        let limits = config.actuator_limits();
+        Self {
+            l: config.arm.radius,
+            g: config.gravity,
+            mu: config.friction.mu_nominal,
+            tau_max: limits.torque_max,
+            theta_dot_max: limits.speed_max,
+            inertia: limits.inertia,
+        }
+    }
+
+    /// The actuator region's limits τmax, θ̇max, I [eq. 12, 14].
+    pub fn actuator_limits(&self) -> ActuatorLimits {
+        ActuatorLimits {
+            torque_max: self.tau_max,
+            speed_max: self.theta_dot_max,
+            inertia: self.inertia,
+        }
+    }
+
     /// Largest admissible initial acceleration `τmax / I` (rad/s²) [eq. 12].
     pub fn beta_max(&self) -> f64 {
-        self.tau_max / self.inertia
+        self.actuator_limits().beta_max()
     }
 
     /// Throwing condition h_T along the command `(α, β, θs)` at time `t` (m/s²) [eq. 10].
@@ -271,7 +293,7 @@ pub fn actuator_rows<D: DualNum<Primitive = f64>>(
     rows.push(-beta.clone() + m.beta_min);
     if with_actuator_limits {
         rows.push(beta.clone() - p.beta_max());
-        rows.push(alpha.clone() + beta.clone() * (p.tau_max / (2.0 * p.theta_dot_max * p.inertia)));
+        rows.push(alpha.clone() + beta.clone() * p.actuator_limits().speed_row_slope());
     }
     rows.push(theta_s.clone() + m.theta_s_margin);
     rows.push(-theta_s.clone() + (-FRAC_PI_2 + m.theta_s_margin));

@@ -14,6 +14,7 @@ use std::str::FromStr;
 use serde::{Deserialize, Serialize};
 
 use crate::error::ConfigError;
+use crate::trajectory::ActuatorLimits;
 
 /// Named noise presets (SPEC §2 and §8), selectable everywhere a config is built.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
@@ -436,6 +437,16 @@ impl Default for SimConfig {
 }
 
 impl SimConfig {
+    /// The actuator region h_M of this robot (SPEC §9): its motor's τmax, θ̇max and the
+    /// arm's inertia I.
+    pub fn actuator_limits(&self) -> ActuatorLimits {
+        ActuatorLimits {
+            torque_max: self.motor.torque_max,
+            speed_max: self.motor.speed_max,
+            inertia: self.arm.inertia,
+        }
+    }
+
     /// The configuration of a named preset.
     pub fn preset(preset: NoisePreset) -> SimConfig {
         let mut c = SimConfig::default();

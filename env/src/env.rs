@@ -58,7 +58,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::{NoisePreset, SimConfig, invalid, positive, range};
 use crate::error::{ActionError, ConfigError, EnvError};
-use crate::goals::GoalSchedule;
+use crate::goals::{GOAL_TOLERANCE, GoalSchedule, PAPER_THROWS};
 use crate::report::{ThrowReport, ThrowStatus, ThrowTrace};
 use crate::simulator::Simulator;
 use crate::trajectory::ArmCommand;
@@ -181,11 +181,11 @@ pub struct EnvConfig {
     pub sim: SimConfig,
     /// Goals per throw. Default: the paper's switch.
     pub goals: GoalSchedule,
-    /// Throws per episode (truncation), ≥ 1. Default 32 [paper: 32 throws].
+    /// Throws per episode (truncation), ≥ 1. Default [`PAPER_THROWS`] = 32 [paper].
     pub max_throws: u32,
     /// End the episode on the first throw with ‖e‖ ≤ `success_tolerance`. Default false.
     pub terminate_on_success: bool,
-    /// Goal tolerance ε, m. Default 0.005 [paper].
+    /// Goal tolerance ε, m. Default [`GOAL_TOLERANCE`] = 0.005 [paper].
     pub success_tolerance: f64,
     /// Box of the normalised action.
     pub action_box: ActionBox,
@@ -206,9 +206,9 @@ impl EnvConfig {
             preset,
             sim: SimConfig::preset(preset),
             goals: GoalSchedule::paper(),
-            max_throws: 32,
+            max_throws: PAPER_THROWS,
             terminate_on_success: false,
-            success_tolerance: 0.005,
+            success_tolerance: GOAL_TOLERANCE,
             action_box: ActionBox::default(),
             record_trace: false,
         }
@@ -468,11 +468,6 @@ impl ThrowEnv {
     /// The configuration.
     pub fn config(&self) -> &EnvConfig {
         &self.config
-    }
-
-    /// The simulator (for analysis; learners use the observation and report only).
-    pub fn simulator(&self) -> &Simulator {
-        &self.sim
     }
 
     /// The last throw's trace, when `record_trace` is set.

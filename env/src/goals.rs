@@ -11,6 +11,37 @@ pub const PAPER_FIRST_GOAL: [f64; 2] = [0.10, 0.30];
 pub const PAPER_SECOND_GOAL: [f64; 2] = [0.15, 0.35];
 /// The paper's switch: throw 18 (1-based) is the first aimed at the second goal.
 pub const PAPER_SWITCH_THROW: u32 = 18;
+/// Throws of the paper's experiment [paper, Sec. IV-A, Fig. 9].
+pub const PAPER_THROWS: u32 = 32;
+/// The goal tolerance ε: a throw within it hits the goal, m [paper, Sec. IV-A].
+pub const GOAL_TOLERANCE: f64 = 0.005;
+
+/// A named run of consecutive throws of an episode that aim at one goal (or one phase of a
+/// scenario), the unit the metrics of SPEC §11 are counted over.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct GoalSegment {
+    /// Segment name, e.g. `goal-1`.
+    pub name: &'static str,
+    /// Index of its first throw, 0-based.
+    pub start: u32,
+    /// Number of throws.
+    pub len: u32,
+}
+
+/// The paper's experiment as segments: `goal-1` (throws 1–17) and `goal-2` (18–32), from
+/// [`PAPER_SWITCH_THROW`] and [`PAPER_THROWS`].
+pub const PAPER_SEGMENTS: [GoalSegment; 2] = [
+    GoalSegment {
+        name: "goal-1",
+        start: 0,
+        len: PAPER_SWITCH_THROW - 1,
+    },
+    GoalSegment {
+        name: "goal-2",
+        start: PAPER_SWITCH_THROW - 1,
+        len: PAPER_THROWS - (PAPER_SWITCH_THROW - 1),
+    },
+];
 
 /// The standard goal region G = [0.10, 0.35] × [0.30, 0.42] m (SPEC §7). Every goal in it
 /// is reachable by the nominal model inside the actuator region (checked on a grid in

@@ -68,10 +68,13 @@ pub use env::{
     ACTION_DIM, ActionBox, EnvConfig, NO_MEASUREMENT_REWARD, OBS_DIM, Observation, Step, ThrowEnv,
 };
 pub use error::{ActionError, ConfigError, EnvError};
-pub use goals::{GoalRegion, GoalSchedule, STANDARD_GOAL_REGION};
+pub use goals::{
+    GOAL_TOLERANCE, GoalRegion, GoalSchedule, GoalSegment, PAPER_SEGMENTS, PAPER_SWITCH_THROW,
+    PAPER_THROWS, STANDARD_GOAL_REGION,
+};
 pub use release::ReleaseState;
 pub use render::{RenderError, render_rgb, render_svg};
 pub use report::{ThrowReport, ThrowStatus, ThrowTrace};
 pub use simulator::{Simulator, ThrowDisturbance};
-pub use trajectory::ArmCommand;
+pub use trajectory::{ActuatorLimits, ArmCommand};
 pub use vector::{VecThrowEnv, derive_seed};

@@ -67,6 +67,125 @@ impl ContactForces {
     }
 }
 
+/// What a [`ContactWatch`] sees at one instant while the object is on the arm.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ContactCheck {
+    /// h > 0, w ≥ 0 and the arm inside its stops: the object stays.
+    OnArm,
+    /// h ≤ 0: the throwing condition holds; the release instant is the first root of h
+    /// before this instant ([`locate_first_root`]), where [`ContactWatch::leave`] decides
+    /// between a release and a slip.
+    ThrowingCondition,
+    /// w < 0 with h > 0: the wall no longer holds the object, which slides off (SPEC §5).
+    Slipped,
+    /// The arm reached a hard stop with the object on it (SPEC §5).
+    JointLimit,
+}
+
+/// How the object's time on the arm ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ContactOutcome {
+    /// The object left the arm at the first root of h with w ≥ 0: a throw.
+    Released(ReleaseState),
+    /// The wall force was negative where the object left: `Slipped`.
+    Slipped,
+    /// The arm hit a hard stop first: `JointLimit`.
+    JointLimit,
+}
+
+/// The contact of one throw: the object at (r_c, h_c) with this throw's μ, and the
+/// joint's hard stops. Both arm paths (the PD servo and the `ideal` arm) ask it the same
+/// questions in the same order, so the release condition lives here only.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactWatch {
+    /// Object centre r_c along the arm from the axis, m.
+    pub center_radius: f64,
+    /// Object centre h_c above the arm surface, m.
+    pub center_height: f64,
+    /// This throw's wall friction coefficient μ.
+    pub friction_coefficient: f64,
+    /// Gravitational acceleration g, m/s².
+    pub gravity: f64,
+    /// Lower hard stop of the joint, rad.
+    pub lower_stop: f64,
+    /// Upper hard stop of the joint, rad.
+    pub upper_stop: f64,
+}
+
+impl ContactWatch {
+    /// n and w for the arm's angle (as sin, cos), speed and acceleration.
+    #[inline]
+    pub fn forces(&self, sin: f64, cos: f64, velocity: f64, acceleration: f64) -> ContactForces {
+        ContactForces::new(
+            sin,
+            cos,
+            velocity,
+            acceleration,
+            self.center_radius,
+            self.center_height,
+            self.gravity,
+        )
+    }
+
+    /// The throwing condition h = n + μ w [paper, eq. 10], m/s².
+    #[inline]
+    pub fn condition(&self, sin: f64, cos: f64, velocity: f64, acceleration: f64) -> f64 {
+        self.forces(sin, cos, velocity, acceleration)
+            .throwing_condition(self.friction_coefficient)
+    }
+
+    /// Checks one instant, in the order of SPEC §5: the throwing condition first (a
+    /// release inside the step wins over a slip at its end), then the wall, then the stops.
+    /// Returns the check and h at this instant.
+    #[inline]
+    pub fn check(
+        &self,
+        angle: f64,
+        sin: f64,
+        cos: f64,
+        velocity: f64,
+        acceleration: f64,
+    ) -> (ContactCheck, f64) {
+        let f = self.forces(sin, cos, velocity, acceleration);
+        let h = f.throwing_condition(self.friction_coefficient);
+        let check = if h <= 0.0 {
+            ContactCheck::ThrowingCondition
+        } else if f.wall < 0.0 {
+            ContactCheck::Slipped
+        } else if angle <= self.lower_stop || angle >= self.upper_stop {
+            ContactCheck::JointLimit
+        } else {
+            ContactCheck::OnArm
+        };
+        (check, h)
+    }
+
+    /// The object leaves the arm at `time` with the arm's state there (the angle also as
+    /// its sin and cos): released with its point's position and velocity, or slipped when
+    /// the wall pulls (w < 0).
+    pub fn leave(
+        &self,
+        time: f64,
+        angle: f64,
+        (sin, cos): (f64, f64),
+        velocity: f64,
+        acceleration: f64,
+    ) -> ContactOutcome {
+        if self.forces(sin, cos, velocity, acceleration).wall < 0.0 {
+            ContactOutcome::Slipped
+        } else {
+            ContactOutcome::Released(ReleaseState::new(
+                time,
+                angle,
+                velocity,
+                acceleration,
+                self.center_radius,
+                self.center_height,
+            ))
+        }
+    }
+}
+
 /// The arm and object at the release instant.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct ReleaseState {

@@ -19,7 +19,7 @@ use crate::camera::{Camera, CameraFrames, FitFailure};
 use crate::config::SimConfig;
 use crate::error::ConfigError;
 use crate::flight::{Ballistics, BodyState, HermiteSegment};
-use crate::release::{ContactForces, ReleaseState, locate_first_root};
+use crate::release::{ContactCheck, ContactOutcome, ContactWatch, ReleaseState, locate_first_root};
 use crate::report::{ThrowReport, ThrowStatus, ThrowTrace};
 use crate::servo::{MotorEnvelope, PdServo};
 use crate::trajectory::ArmCommand;
@@ -52,6 +52,17 @@ struct ArmPhase {
     failure: Option<ThrowStatus>,
     max_tracking_error: f64,
     saturated_ticks: u32,
+}
+
+impl ArmPhase {
+    /// Records how the object's time on the arm ended.
+    fn record(&mut self, outcome: ContactOutcome) {
+        match outcome {
+            ContactOutcome::Released(release) => self.release = Some(release),
+            ContactOutcome::Slipped => self.failure = Some(ThrowStatus::Slipped),
+            ContactOutcome::JointLimit => self.failure = Some(ThrowStatus::JointLimit),
+        }
+    }
 }
 
 /// The simulated robot, camera and object. See the module doc for the phases.
@@ -113,13 +124,10 @@ impl Simulator {
         }
     }
 
-    /// Whether `command` lies outside the actuator region of the nominal model:
-    /// β > τmax/I [paper, eq. 12] or α + τmax β/(2 θ̇max I) > 0 [paper, eq. 14].
+    /// Whether `command` lies outside the actuator region h_M of the nominal robot
+    /// ([`ActuatorLimits`](crate::ActuatorLimits), paper eq. 12 and 14).
     pub fn outside_actuator_region(&self, command: &ArmCommand) -> bool {
-        let i = self.config.arm.inertia;
-        let tau = self.config.motor.torque_max;
-        let vmax = self.config.motor.speed_max;
-        command.beta > tau / i || command.alpha + tau * command.beta / (2.0 * vmax * i) > 0.0
+        !self.config.actuator_limits().admits(command)
     }
 
     /// Throws once. `command` must be valid ([`ArmCommand::validate`]); the env checks it.
@@ -173,8 +181,22 @@ impl Simulator {
         report
     }
 
-    /// The arm under the PD servo, with torque limits, until the release (or a failure);
-    /// with a trace, on to the end of the command.
+    /// The contact of this throw: the object where `d` put it, with its μ.
+    fn contact_watch(&self, d: &ThrowDisturbance) -> ContactWatch {
+        ContactWatch {
+            center_radius: d.center_radius,
+            center_height: d.center_height,
+            friction_coefficient: d.friction_coefficient,
+            gravity: self.config.gravity,
+            lower_stop: self.config.arm.lower_stop,
+            upper_stop: self.config.arm.upper_stop,
+        }
+    }
+
+    /// The arm under the PD servo, with torque limits, until the release (or a failure, or
+    /// the end of the command). With a trace the arm is drawn on for
+    /// [`TRACE_SETTLE_TIME`] after the command, observed only: nothing after the command's
+    /// end changes the throw (SPEC §5: no release before 2 t_stop is `NoRelease`).
     fn arm_servo(
         &self,
         command: &ArmCommand,
@@ -182,13 +204,8 @@ impl Simulator {
         mut trace: Option<&mut ThrowTrace>,
     ) -> ArmPhase {
         let c = &self.config;
-        let (rc, hc, mu, g) = (
-            d.center_radius,
-            d.center_height,
-            d.friction_coefficient,
-            c.gravity,
-        );
-        let mut dynamics = ArmDynamics::loaded(c, rc, hc);
+        let watch = self.contact_watch(d);
+        let mut dynamics = ArmDynamics::loaded(c, d.center_radius, d.center_height);
         let unloaded = ArmDynamics::unloaded(c);
         let mut servo = PdServo::new(&c.servo);
         // Before the command the arm rests at θs, sagged under the PD hold of gravity.
@@ -214,7 +231,6 @@ impl Simulator {
             command_ticks
         };
         let tol = c.integrator.release_time_tolerance;
-        let (lower, upper) = (c.arm.lower_stop, c.arm.upper_stop);
 
         let mut out = ArmPhase {
             release: None,
@@ -222,16 +238,24 @@ impl Simulator {
             max_tracking_error: 0.0,
             saturated_ticks: 0,
         };
-        let mut on_arm = true;
+        // `watching`: the object is on the arm and the throw is undecided; release
+        // detection and the on-arm accounting are live. It ends at the release, a failure
+        // or the end of the command.
+        let mut watching = true;
         // θ̈ at the end of the last tick and the torque it was computed with.
         let mut carried: Option<(f64, f64)> = None;
         let (mut sin, mut cos) = state.angle.sin_cos();
         for k in 0..total_ticks {
+            if k == command_ticks {
+                // The command ended with the object on the arm (`NoRelease`); a trace goes
+                // on drawing the arm with the object still on it.
+                watching = false;
+            }
             let t = k as f64 * period;
             let desired = command.desired_with_stop_time(t, t_stop);
             let requested = servo.tick(&desired, state.angle);
             let (torque, clipped) = self.envelope.clip(requested, state.velocity);
-            if on_arm {
+            if watching {
                 out.saturated_ticks += u32::from(clipped);
                 let err = (desired.angle - state.angle).abs();
                 out.max_tracking_error = out.max_tracking_error.max(err);
@@ -243,7 +267,7 @@ impl Simulator {
             // boundaries, so the acceleration does too): θ̈ is linear in τ, so it is the end
             // of the last tick's θ̈ plus the torque step over the inertia.
             let mut a0 = match carried {
-                Some((a_end, old_torque)) if on_arm => {
+                Some((a_end, old_torque)) if watching => {
                     dynamics.with_torque_step(a_end, old_torque, torque)
                 }
                 _ => dynamics.acceleration_with(state, torque, sin, cos),
@@ -252,17 +276,16 @@ impl Simulator {
                 let t0 = t + f64::from(j) * h;
                 // Within a tick the start of a substep is the end of the last one, which
                 // was checked; only the torque change at the tick boundary needs a check.
-                if on_arm && j == 0 {
-                    let f0 = ContactForces::new(sin, cos, state.velocity, a0, rc, hc, g);
-                    if f0.throwing_condition(mu) <= 0.0 || f0.wall < 0.0 {
+                if watching && j == 0 {
+                    let (check, _) = watch.check(state.angle, sin, cos, state.velocity, a0);
+                    if matches!(
+                        check,
+                        ContactCheck::ThrowingCondition | ContactCheck::Slipped
+                    ) {
                         // Released (or slipped) exactly at the substep's start.
-                        let r = ReleaseState::new(t0, state.angle, state.velocity, a0, rc, hc);
-                        if f0.wall < 0.0 {
-                            out.failure = Some(ThrowStatus::Slipped);
-                        } else {
-                            out.release = Some(r);
-                        }
-                        on_arm = false;
+                        let left = watch.leave(t0, state.angle, (sin, cos), state.velocity, a0);
+                        out.record(left);
+                        watching = false;
                         if trace.is_none() {
                             return out;
                         }
@@ -273,69 +296,60 @@ impl Simulator {
                 let (next, s1, c1) = dynamics.rk4_step_trig(state, sin, cos, a0, torque, h);
                 let a1 = dynamics.acceleration_with(next, torque, s1, c1);
                 if !(next.angle.is_finite() && next.velocity.is_finite() && a1.is_finite()) {
-                    if on_arm {
+                    if watching {
                         out.failure = Some(ThrowStatus::NumericalFault);
                     }
                     return out;
                 }
-                if on_arm {
-                    let f1 = ContactForces::new(s1, c1, next.velocity, a1, rc, hc, g);
-                    let h1 = f1.throwing_condition(mu);
-                    if h1 <= 0.0 {
-                        let f0 = ContactForces::new(sin, cos, state.velocity, a0, rc, hc, g);
-                        let h0 = f0.throwing_condition(mu);
-                        let at = |tau: f64| {
-                            let s = dynamics.rk4_step(state, a0, torque, tau);
-                            let a = dynamics.acceleration(s, torque);
-                            (s, a)
-                        };
-                        let tau = locate_first_root(
-                            |tau| {
-                                let (s, a) = at(tau);
-                                let (si, co) = s.angle.sin_cos();
-                                ContactForces::new(si, co, s.velocity, a, rc, hc, g)
-                                    .throwing_condition(mu)
-                            },
-                            0.0,
-                            h,
-                            h0,
-                            h1,
-                            tol,
-                        );
-                        let (s, a) = at(tau);
-                        let (si, co) = s.angle.sin_cos();
-                        let wall = ContactForces::new(si, co, s.velocity, a, rc, hc, g).wall;
-                        if wall < 0.0 {
-                            out.failure = Some(ThrowStatus::Slipped);
-                        } else {
-                            out.release =
-                                Some(ReleaseState::new(t0 + tau, s.angle, s.velocity, a, rc, hc));
+                if watching {
+                    let (check, h1) = watch.check(next.angle, s1, c1, next.velocity, a1);
+                    let left = match check {
+                        ContactCheck::OnArm => None,
+                        ContactCheck::ThrowingCondition => {
+                            let h0 = watch.condition(sin, cos, state.velocity, a0);
+                            let at = |tau: f64| {
+                                let s = dynamics.rk4_step(state, a0, torque, tau);
+                                let a = dynamics.acceleration(s, torque);
+                                (s, a)
+                            };
+                            let tau = locate_first_root(
+                                |tau| {
+                                    let (s, a) = at(tau);
+                                    let (si, co) = s.angle.sin_cos();
+                                    watch.condition(si, co, s.velocity, a)
+                                },
+                                0.0,
+                                h,
+                                h0,
+                                h1,
+                                tol,
+                            );
+                            let (s, a) = at(tau);
+                            Some(watch.leave(t0 + tau, s.angle, s.angle.sin_cos(), s.velocity, a))
                         }
-                        on_arm = false;
+                        ContactCheck::Slipped => Some(ContactOutcome::Slipped),
+                        ContactCheck::JointLimit => {
+                            out.failure = Some(ThrowStatus::JointLimit);
+                            return out;
+                        }
+                    };
+                    if let Some(left) = left {
+                        out.record(left);
+                        watching = false;
                         if trace.is_none() {
                             return out;
                         }
                         dynamics = unloaded;
-                    } else if f1.wall < 0.0 {
-                        out.failure = Some(ThrowStatus::Slipped);
-                        on_arm = false;
-                        if trace.is_none() {
-                            return out;
-                        }
-                        dynamics = unloaded;
-                    } else if next.angle <= lower || next.angle >= upper {
-                        out.failure = Some(ThrowStatus::JointLimit);
-                        return out;
                     }
                 }
-                if next.angle <= lower || next.angle >= upper {
-                    // Traced arm after the release: stop at the hard stop.
+                if next.angle <= c.arm.lower_stop || next.angle >= c.arm.upper_stop {
+                    // Traced arm after the release (or the command): stop at the hard stop.
                     return out;
                 }
                 state = next;
                 sin = s1;
                 cos = c1;
-                a0 = if on_arm {
+                a0 = if watching {
                     a1
                 } else {
                     dynamics.acceleration_with(state, torque, sin, cos)
@@ -354,20 +368,9 @@ impl Simulator {
         trace: Option<&mut ThrowTrace>,
     ) -> ArmPhase {
         let c = &self.config;
-        let (rc, hc, mu, g) = (
-            d.center_radius,
-            d.center_height,
-            d.friction_coefficient,
-            c.gravity,
-        );
-        let h_of = |t: f64| {
-            let s = command.desired(t);
-            let (si, co) = s.angle.sin_cos();
-            ContactForces::new(si, co, s.velocity, s.acceleration, rc, hc, g)
-        };
+        let watch = self.contact_watch(d);
         let period = c.servo.control_period;
-        let n_sub = c.integrator.arm_substeps;
-        let h = period / f64::from(n_sub);
+        let h = period / f64::from(c.integrator.arm_substeps);
         let t_end = 2.0 * command.stop_time();
         let steps = (t_end / h).ceil() as usize;
         let mut out = ArmPhase {
@@ -384,60 +387,57 @@ impl Simulator {
                 tr.push_tick(t, s.angle, s.angle, s.velocity, f64::NAN);
             }
         }
-        // The object leaves at t: released, or slipped if the wall no longer holds it.
-        let leave_at = |out: &mut ArmPhase, t: f64| {
-            if h_of(t).wall < 0.0 {
-                out.failure = Some(ThrowStatus::Slipped);
-            } else {
-                let s = command.desired(t);
-                out.release = Some(ReleaseState::new(
-                    t,
-                    s.angle,
-                    s.velocity,
-                    s.acceleration,
-                    rc,
-                    hc,
-                ));
-            }
+        let check_at = |t: f64| {
+            let s = command.desired(t);
+            let (si, co) = s.angle.sin_cos();
+            watch.check(s.angle, si, co, s.velocity, s.acceleration)
         };
-        let mut f_prev = h_of(0.0);
-        let mut h_prev = f_prev.throwing_condition(mu);
+        let leave_at = |t: f64| {
+            let s = command.desired(t);
+            watch.leave(t, s.angle, s.angle.sin_cos(), s.velocity, s.acceleration)
+        };
+        let (first, mut h_prev) = check_at(0.0);
+        if matches!(
+            first,
+            ContactCheck::ThrowingCondition | ContactCheck::Slipped
+        ) {
+            // The condition holds at t = 0 already: released (or slipped) at once.
+            out.record(leave_at(0.0));
+            return out;
+        }
         let mut t_prev = 0.0;
         for k in 1..=steps {
-            if h_prev <= 0.0 || f_prev.wall < 0.0 {
-                break;
-            }
             let t = (k as f64 * h).min(t_end);
-            let f = h_of(t);
-            let hv = f.throwing_condition(mu);
-            let s = command.desired(t);
-            if hv <= 0.0 {
-                let tr = locate_first_root(
-                    |t| h_of(t).throwing_condition(mu),
-                    t_prev,
-                    t,
-                    h_prev,
-                    hv,
-                    c.integrator.release_time_tolerance,
-                );
-                leave_at(&mut out, tr);
-                return out;
+            let (check, hv) = check_at(t);
+            match check {
+                ContactCheck::OnArm => {}
+                ContactCheck::ThrowingCondition => {
+                    let tr = locate_first_root(
+                        |t| {
+                            let s = command.desired(t);
+                            let (si, co) = s.angle.sin_cos();
+                            watch.condition(si, co, s.velocity, s.acceleration)
+                        },
+                        t_prev,
+                        t,
+                        h_prev,
+                        hv,
+                        c.integrator.release_time_tolerance,
+                    );
+                    out.record(leave_at(tr));
+                    return out;
+                }
+                ContactCheck::Slipped => {
+                    out.record(ContactOutcome::Slipped);
+                    return out;
+                }
+                ContactCheck::JointLimit => {
+                    out.record(ContactOutcome::JointLimit);
+                    return out;
+                }
             }
-            if f.wall < 0.0 {
-                out.failure = Some(ThrowStatus::Slipped);
-                return out;
-            }
-            if s.angle <= c.arm.lower_stop || s.angle >= c.arm.upper_stop {
-                out.failure = Some(ThrowStatus::JointLimit);
-                return out;
-            }
-            f_prev = f;
             h_prev = hv;
             t_prev = t;
-        }
-        if h_prev <= 0.0 || f_prev.wall < 0.0 {
-            // Condition held at t = 0 already: released (or slipped) at once.
-            leave_at(&mut out, t_prev);
         }
         out
     }
@@ -454,19 +454,13 @@ impl Simulator {
         let c = &self.config;
         let cam = c.camera;
         let ball = Ballistics::new(c.gravity, self.drag, d.wind);
-        let period = cam.frame_period;
-        let phase = if cam.release_aligned {
-            release.time + cam.start_delay
-        } else {
-            d.camera_phase
-        };
         let t_release = release.time;
+        let mut clock = self.camera.frame_clock(t_release, d.camera_phase);
+        let period = clock.period();
         let window_end = t_release + cam.start_delay + cam.window;
         let t_max = t_release + c.flight.max_duration;
         let floor = c.flight.floor_height;
         let step = c.integrator.flight_step;
-        // Index of the first camera frame at or after the release.
-        let mut j = ((t_release - phase) / period).ceil() as i64;
         let mut t = t_release;
         let mut s = BodyState {
             position: release.position,
@@ -502,15 +496,7 @@ impl Simulator {
             let segment = HermiteSegment::new(&s, &next, h);
             // Camera frames inside (t, t_end] (and the window): one by one, or as a run.
             let (mut run_start, mut run_len) = (0.0, 0usize);
-            loop {
-                let t_frame = phase + j as f64 * period;
-                if t_frame > t_end {
-                    break;
-                }
-                j += 1;
-                if t_frame < t || !self.camera.in_window(t_frame, t_release) {
-                    continue;
-                }
+            for t_frame in clock.frames_between(t, t_end) {
                 if runs {
                     if run_len == 0 {
                         run_start = t_frame;

@@ -23,6 +23,44 @@ pub struct ArmCommand {
     pub theta_s: f64,
 }
 
+/// The actuator region h_M of the nominal robot [paper, eq. 12, 14] (SPEC §9): the commands
+/// whose cubic the motor can follow, β ≤ τmax/I (the initial acceleration within the
+/// torque) and α + τmax β/(2 θ̇max I) ≤ 0 (the peak speed −β²/(2α) within θ̇max at that
+/// acceleration). The domain rows (α < 0, β > 0, −π/2 < θs < 0) are
+/// [`ArmCommand::validate`]'s. The one place these two rows are written: the simulator's
+/// violation flag, the model's constraint rows, the learners' feasible sets and the
+/// figures' shaded region all use it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ActuatorLimits {
+    /// Maximum motor torque τmax, N m.
+    pub torque_max: f64,
+    /// Maximum motor speed θ̇max, rad/s.
+    pub speed_max: f64,
+    /// Total inertia I of arm and rotor, kg m².
+    pub inertia: f64,
+}
+
+impl ActuatorLimits {
+    /// Largest admissible initial acceleration τmax/I, rad/s² [paper, eq. 12].
+    #[inline]
+    pub fn beta_max(&self) -> f64 {
+        self.torque_max / self.inertia
+    }
+
+    /// The slope k of the speed row α + k β ≤ 0, k = τmax/(2 θ̇max I), 1/s [paper, eq. 14].
+    #[inline]
+    pub fn speed_row_slope(&self) -> f64 {
+        self.torque_max / (2.0 * self.speed_max * self.inertia)
+    }
+
+    /// Whether `command` lies inside both rows (boundaries included).
+    #[inline]
+    pub fn admits(&self, command: &ArmCommand) -> bool {
+        command.beta <= self.beta_max()
+            && command.alpha + self.speed_row_slope() * command.beta <= 0.0
+    }
+}
+
 /// Desired angle, speed and acceleration at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct DesiredState {

@@ -9,6 +9,8 @@
 //! environment's episode ended resets that environment instead of throwing (its action is
 //! ignored, reward 0, both flags false, no report).
 
+use rand::{RngCore, SeedableRng};
+use rand_xoshiro::SplitMix64;
 use rayon::prelude::*;
 
 use crate::env::{ACTION_DIM, EnvConfig, OBS_DIM, ThrowEnv};
@@ -16,14 +18,12 @@ use crate::error::{ActionError, ConfigError, EnvError};
 use crate::report::ThrowReport;
 use crate::trajectory::ArmCommand;
 
-/// The seed of environment `index` of a vector environment reset with `seed`
-/// (SplitMix64 of the pair, so neighbouring indices get unrelated streams).
+/// The seed of environment `index` of a vector environment reset with `seed`: the first
+/// output of SplitMix64 (`rand_xoshiro`) started at `seed ^ index·φ` with
+/// φ = 0x9E37_79B9_7F4A_7C15, so neighbouring indices get unrelated streams.
 pub fn derive_seed(seed: u64, index: usize) -> u64 {
-    let mut z = seed ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
-    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
+    let start = seed ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    SplitMix64::seed_from_u64(start).next_u64()
 }
 
 /// N throwing environments with shared configuration.
@@ -217,5 +217,18 @@ impl VecThrowEnv {
             index,
             len: self.envs.len(),
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn derived_seeds_are_unchanged_by_the_switch_to_rand_xoshiro() {
+        // Values of the former hand-written SplitMix64 of (seed, index): the vector env's
+        // streams, and every committed number built on them, depend on them.
+        assert_eq!(derive_seed(0, 0), 0xE220_A839_7B1D_CDAF);
+        assert_eq!(derive_seed(42, 3), 0x6545_D3B4_8B05_C974);
     }
 }

@@ -32,7 +32,7 @@ fn check_feasible(s: &InverseSettings, sol: &InverseSolution) {
     if s.with_actuator_limits {
         let [a, b, _, _] = sol.u;
         assert!(b <= p.beta_max() + 1e-9);
-        assert!(a + p.tau_max * b / (2.0 * p.theta_dot_max * p.inertia) <= 1e-9);
+        assert!(a + p.actuator_limits().speed_row_slope() * b <= 1e-9);
     }
 }
 

@@ -81,7 +81,7 @@ impl Feasible {
     pub fn new(p: &ModelParams) -> Self {
         let m = ActuatorMargins::default();
         let scale = command_scale(p);
-        let k = p.tau_max / (2.0 * p.theta_dot_max * p.inertia) * scale[1] / scale[0];
+        let k = p.actuator_limits().speed_row_slope() * scale[1] / scale[0];
         Feasible {
             scale,
             a_min: ALPHA_FLOOR / scale[0],
