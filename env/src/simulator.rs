@@ -1,15 +1,24 @@
-//! One throw, end to end: the phases of SPEC §3–§6 in order.
+//! One throw, end to end: the phases of SPEC §3–§6 in order, as [`Simulator::throw`] calls
+//! them (like rapier's `PhysicsPipeline::step`, one named step per phase, each in its own
+//! module):
 //!
-//! 1. The arm rests at the start angle (sagged by gravity under the PD hold).
-//! 2. Servo ([`crate::servo`]) and arm dynamics ([`crate::arm_dynamics`]) run tick by tick;
-//!    after every substep the contact forces are checked ([`crate::release`]) and the
-//!    release instant is located by root finding.
-//! 3. The object flies ([`crate::flight`]) while the camera ([`crate::camera`]) takes frames
-//!    on its own clock; the apex is fitted from the kept frames.
+//! 1. **Rest.** The arm rests at the start angle, sagged by gravity under the PD hold
+//!    ([`crate::servo::PdServo::settle`]).
+//! 2. **Arm phase** (`arm_servo`, or `arm_perfect_tracking` for the `ideal` arm). Tick by
+//!    tick the servo ([`crate::servo`]) computes the torque and the arm dynamics
+//!    ([`crate::arm_dynamics`]) integrate it; after every substep the contact watch
+//!    ([`crate::release::ContactWatch`]) decides whether the object stays, leaves
+//!    (the release instant located by root finding), slips or hits a joint stop.
+//! 3. **Flight** (`flight`). The object flies ([`crate::flight`]) while the camera's own
+//!    frame clock ([`crate::camera::FrameClock`]) hands out the frame times of each flight
+//!    step; the camera keeps the frames in view.
+//! 4. **Measurement.** The camera fits the apex from the kept frames
+//!    ([`crate::camera::Camera::measure`]), or reports why it has none.
 //!
 //! Everything a throw needs is allocated when the simulator is built; [`Simulator::throw`]
-//! without a trace does not allocate. Saturation, tracking error and joint limits count up
-//! to the release only, so a throw with and without a trace reports the same.
+//! without a trace does not allocate. A trace only observes: saturation, tracking error,
+//! the release and the failures are decided up to the release or the command's end, so a
+//! throw with and without a trace reports the same bits.
 
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
