@@ -7,8 +7,12 @@
 //! ```
 //!
 //! with sign(θ̇) replaced by a smooth step ([`smoothed_sign`]), and after the release the
-//! object's terms vanish. τ is the motor torque, constant over a control tick (zero-order
-//! hold). The integrator is written by hand: it is a dozen lines, and a generic ODE crate
+//! object's terms vanish. τ is the torque the motor delivers. The servo's torque *command*
+//! is held for a control tick (zero-order hold); the delivered torque follows it through the
+//! motor's current loop, a first-order lag τ̇ = (τ_cmd − τ)/T_lag [ours, SPEC §4], whose
+//! exact solution inside a substep, τ(s) = τ_cmd + (τ₀ − τ_cmd) e^(−s/T_lag), is what the RK4
+//! stages see ([`CurrentLoop`], [`TorqueProfile`]). With T_lag = 0 the torque jumps to the
+//! command at each tick, the pure zero-order hold, bit for bit as before the lag existed. The integrator is written by hand: it is a dozen lines, and a generic ODE crate
 //! would cost the allocation-free, branch-light inner loop that the throw's speed target
 //! needs (a whole throw should cost less than one step of Gymnasium's `Pendulum-v1`).
 //!
@@ -52,6 +56,120 @@ pub fn smoothed_sign(v: f64) -> f64 {
     } else {
         let x2 = x * x;
         x * (35.0 - x2 * (35.0 - x2 * (21.0 - 5.0 * x2))) / 16.0
+    }
+}
+
+/// The motor's current loop [ours]: the delivered torque lags the held command by a
+/// first-order lag of time constant T_lag (`MotorConfig::torque_lag`). The lag is linear,
+/// so it is integrated exactly: over a substep of length h the decay factors e^(−h/(2T))
+/// and e^(−h/T) at the RK4 stage times are computed once, when the simulator is built.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CurrentLoop {
+    inverse_lag: f64,
+    decay_half: f64,
+    decay_full: f64,
+}
+
+impl CurrentLoop {
+    /// The loop with time constant `lag` (s, ≥ 0; 0 is an instant loop, the zero-order
+    /// hold) for substeps of length `substep` (s).
+    pub fn new(lag: f64, substep: f64) -> Self {
+        if lag > 0.0 {
+            CurrentLoop {
+                inverse_lag: 1.0 / lag,
+                decay_half: (-0.5 * substep / lag).exp(),
+                decay_full: (-substep / lag).exp(),
+            }
+        } else {
+            CurrentLoop {
+                inverse_lag: f64::INFINITY,
+                decay_half: 0.0,
+                decay_full: 0.0,
+            }
+        }
+    }
+
+    /// Whether the delivered torque jumps to the command at once (T_lag = 0).
+    #[inline]
+    pub fn is_instant(&self) -> bool {
+        self.decay_full == 0.0
+    }
+
+    /// The delivered torque over a substep that starts delivering `start` under the held
+    /// `command` (N m). An instant loop delivers the command throughout.
+    #[inline]
+    pub fn profile(&self, command: f64, start: f64) -> TorqueProfile {
+        TorqueProfile {
+            command,
+            gap: if self.is_instant() {
+                0.0
+            } else {
+                start - command
+            },
+            inverse_lag: self.inverse_lag,
+            decay_half: self.decay_half,
+            decay_full: self.decay_full,
+        }
+    }
+}
+
+/// The delivered torque τ(s) = τ_cmd + (τ₀ − τ_cmd) e^(−s/T_lag) over one substep, s from
+/// the substep's start (see [`CurrentLoop`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TorqueProfile {
+    command: f64,
+    /// τ₀ − τ_cmd; exactly 0 for a held torque.
+    gap: f64,
+    inverse_lag: f64,
+    decay_half: f64,
+    decay_full: f64,
+}
+
+impl TorqueProfile {
+    /// A torque held constant over the substep, N m.
+    #[inline]
+    pub fn held(torque: f64) -> Self {
+        CurrentLoop::new(0.0, 1.0).profile(torque, torque)
+    }
+
+    /// τ at the substep's start, N m.
+    #[inline]
+    pub fn start(&self) -> f64 {
+        if self.gap == 0.0 {
+            self.command
+        } else {
+            self.command + self.gap
+        }
+    }
+
+    /// τ at the middle of a full substep, N m.
+    #[inline]
+    pub fn middle(&self) -> f64 {
+        if self.gap == 0.0 {
+            self.command
+        } else {
+            self.command + self.gap * self.decay_half
+        }
+    }
+
+    /// τ at the end of a full substep, N m.
+    #[inline]
+    pub fn end(&self) -> f64 {
+        if self.gap == 0.0 {
+            self.command
+        } else {
+            self.command + self.gap * self.decay_full
+        }
+    }
+
+    /// τ at `s` (s) after the substep's start, N m.
+    #[inline]
+    pub fn at(&self, s: f64) -> f64 {
+        if self.gap == 0.0 {
+            self.command
+        } else {
+            self.command + self.gap * (-s * self.inverse_lag).exp()
+        }
     }
 }
 
@@ -153,18 +271,22 @@ impl ArmDynamics {
         self.acceleration_with(state, torque, s, c)
     }
 
-    /// One classical RK4 step of length `h` with constant `torque`, given the acceleration
+    /// One classical RK4 step of length `h` under the delivered torque `torque` (its
+    /// value at `h/2` and `h` is used; the value at 0 is in `a0`), given the acceleration
     /// `a0` at `state` (the first stage, which the caller usually has already).
     #[inline]
-    pub fn rk4_step(&self, state: ArmState, a0: f64, torque: f64, h: f64) -> ArmState {
+    pub fn rk4_step(&self, state: ArmState, a0: f64, torque: &TorqueProfile, h: f64) -> ArmState {
         let (s, c) = state.angle.sin_cos();
-        self.rk4_step_trig(state, s, c, a0, torque, h).0
+        self.rk4_step_trig(state, s, c, a0, [torque.at(0.5 * h), torque.at(h)], h)
+            .0
     }
 
     /// [`ArmDynamics::rk4_step`] given sin θ and cos θ of `state`; also returns sin and
     /// cos of the new angle. With G/I = gc cos θ − gs sin θ, the gravity share at θ + d is
     /// A cos d − B sin d with A = G(θ)/I and B = gc sin θ + gs cos θ, and sin d, cos d of
-    /// the small stage offset come from [`offset_sin_cos`].
+    /// the small stage offset come by a Taylor series. `torque` is the delivered torque at
+    /// the middle and the end of the step (N m; [`TorqueProfile::middle`] and
+    /// [`TorqueProfile::end`]).
     #[inline(always)]
     pub fn rk4_step_trig(
         &self,
@@ -172,24 +294,25 @@ impl ArmDynamics {
         sin: f64,
         cos: f64,
         a0: f64,
-        torque: f64,
+        torque: [f64; 2],
         h: f64,
     ) -> (ArmState, f64, f64) {
-        let p = torque * self.inverse_inertia;
+        let p_middle = torque[0] * self.inverse_inertia;
+        let p_end = torque[1] * self.inverse_inertia;
         let ga = self.gravity_cos * cos - self.gravity_sin * sin;
         let gb = self.gravity_cos * sin + self.gravity_sin * cos;
-        let stage = |d: f64, v: f64| {
+        let stage = |p: f64, d: f64, v: f64| {
             let (sd, cd) = offset_sin_cos(d);
             self.combine(p, v, ga * cd - gb * sd)
         };
         let half = 0.5 * h;
         let v0 = state.velocity;
         let v1 = v0 + half * a0;
-        let a1 = stage(half * v0, v1);
+        let a1 = stage(p_middle, half * v0, v1);
         let v2 = v0 + half * a1;
-        let a2 = stage(half * v1, v2);
+        let a2 = stage(p_middle, half * v1, v2);
         let v3 = v0 + h * a2;
-        let a3 = stage(h * v2, v3);
+        let a3 = stage(p_end, h * v2, v3);
         let sixth = h * (1.0 / 6.0);
         let d_end = sixth * (v0 + 2.0 * v1 + 2.0 * v2 + v3);
         let (sd, cd) = offset_sin_cos(d_end);
@@ -243,7 +366,7 @@ mod tests {
             };
             for _ in 0..n {
                 let a = d.acceleration(s, 0.0);
-                s = d.rk4_step(s, a, 0.0, h);
+                s = d.rk4_step(s, a, &TorqueProfile::held(0.0), h);
             }
             s.angle
         };

@@ -23,7 +23,7 @@
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 
-use crate::arm_dynamics::{ArmDynamics, ArmState};
+use crate::arm_dynamics::{ArmDynamics, ArmState, CurrentLoop};
 use crate::camera::{Camera, CameraFrames, FitFailure};
 use crate::config::SimConfig;
 use crate::error::ConfigError;
@@ -80,6 +80,7 @@ pub struct Simulator {
     config: SimConfig,
     camera: Camera,
     envelope: MotorEnvelope,
+    current_loop: CurrentLoop,
     drag: f64,
     frames: CameraFrames,
 }
@@ -91,6 +92,10 @@ impl Simulator {
         Ok(Simulator {
             camera: Camera::new(config.camera),
             envelope: MotorEnvelope::new(&config.motor),
+            current_loop: CurrentLoop::new(
+                config.motor.torque_lag,
+                config.servo.control_period / f64::from(config.integrator.arm_substeps),
+            ),
             drag: config.drag_constant(),
             frames: CameraFrames::with_capacity(config.camera.max_frames()),
             config,
@@ -247,6 +252,8 @@ impl Simulator {
             max_tracking_error: 0.0,
             saturated_ticks: 0,
         };
+        // The torque the motor delivers: at rest it holds the arm against gravity.
+        let mut delivered = hold;
         // `watching`: the object is on the arm and the throw is undecided; release
         // detection and the on-arm accounting are live. It ends at the release, a failure
         // or the end of the command.
@@ -263,7 +270,14 @@ impl Simulator {
             let t = k as f64 * period;
             let desired = command.desired_with_stop_time(t, t_stop);
             let requested = servo.tick(&desired, state.angle);
-            let (torque, clipped) = self.envelope.clip(requested, state.velocity);
+            // The held torque command of this tick, within the motor's envelope.
+            let (command_torque, clipped) = self.envelope.clip(requested, state.velocity);
+            // With an instant current loop the delivered torque jumps to the command.
+            let torque = if self.current_loop.is_instant() {
+                command_torque
+            } else {
+                delivered
+            };
             if watching {
                 out.saturated_ticks += u32::from(clipped);
                 let err = (desired.angle - state.angle).abs();
@@ -272,9 +286,9 @@ impl Simulator {
             if let Some(tr) = trace.as_deref_mut() {
                 tr.push_tick(t, state.angle, desired.angle, state.velocity, torque);
             }
-            // θ̈ at the start of the tick with this tick's torque (the torque jumps at tick
-            // boundaries, so the acceleration does too): θ̈ is linear in τ, so it is the end
-            // of the last tick's θ̈ plus the torque step over the inertia.
+            // θ̈ at the start of the tick with the delivered torque: θ̈ is linear in τ, so it
+            // is the end of the last tick's θ̈ plus the torque step over the inertia (a jump
+            // only with an instant current loop; with the lag the step is 0).
             let mut a0 = match carried {
                 Some((a_end, old_torque)) if watching => {
                     dynamics.with_torque_step(a_end, old_torque, torque)
@@ -283,6 +297,8 @@ impl Simulator {
             };
             for j in 0..n_sub {
                 let t0 = t + f64::from(j) * h;
+                let profile = self.current_loop.profile(command_torque, delivered);
+                let torque = profile.start();
                 // Within a tick the start of a substep is the end of the last one, which
                 // was checked; only the torque change at the tick boundary needs a check.
                 if watching && j == 0 {
@@ -302,8 +318,16 @@ impl Simulator {
                         a0 = dynamics.acceleration_with(state, torque, sin, cos);
                     }
                 }
-                let (next, s1, c1) = dynamics.rk4_step_trig(state, sin, cos, a0, torque, h);
-                let a1 = dynamics.acceleration_with(next, torque, s1, c1);
+                let torque_end = profile.end();
+                let (next, s1, c1) = dynamics.rk4_step_trig(
+                    state,
+                    sin,
+                    cos,
+                    a0,
+                    [profile.middle(), torque_end],
+                    h,
+                );
+                let a1 = dynamics.acceleration_with(next, torque_end, s1, c1);
                 if !(next.angle.is_finite() && next.velocity.is_finite() && a1.is_finite()) {
                     if watching {
                         out.failure = Some(ThrowStatus::NumericalFault);
@@ -317,8 +341,8 @@ impl Simulator {
                         ContactCheck::ThrowingCondition => {
                             let h0 = watch.condition(sin, cos, state.velocity, a0);
                             let at = |tau: f64| {
-                                let s = dynamics.rk4_step(state, a0, torque, tau);
-                                let a = dynamics.acceleration(s, torque);
+                                let s = dynamics.rk4_step(state, a0, &profile, tau);
+                                let a = dynamics.acceleration(s, profile.at(tau));
                                 (s, a)
                             };
                             let tau = locate_first_root(
@@ -358,13 +382,14 @@ impl Simulator {
                 state = next;
                 sin = s1;
                 cos = c1;
+                delivered = torque_end;
                 a0 = if watching {
                     a1
                 } else {
-                    dynamics.acceleration_with(state, torque, sin, cos)
+                    dynamics.acceleration_with(state, torque_end, sin, cos)
                 };
             }
-            carried = Some((a0, torque));
+            carried = Some((a0, delivered));
         }
         out
     }

@@ -129,6 +129,11 @@ pub struct MotorConfig {
     /// While motoring, the available torque is τmax up to θ̇max and falls linearly to zero
     /// at this multiple of θ̇max (back-EMF), dimensionless, > 1. Default 1.1 [ours].
     pub zero_torque_speed_factor: f64,
+    /// Time constant T_lag of the current loop, s: the delivered torque follows the held
+    /// torque command through a first-order lag (SPEC §4, amended), so it never jumps and
+    /// the release is not pinned to control-tick boundaries. 0 is the pure zero-order
+    /// hold. Default 0 [ours].
+    pub torque_lag: f64,
 }
 
 impl Default for MotorConfig {
@@ -137,6 +142,7 @@ impl Default for MotorConfig {
             torque_max: 18.0,
             speed_max: 4.0 * PI,
             zero_torque_speed_factor: 1.1,
+            torque_lag: 0.0,
         }
     }
 }

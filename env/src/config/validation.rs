@@ -42,6 +42,14 @@ impl SimConfig {
                 "must be > 1 (the torque falls to zero above the rated speed)",
             ));
         }
+        non_negative("motor.torque_lag", m.torque_lag)?;
+        if m.torque_lag > 0.01 {
+            return Err(invalid(
+                "motor.torque_lag",
+                m.torque_lag,
+                "must be <= 0.01 s (a current loop slower than 10 ms is not a servo motor)",
+            ));
+        }
 
         let s = &self.servo;
         positive("servo.control_period", s.control_period)?;
