@@ -14,7 +14,7 @@ echo "== cargo test (Rust workspace)"
 cargo test --workspace
 
 if [ -x bindings/run-tests.sh ] || [ -f bindings/run-tests.sh ]; then
-    echo "== Python package (bindings/run-tests.sh)"
+    echo "== Python package (bindings/run-tests.sh: default Python, then the lowest declared)"
     bash bindings/run-tests.sh
     echo "== cargo clippy -D warnings (bindings)"
     PYO3_PYTHON="$PWD/.venv/bin/python" cargo clippy --manifest-path bindings/Cargo.toml --all-targets -- -D warnings

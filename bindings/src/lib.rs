@@ -3,7 +3,9 @@
 //! It wraps [`throwlab_env::ThrowEnv`] and [`throwlab_env::VecThrowEnv`] with the smallest
 //! surface the Python layer needs; the Gymnasium and stable-baselines3 classes live in
 //! Python (`bindings/python/throwlab`). Configuration crosses the boundary as TOML text (the
-//! format of [`EnvConfig::from_toml_str`]), so every config field is reachable from Python.
+//! format of [`EnvConfig::from_toml_str`]), so every config field is reachable from Python;
+//! Python reads the resolved configuration back as JSON ([`config_json`]) and the
+//! observation bounds from Rust ([`observation_bounds_of`]): it parses no TOML.
 //! Batch steps release the GIL and run on rayon; their outputs are written into numpy
 //! arrays that the caller allocated once.
 
@@ -21,9 +23,9 @@ use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyString, PyTuple, PyType};
 
 use throwlab_env::{
-    ACTION_DIM, ActionError, ArmCommand, ConfigError, EnvConfig, EnvError, NO_MEASUREMENT_REWARD,
-    OBS_DIM, STANDARD_GOAL_REGION, ThrowEnv, ThrowReport, ThrowStatus, VecThrowEnv, render_rgb,
-    render_svg,
+    ACTION_DIM, ActionError, ArmCommand, ConfigError, EnvConfig, EnvError, GoalSchedule,
+    NO_MEASUREMENT_REWARD, OBS_DIM, STANDARD_GOAL_REGION, ThrowEnv, ThrowReport, ThrowStatus,
+    VecThrowEnv, render_rgb, render_svg,
 };
 
 // ---------------------------------------------------------------------------------------
@@ -142,6 +144,57 @@ fn resolve_config(
     overrides_json: Option<&str>,
 ) -> PyResult<String> {
     resolve(file_text, overrides_json).map_err(|e| config_error(py, &e))
+}
+
+/// The complete configuration as JSON (the fields of `EnvConfig`, as its TOML text holds
+/// them), so that Python reads it without a TOML parser. Validates `config_toml`.
+#[pyfunction]
+fn config_json(py: Python<'_>, config_toml: &str) -> PyResult<String> {
+    let config = parse_config(config_toml).map_err(|e| config_error(py, &e))?;
+    serde_json::to_string(&config).map_err(|e| config_error(py, &toml_config_error(e.to_string())))
+}
+
+/// Finite float32 bounds `(low, high)` of the observation (layout in `throwlab_env::env`):
+/// [-1, 1] for the goal, widened to hold every goal the schedule can aim at, the error and
+/// the command; [0, 1] for the episode fraction.
+pub fn observation_bounds_of(config: &EnvConfig) -> ([f32; OBS_DIM], [f32; OBS_DIM]) {
+    let mut low = [-1.0_f32; OBS_DIM];
+    low[OBS_DIM - 1] = 0.0;
+    let mut high = [1.0_f32; OBS_DIM];
+    let goals: Vec<[f64; 2]> = match &config.goals {
+        GoalSchedule::Fixed { goal } => vec![*goal],
+        GoalSchedule::Switch { first, second, .. } => vec![*first, *second],
+        GoalSchedule::Cycle { goals, .. } | GoalSchedule::Sequence { goals } => goals.clone(),
+        GoalSchedule::Random { region } => {
+            vec![[region.x[0], region.y[0]], [region.x[1], region.y[1]]]
+        }
+        // `GoalSchedule` is non-exhaustive: a schedule without listed goals keeps [-1, 1].
+        _ => Vec::new(),
+    };
+    for g in goals {
+        for (i, v) in g.into_iter().enumerate() {
+            // Rounded to float32 first, as the observation is.
+            let v = v as f32;
+            low[i] = low[i].min(v);
+            high[i] = high[i].max(v);
+        }
+    }
+    (low, high)
+}
+
+/// The observation bounds of a configuration (TOML text) as two float32 arrays of length
+/// `OBS_DIM`: `throwlab.ThrowEnv.observation_space` is `Box(low, high)`.
+#[pyfunction]
+fn observation_bounds<'py>(
+    py: Python<'py>,
+    config_toml: &str,
+) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<f32>>)> {
+    let config = parse_config(config_toml).map_err(|e| config_error(py, &e))?;
+    let (low, high) = observation_bounds_of(&config);
+    Ok((
+        PyArray1::from_slice(py, &low),
+        PyArray1::from_slice(py, &high),
+    ))
 }
 
 /// The complete default configuration of a noise preset, as TOML text.
@@ -737,6 +790,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     )?;
     m.add_function(wrap_pyfunction!(resolve_config, m)?)?;
     m.add_function(wrap_pyfunction!(preset_config, m)?)?;
+    m.add_function(wrap_pyfunction!(config_json, m)?)?;
+    m.add_function(wrap_pyfunction!(observation_bounds, m)?)?;
     m.add_class::<PyThrowEnv>()?;
     m.add_class::<PyVecThrowEnv>()?;
     m.add("EPSILON", throwlab_agents::metrics::EPSILON)?;

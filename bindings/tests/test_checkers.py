@@ -8,9 +8,10 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env as gym_check_env
-from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import throwlab
+
+from conftest import optional
 
 IDS = ["throwlab/Throw-v0", "throwlab/ThrowPaper-v0"]
 
@@ -27,6 +28,7 @@ def test_gymnasium_check_env(env_id: str, render_mode: str | None) -> None:
 
 @pytest.mark.parametrize("env_id", IDS)
 def test_sb3_check_env(env_id: str) -> None:
+    sb3_check_env = optional("stable_baselines3.common.env_checker").check_env
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         sb3_check_env(gym.make(env_id).unwrapped, warn=True)

@@ -7,9 +7,7 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, SyncVectorEnv
 
 import throwlab
-from throwlab.sb3 import ThrowVecEnv
-
-from conftest import random_actions
+from conftest import random_actions, sb3_vec_env
 
 
 def rollout(env: throwlab.ThrowEnv, seed: int, actions: np.ndarray) -> list[tuple]:
@@ -95,6 +93,7 @@ def test_vector_seed_list_and_thread_independence(rng: np.random.Generator) -> N
 def test_sb3_adapter_equals_serial_envs_with_sb3_autoreset(rng: np.random.Generator) -> None:
     n, steps = 4, 11
     kwargs = dict(goals="random", max_throws=3)
+    ThrowVecEnv = sb3_vec_env()
     venv = ThrowVecEnv(n, **kwargs)
     envs = [throwlab.ThrowEnv(**kwargs) for _ in range(n)]
     venv.seed(100)

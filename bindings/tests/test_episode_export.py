@@ -11,10 +11,14 @@ from types import ModuleType
 
 import throwlab
 
+from conftest import optional
+
 EXAMPLE = pathlib.Path(__file__).resolve().parents[1] / "examples" / "sb3_compare.py"
 
 
 def load_example() -> ModuleType:
+    optional("torch")
+    optional("stable_baselines3")
     spec = importlib.util.spec_from_file_location("sb3_compare", EXAMPLE)
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)

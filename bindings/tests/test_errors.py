@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
 import throwlab
-from throwlab.sb3 import ThrowVecEnv
+
+from conftest import sb3_vec_env
 
 
 def test_exception_hierarchy() -> None:
@@ -82,7 +85,7 @@ def test_bad_raw_commands_name_the_field() -> None:
 @pytest.mark.parametrize("factory", ["vector", "sb3"])
 def test_bad_batch_actions_raise_and_step_nothing(factory: str) -> None:
     n = 3
-    envs: throwlab.ThrowVectorEnv | ThrowVecEnv
+    envs: Any
     if factory == "vector":
         envs = throwlab.ThrowVectorEnv(n, goals="random")
         envs.reset(seed=0)
@@ -90,6 +93,7 @@ def test_bad_batch_actions_raise_and_step_nothing(factory: str) -> None:
         twin.reset(seed=0)
         step = lambda e, a: e.step(a)[:2]  # noqa: E731
     else:
+        ThrowVecEnv = sb3_vec_env()
         envs = ThrowVecEnv(n, goals="random")
         envs.seed(0)
         envs.reset()
@@ -147,6 +151,7 @@ def test_bad_config_raises_invalid_config_error(kwargs: dict, match: str) -> Non
     if "render_mode" not in kwargs:
         with pytest.raises(throwlab.InvalidConfigError, match=match):
             throwlab.ThrowVectorEnv(2, **kwargs)
+        ThrowVecEnv = sb3_vec_env()
         with pytest.raises(throwlab.InvalidConfigError, match=match):
             ThrowVecEnv(2, **kwargs)
 

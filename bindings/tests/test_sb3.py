@@ -6,11 +6,16 @@ import math
 import warnings
 
 import numpy as np
-import torch
-from stable_baselines3 import PPO
-from stable_baselines3.common.vec_env import VecEnv
 
-from throwlab.sb3 import ThrowVecEnv
+from conftest import optional
+
+optional("torch")  # the minimal-dependency run skips this module
+optional("stable_baselines3")
+import torch  # noqa: E402
+from stable_baselines3 import PPO  # noqa: E402
+from stable_baselines3.common.vec_env import VecEnv  # noqa: E402
+
+from throwlab.sb3 import ThrowVecEnv  # noqa: E402
 
 
 def test_adapter_semantics() -> None:

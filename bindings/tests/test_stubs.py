@@ -8,10 +8,13 @@ import sys
 
 import throwlab
 
+from conftest import optional
+
 PACKAGE_ROOT = pathlib.Path(throwlab.__file__).resolve().parent.parent
 
 
 def run(*args: str) -> subprocess.CompletedProcess[str]:
+    optional("mypy")
     return subprocess.run(
         [sys.executable, "-m", *args],
         cwd=PACKAGE_ROOT,

@@ -5,6 +5,9 @@ Precedence, lowest first: the preset's defaults, ``config_file`` (TOML, the form
 explicit keyword arguments (``preset``, ``goals``/``goal``, ``max_throws`` ...). Every field
 of the Rust configuration is reachable; unknown keys and bad values raise
 :class:`throwlab.InvalidConfigError` with the Rust message, which names the field.
+
+No TOML is parsed here: the file's text and the overrides (as JSON) go to Rust
+(``_native.resolve_config``), which merges them as ``EnvConfig::from_toml_str`` does.
 """
 
 from __future__ import annotations
@@ -12,7 +15,6 @@ from __future__ import annotations
 import copy
 import json
 import os
-import sys
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -21,12 +23,7 @@ import numpy as np
 from . import _native
 from ._native import InvalidConfigError
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover - Python 3.10
-    import tomli as tomllib
-
-__all__ = ["GoalsArg", "build_config", "goal_schedule", "observation_bounds"]
+__all__ = ["GoalsArg", "build_config", "goal_schedule"]
 
 GoalsArg = str | Mapping[str, Any] | None
 
@@ -138,35 +135,3 @@ def _json_default(value: Any) -> Any:
     if isinstance(value, np.ndarray):
         return value.tolist()
     raise TypeError(f"{type(value).__name__} is not a config value")
-
-
-def parse_toml(text: str) -> dict[str, Any]:
-    """The TOML text as a dict."""
-    return tomllib.loads(text)
-
-
-def observation_bounds(config: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray]:
-    """Finite float32 bounds of the observation: [-1, 1] for the goal (widened to hold every
-    goal of the schedule), the error and the command, [0, 1] for the episode fraction."""
-    low = np.array([-1.0] * 7 + [0.0], dtype=np.float32)
-    high = np.ones(8, dtype=np.float32)
-    schedule = config.get("goals", {})
-    xs: list[float] = []
-    ys: list[float] = []
-    kind = schedule.get("kind")
-    if kind == "random":
-        xs += list(schedule["region"]["x"])
-        ys += list(schedule["region"]["y"])
-    else:
-        for key in ("goal", "first", "second"):
-            if key in schedule:
-                xs.append(schedule[key][0])
-                ys.append(schedule[key][1])
-        for g in schedule.get("goals", []):
-            xs.append(g[0])
-            ys.append(g[1])
-    for i, vals in ((0, xs), (1, ys)):
-        if vals:
-            low[i] = min(low[i], np.float32(min(vals)))
-            high[i] = max(high[i], np.float32(max(vals)))
-    return low, high

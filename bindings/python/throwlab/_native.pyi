@@ -16,6 +16,8 @@ __all__ = [
     "STANDARD_GOAL_REGION",
     "resolve_config",
     "preset_config",
+    "config_json",
+    "observation_bounds",
     "ThrowEnv",
     "VecThrowEnv",
     "EPSILON",
@@ -45,6 +47,10 @@ class ResetNeededError(ThrowlabError, RuntimeError):
 
 def resolve_config(file_text: str | None = None, overrides_json: str | None = None) -> str: ...
 def preset_config(preset: str) -> str: ...
+def config_json(config_toml: str) -> str: ...
+def observation_bounds(
+    config_toml: str,
+) -> tuple[NDArray[np.float32], NDArray[np.float32]]: ...
 
 _StepTuple = tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]
 

@@ -2,18 +2,18 @@
 
 from __future__ import annotations
 
-import os
-from collections.abc import Mapping
-from typing import Any, SupportsFloat
+from typing import TYPE_CHECKING, Any, SupportsFloat
 
 import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
 from numpy.typing import NDArray
 
 from . import _native
-from ._config import GoalsArg, build_config, observation_bounds, parse_toml
 from ._native import InvalidActionError, InvalidConfigError
+from ._options import EnvOptions, resolve
+
+if TYPE_CHECKING:
+    from typing_extensions import Unpack
 
 __all__ = ["ThrowEnv", "as_action", "rust_seed"]
 
@@ -23,19 +23,6 @@ ObsArray = NDArray[np.float32]
 def rust_seed(rng: np.random.Generator) -> int:
     """A 64-bit seed for the Rust RNG, drawn from a NumPy generator."""
     return int(rng.integers(np.iinfo(np.uint64).max, dtype=np.uint64, endpoint=True))
-
-
-Float32Space = spaces.Space[NDArray[np.float32]]
-
-
-def config_and_spaces(toml_text: str) -> tuple[dict[str, Any], Float32Space, Float32Space]:
-    """The parsed configuration and one environment's observation and action spaces
-    (float32 boxes: the observation's finite bounds from the config, actions in [-1, 1]^3)."""
-    config = parse_toml(toml_text)
-    low, high = observation_bounds(config)
-    observation_space = spaces.Box(low, high, dtype=np.float32)
-    action_space = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
-    return config, observation_space, action_space
 
 
 def check_render_mode(render_mode: str | None) -> None:
@@ -173,39 +160,22 @@ class ThrowEnv(gym.Env[ObsArray, NDArray[np.float32]]):
         self,
         render_mode: str | None = None,
         *,
-        preset: str | None = None,
-        goals: GoalsArg = None,
-        goal: Any = None,
-        max_throws: int | None = None,
-        terminate_on_success: bool | None = None,
-        success_tolerance: float | None = None,
-        record_trace: bool | None = None,
-        config: Mapping[str, Any] | None = None,
-        config_file: str | os.PathLike[str] | None = None,
         render_width: int = 600,
         render_height: int = 400,
+        **options: Unpack[EnvOptions],
     ) -> None:
         check_render_mode(render_mode)
         if render_mode == "rgb_array":
-            record_trace = True
+            options["record_trace"] = True
         self.render_mode = render_mode
         self.render_width = int(render_width)
         self.render_height = int(render_height)
-        toml_text = build_config(
-            preset=preset,
-            goals=goals,
-            goal=goal,
-            max_throws=max_throws,
-            terminate_on_success=terminate_on_success,
-            success_tolerance=success_tolerance,
-            record_trace=record_trace,
-            config=config,
-            config_file=config_file,
-        )
-        self._env = _native.ThrowEnv(toml_text)
+        resolved = resolve(type(self).__name__, options)
+        self._env = _native.ThrowEnv(resolved.toml)
         #: The complete configuration (the Rust ``EnvConfig``) as a dict.
-        self.config: dict[str, Any]
-        self.config, self.observation_space, self.action_space = config_and_spaces(toml_text)
+        self.config: dict[str, Any] = resolved.config
+        self.observation_space = resolved.observation_space
+        self.action_space = resolved.action_space
         self._rust_seeded = False
 
     @property

@@ -19,18 +19,19 @@ is logged without a VecMonitor). Every info also holds ``error_norm`` (m, or Non
 
 from __future__ import annotations
 
-import os
 import time
-from collections.abc import Iterable, Mapping, Sequence
-from typing import Any
+from collections.abc import Iterable, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn
 
-from ._config import GoalsArg, build_config
-from ._native import OBS_DIM
-from .env import as_action, config_and_spaces, rust_seed
-from .vector import _native_vec, native_seeds
+from ._options import EnvOptions, StepBuffers, native_vec, resolve
+from .env import as_action, rust_seed
+from .vector import native_seeds
+
+if TYPE_CHECKING:
+    from typing_extensions import Unpack
 
 __all__ = ["ThrowVecEnv"]
 
@@ -38,73 +39,44 @@ __all__ = ["ThrowVecEnv"]
 class ThrowVecEnv(VecEnv):
     """``num_envs`` throwing environments in Rust as a stable-baselines3 ``VecEnv``.
 
-    Same keyword arguments as :class:`throwlab.ThrowEnv` (``render_mode`` excepted). Seeding
+    Same keyword arguments as :class:`throwlab.ThrowEnv` (``render_mode`` and the frame size
+    excepted). Seeding
     follows SB3: ``venv.seed(s)`` makes the next ``reset()`` seed env i with ``s + i``,
     drawn exactly as ``ThrowEnv.reset(seed=s + i)`` draws it; automatic resets continue
     each env's RNG stream (as ``ThrowEnv.reset()`` without a seed does).
     """
 
-    def __init__(
-        self,
-        num_envs: int = 1,
-        *,
-        preset: str | None = None,
-        goals: GoalsArg = None,
-        goal: Any = None,
-        max_throws: int | None = None,
-        terminate_on_success: bool | None = None,
-        success_tolerance: float | None = None,
-        config: Mapping[str, Any] | None = None,
-        config_file: str | os.PathLike[str] | None = None,
-    ) -> None:
-        toml_text = build_config(
-            preset=preset,
-            goals=goals,
-            goal=goal,
-            max_throws=max_throws,
-            terminate_on_success=terminate_on_success,
-            success_tolerance=success_tolerance,
-            config=config,
-            config_file=config_file,
-        )
-        self._native = _native_vec(toml_text, num_envs, False)
-        self.config: dict[str, Any]
-        self.config, observation_space, action_space = config_and_spaces(toml_text)
+    def __init__(self, num_envs: int = 1, **options: Unpack[EnvOptions]) -> None:
+        resolved = resolve(type(self).__name__, options)
+        self._native = native_vec(resolved.toml, num_envs, False)
+        self.config: dict[str, Any] = resolved.config
         self.render_mode: str | None = None
         n = int(num_envs)
-        self._obs = np.zeros((n, OBS_DIM), dtype=np.float32)
-        self._rewards = np.zeros(n, dtype=np.float64)
-        self._terminated = np.zeros(n, dtype=np.bool_)
-        self._truncated = np.zeros(n, dtype=np.bool_)
-        self._thrown = np.zeros(n, dtype=np.bool_)
-        self._measured = np.zeros(n, dtype=np.bool_)
-        self._error_norm = np.zeros(n, dtype=np.float64)
-        self._saturated = np.zeros(n, dtype=np.int64)
-        self._outside = np.zeros(n, dtype=np.bool_)
+        self._buf = StepBuffers(n)
         self._episode_return = np.zeros(n, dtype=np.float64)
         self._episode_length = np.zeros(n, dtype=np.int64)
-        self._seeded = np.zeros(n, dtype=np.bool_)
         self._actions: np.ndarray | None = None
         self._rng = np.random.default_rng()
         self._t0 = time.time()
-        super().__init__(n, observation_space, action_space)
+        super().__init__(n, resolved.observation_space, resolved.action_space)
 
     # -- VecEnv API -------------------------------------------------------------------
 
     def reset(self) -> np.ndarray:
         seeds = native_seeds(self._seeds, self.num_envs)
+        b = self._buf
         for i, s in enumerate(seeds):
-            if s is None and not self._seeded[i]:
+            if s is None and not b.seeded[i]:
                 s = rust_seed(self._rng)
             self._native.reset_one(i, s)
-            self._seeded[i] = True
+            b.seeded[i] = True
         self._reset_seeds()
         self._reset_options()
         self._episode_return[:] = 0.0
         self._episode_length[:] = 0
         self.reset_infos = [{} for _ in range(self.num_envs)]
-        self._native.observations_into(self._obs)
-        return self._obs.copy()
+        self._native.observations_into(b.obs)
+        return b.obs.copy()
 
     def step_async(self, actions: np.ndarray) -> None:
         self._actions = as_action(actions, (self.num_envs, 3))
@@ -113,27 +85,23 @@ class ThrowVecEnv(VecEnv):
         if self._actions is None:
             raise RuntimeError("step_wait() without step_async()")
         actions, self._actions = self._actions, None
-        self._native.step_into(
-            actions, self._obs, self._rewards, self._terminated, self._truncated
-        )
-        self._native.info_into(
-            self._thrown, self._measured, self._error_norm, self._saturated, self._outside
-        )
-        self._episode_return += self._rewards
+        b = self._buf
+        b.step(self._native, actions)
+        self._episode_return += b.rewards
         self._episode_length += 1
-        dones = self._terminated | self._truncated
+        dones = b.terminated | b.truncated
         infos: list[dict[str, Any]] = [
             {"error_norm": float(e) if m else None}
-            for e, m in zip(self._error_norm.tolist(), self._measured.tolist())
+            for e, m in zip(b.error_norm.tolist(), b.measured.tolist())
         ]
-        obs = self._obs.copy()
+        obs = b.obs.copy()
         done_idx = np.flatnonzero(dones)
         if done_idx.size:
             now = round(time.time() - self._t0, 6)
             for i in done_idx.tolist():
                 infos[i]["terminal_observation"] = obs[i].copy()
                 infos[i]["TimeLimit.truncated"] = bool(
-                    self._truncated[i] and not self._terminated[i]
+                    b.truncated[i] and not b.terminated[i]
                 )
                 infos[i]["episode"] = {
                     "r": float(self._episode_return[i]),
@@ -143,9 +111,9 @@ class ThrowVecEnv(VecEnv):
                 self._native.reset_one(i, None)
                 self._episode_return[i] = 0.0
                 self._episode_length[i] = 0
-            self._native.observations_into(self._obs)
-            obs[done_idx] = self._obs[done_idx]
-        return obs, self._rewards.astype(np.float32), dones.copy(), infos
+            self._native.observations_into(b.obs)
+            obs[done_idx] = b.obs[done_idx]
+        return obs, b.rewards.astype(np.float32), dones.copy(), infos
 
     def close(self) -> None:
         pass

@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-import os
-from collections.abc import Mapping, Sequence
-from typing import Any
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 import numpy as np
@@ -13,10 +12,12 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
-from . import _native
-from ._config import GoalsArg, build_config
 from ._native import InvalidConfigError
-from .env import as_action, check_render_mode, config_and_spaces, rust_seed
+from ._options import EnvOptions, StepBuffers, native_vec, resolve
+from .env import as_action, check_render_mode, rust_seed
+
+if TYPE_CHECKING:
+    from typing_extensions import Unpack
 
 __all__ = ["ThrowVectorEnv", "native_seeds"]
 
@@ -38,12 +39,6 @@ def native_seeds(
                 f"got {len(seeds)} seeds for {num_envs} environments; pass one per environment"
             )
     return [None if s is None else rust_seed(seeding.np_random(int(s))[0]) for s in seeds]
-
-
-def _native_vec(toml_text: str, num_envs: int, autoreset: bool) -> _native.VecThrowEnv:
-    if not isinstance(num_envs, (int, np.integer)) or isinstance(num_envs, bool) or num_envs < 1:
-        raise InvalidConfigError(f"num_envs must be an integer >= 1, got {num_envs!r}")
-    return _native.VecThrowEnv(toml_text, int(num_envs), autoreset)
 
 
 class ThrowVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], NDArray[Any]]):
@@ -78,55 +73,26 @@ class ThrowVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], NDArray
         *,
         render_mode: str | None = None,
         copy: bool = True,
-        preset: str | None = None,
-        goals: GoalsArg = None,
-        goal: Any = None,
-        max_throws: int | None = None,
-        terminate_on_success: bool | None = None,
-        success_tolerance: float | None = None,
-        record_trace: bool | None = None,
-        config: Mapping[str, Any] | None = None,
-        config_file: str | os.PathLike[str] | None = None,
         render_width: int = 600,
         render_height: int = 400,
+        **options: Unpack[EnvOptions],
     ) -> None:
         check_render_mode(render_mode)
         if render_mode == "rgb_array":
-            record_trace = True
-        toml_text = build_config(
-            preset=preset,
-            goals=goals,
-            goal=goal,
-            max_throws=max_throws,
-            terminate_on_success=terminate_on_success,
-            success_tolerance=success_tolerance,
-            record_trace=record_trace,
-            config=config,
-            config_file=config_file,
-        )
-        self._native = _native_vec(toml_text, num_envs, True)
+            options["record_trace"] = True
+        resolved = resolve(type(self).__name__, options)
+        self._native = native_vec(resolved.toml, num_envs, True)
         self.num_envs = int(num_envs)
         self.render_mode = render_mode
         self.render_width = int(render_width)
         self.render_height = int(render_height)
         self.copy = copy
-        self.config: dict[str, Any]
-        self.config, self.single_observation_space, self.single_action_space = (
-            config_and_spaces(toml_text)
-        )
+        self.config: dict[str, Any] = resolved.config
+        self.single_observation_space = resolved.observation_space
+        self.single_action_space = resolved.action_space
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
-        n = self.num_envs
-        self._obs = np.zeros((n, _native.OBS_DIM), dtype=np.float32)
-        self._rewards = np.zeros(n, dtype=np.float64)
-        self._terminated = np.zeros(n, dtype=np.bool_)
-        self._truncated = np.zeros(n, dtype=np.bool_)
-        self._thrown = np.zeros(n, dtype=np.bool_)
-        self._measured = np.zeros(n, dtype=np.bool_)
-        self._error_norm = np.zeros(n, dtype=np.float64)
-        self._saturated = np.zeros(n, dtype=np.int64)
-        self._outside = np.zeros(n, dtype=np.bool_)
-        self._seeded = np.zeros(n, dtype=np.bool_)
+        self._buf = StepBuffers(self.num_envs)
 
     def reset(
         self,
@@ -149,44 +115,42 @@ class ThrowVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], NDArray
                     f"reset_mask must have shape ({self.num_envs},), got {mask.shape}"
                 )
         seeds = native_seeds(seed, self.num_envs)
+        b = self._buf
         for i, s in enumerate(seeds):
             if mask is not None and not mask[i]:
                 continue
-            if s is None and not self._seeded[i]:
+            if s is None and not b.seeded[i]:
                 s = rust_seed(self.np_random)
             self._native.reset_one(i, s)
-            self._seeded[i] = True
-        self._native.observations_into(self._obs)
-        return (self._obs.copy() if self.copy else self._obs), {}
+            b.seeded[i] = True
+        self._native.observations_into(b.obs)
+        return (b.obs.copy() if self.copy else b.obs), {}
 
     def step(
         self, actions: Any
     ) -> tuple[NDArray[np.float32], NDArray[Any], NDArray[Any], NDArray[Any], dict[str, Any]]:
-        a = as_action(actions, (self.num_envs, 3))
-        self._native.step_into(a, self._obs, self._rewards, self._terminated, self._truncated)
-        self._native.info_into(
-            self._thrown, self._measured, self._error_norm, self._saturated, self._outside
-        )
-        mask = self._thrown.copy()
+        b = self._buf
+        b.step(self._native, as_action(actions, (self.num_envs, 3)))
+        mask = b.thrown.copy()
         info: dict[str, Any] = {
-            "measured": self._measured.copy(),
+            "measured": b.measured.copy(),
             "_measured": mask,
-            "error_norm": self._error_norm.copy(),
+            "error_norm": b.error_norm.copy(),
             "_error_norm": mask,
-            "saturated_ticks": self._saturated.copy(),
+            "saturated_ticks": b.saturated.copy(),
             "_saturated_ticks": mask,
-            "outside_actuator_region": self._outside.copy(),
+            "outside_actuator_region": b.outside.copy(),
             "_outside_actuator_region": mask,
         }
         if self.copy:
             return (
-                self._obs.copy(),
-                self._rewards.copy(),
-                self._terminated.copy(),
-                self._truncated.copy(),
+                b.obs.copy(),
+                b.rewards.copy(),
+                b.terminated.copy(),
+                b.truncated.copy(),
                 info,
             )
-        return self._obs, self._rewards, self._terminated, self._truncated, info
+        return b.obs, b.rewards, b.terminated, b.truncated, info
 
     def report(self, index: int) -> dict[str, Any] | None:
         """The full throw report of env ``index``'s last step (None if it did not throw)."""
