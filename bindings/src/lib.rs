@@ -182,13 +182,13 @@ pub fn observation_bounds_of(config: &EnvConfig) -> ([f32; OBS_DIM], [f32; OBS_D
     (low, high)
 }
 
+/// Observation bounds `(low, high)` as numpy float32 arrays.
+type Bounds<'py> = (Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<f32>>);
+
 /// The observation bounds of a configuration (TOML text) as two float32 arrays of length
 /// `OBS_DIM`: `throwlab.ThrowEnv.observation_space` is `Box(low, high)`.
 #[pyfunction]
-fn observation_bounds<'py>(
-    py: Python<'py>,
-    config_toml: &str,
-) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<f32>>)> {
+fn observation_bounds<'py>(py: Python<'py>, config_toml: &str) -> PyResult<Bounds<'py>> {
     let config = parse_config(config_toml).map_err(|e| config_error(py, &e))?;
     let (low, high) = observation_bounds_of(&config);
     Ok((
