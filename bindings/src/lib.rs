@@ -25,7 +25,7 @@ use pyo3::types::{PyDict, PyString, PyTuple, PyType};
 use throwlab_env::{
     ACTION_DIM, ActionError, ArmCommand, ConfigError, EnvConfig, EnvError, GoalSchedule,
     NO_MEASUREMENT_REWARD, OBS_DIM, STANDARD_GOAL_REGION, ThrowEnv, ThrowReport, ThrowStatus,
-    VecThrowEnv, render_rgb, render_svg,
+    VecThrowEnv, overlay_toml, render_rgb, render_svg,
 };
 
 // ---------------------------------------------------------------------------------------
@@ -90,21 +90,6 @@ fn toml_config_error(message: String) -> ConfigError {
     ConfigError::Toml { message }
 }
 
-/// Overlays `over` onto `base` like `EnvConfig::from_toml_str` does: tables merge
-/// recursively, except a goal schedule, which is replaced whole.
-fn merge_tables(base: &mut toml::Table, over: toml::Table) {
-    for (k, v) in over {
-        match (base.get_mut(&k), v) {
-            (Some(toml::Value::Table(b)), toml::Value::Table(o)) if k != "goals" => {
-                merge_tables(b, o)
-            }
-            (_, v) => {
-                base.insert(k, v);
-            }
-        }
-    }
-}
-
 pub(crate) fn parse_config(text: &str) -> Result<EnvConfig, ConfigError> {
     EnvConfig::from_toml_str(text)
 }
@@ -127,7 +112,7 @@ fn resolve(file_text: Option<&str>, overrides_json: Option<&str>) -> Result<Stri
         let over = toml::Table::try_from(value).map_err(|e| {
             toml_config_error(format!("config overrides: {e} (None/null is not a value)"))
         })?;
-        merge_tables(&mut table, over);
+        overlay_toml(&mut table, over);
     }
     let config = parse_config(&table.to_string())?;
     toml::to_string(&config).map_err(|e| toml_config_error(e.to_string()))

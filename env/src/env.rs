@@ -250,8 +250,15 @@ impl EnvConfig {
     }
 }
 
-/// Overlays `over` onto `base`, recursing into tables that both have; other values of
-/// `over` replace those of `base`.
+/// Overlays the TOML table `over` onto `base` by the rule of [`EnvConfig::from_toml_str`]:
+/// tables that both have merge recursively, except a goal schedule (`goals`), which is
+/// replaced whole because its `kind` decides its fields; other values of `over` replace
+/// those of `base`. The Python package layers its keyword arguments with it.
+pub fn overlay_toml(base: &mut toml::Table, over: toml::Table) {
+    merge_tables(base, over);
+}
+
+/// See [`overlay_toml`].
 fn merge_tables(base: &mut toml::Table, over: toml::Table) {
     for (k, v) in over {
         match (base.get_mut(&k), v) {

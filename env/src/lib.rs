@@ -66,6 +66,7 @@ pub use config::{
 };
 pub use env::{
     ACTION_DIM, ActionBox, EnvConfig, NO_MEASUREMENT_REWARD, OBS_DIM, Observation, Step, ThrowEnv,
+    overlay_toml,
 };
 pub use error::{ActionError, ConfigError, EnvError};
 pub use goals::{

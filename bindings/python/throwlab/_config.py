@@ -27,12 +27,8 @@ __all__ = ["GoalsArg", "build_config", "goal_schedule"]
 
 GoalsArg = str | Mapping[str, Any] | None
 
-PAPER_GOALS: dict[str, Any] = {
-    "kind": "switch",
-    "first": [0.10, 0.30],
-    "second": [0.15, 0.35],
-    "switch_at": 18,
-}
+# The paper's schedule, as Rust defines it (`GoalSchedule::paper()`): the default config's.
+PAPER_GOALS: dict[str, Any] = json.loads(_native.config_json(""))["goals"]
 
 
 def _pair(goal: Any, what: str) -> list[float]:
