@@ -105,7 +105,7 @@ pub struct ThrowTrace {
     pub desired_angle: Vec<f64>,
     /// Arm speed at each tick, rad/s.
     pub arm_velocity: Vec<f64>,
-    /// Delivered motor torque during each tick, N m.
+    /// Delivered motor torque at the start of each tick, N m.
     pub torque: Vec<f64>,
     /// Object path times, s (from the release).
     pub object_time: Vec<f64>,

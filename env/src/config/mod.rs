@@ -129,10 +129,13 @@ pub struct MotorConfig {
     /// While motoring, the available torque is τmax up to θ̇max and falls linearly to zero
     /// at this multiple of θ̇max (back-EMF), dimensionless, > 1. Default 1.1 [ours].
     pub zero_torque_speed_factor: f64,
-    /// Time constant T_lag of the current loop, s: the delivered torque follows the held
-    /// torque command through a first-order lag (SPEC §4, amended), so it never jumps and
-    /// the release is not pinned to control-tick boundaries. 0 is the pure zero-order
-    /// hold. Default 0 [ours].
+    /// Time constant T_lag of the motor's current loop, s: the delivered torque follows
+    /// the held torque command through a first-order lag (SPEC §4, as amended), so it
+    /// never jumps and the release is not pinned to control-tick boundaries. 0 is the pure
+    /// zero-order hold; 0 to 0.01. Default 0.5e-3 [ours]: a small servo motor's electrical
+    /// time constant L/R and current-loop bandwidth (about 300 Hz) put it at 0.2–1 ms; of
+    /// 0.2, 0.3, 0.5 and 0.7 ms, 0.5 ms gave the most points of the noise-floor map
+    /// (`throwlab floor`) held, and 0.7 ms already makes the 1-tick-delayed PD loop ring.
     pub torque_lag: f64,
 }
 
@@ -142,7 +145,7 @@ impl Default for MotorConfig {
             torque_max: 18.0,
             speed_max: 4.0 * PI,
             zero_torque_speed_factor: 1.1,
-            torque_lag: 0.0,
+            torque_lag: 0.5e-3,
         }
     }
 }
