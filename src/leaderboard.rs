@@ -1,15 +1,18 @@
 //! `throwlab leaderboard`: every learner × scenario × preset × seed (SPEC §11).
 //!
-//! The engine is [`throwlab::agents::leaderboard`]; this file parses the arguments, prints
-//! the headline tables, writes the outputs and applies `--check`.
+//! The engine is [`throwlab::eval::leaderboard`]; this file parses the arguments, prints
+//! the headline tables, writes the outputs and applies `--check` (CI runs
+//! [`throwlab::eval::CHECK_COMMAND`]).
 
 use std::path::PathBuf;
 
-use throwlab::agents::leaderboard::{self, LeaderboardConfig, Thresholds};
 use throwlab::agents::learners::LEARNER_NAMES;
 use throwlab::agents::model::ModelParams;
-use throwlab::agents::scenario::ScenarioKind;
 use throwlab::env::NoisePreset;
+use throwlab::eval::leaderboard::{self, LeaderboardConfig, Thresholds};
+use throwlab::eval::scenario::ScenarioKind;
+
+use crate::error::CliError;
 
 /// Arguments of `throwlab leaderboard`.
 #[derive(clap::Args)]
@@ -29,8 +32,8 @@ pub struct LeaderboardArgs {
     /// Output folder (leaderboard.md, .json, .csv, figures/).
     #[arg(long, default_value = "out/leaderboard")]
     pub out: PathBuf,
-    /// Check the results against a thresholds file (e.g. leaderboard-thresholds.toml);
-    /// exit non-zero naming every learner and metric past its limit.
+    /// Check the results against a thresholds file (e.g. leaderboard-thresholds.toml, as
+    /// CI does); exit non-zero naming every learner and metric past its limit.
     #[arg(long)]
     pub check: Option<PathBuf>,
     /// Episodes run elsewhere, one EpisodeLog as JSON per line (e.g. from
@@ -43,14 +46,14 @@ pub struct LeaderboardArgs {
     pub quiet: bool,
 }
 
-pub fn run(args: LeaderboardArgs) -> Result<(), String> {
+pub fn run(args: LeaderboardArgs) -> Result<(), CliError> {
     let defaults = LeaderboardConfig::default();
     let scenarios = if args.scenarios.is_empty() {
         defaults.scenarios.clone()
     } else {
         args.scenarios
             .iter()
-            .map(|s| s.parse::<ScenarioKind>().map_err(|e| e.to_string()))
+            .map(|s| s.parse::<ScenarioKind>())
             .collect::<Result<_, _>>()?
     };
     let presets = if args.presets.is_empty() {
@@ -58,7 +61,7 @@ pub fn run(args: LeaderboardArgs) -> Result<(), String> {
     } else {
         args.presets
             .iter()
-            .map(|s| s.parse::<NoisePreset>().map_err(|e| e.to_string()))
+            .map(|s| s.parse::<NoisePreset>())
             .collect::<Result<_, _>>()?
     };
     let learners = if args.learners.is_empty() {
@@ -73,12 +76,11 @@ pub fn run(args: LeaderboardArgs) -> Result<(), String> {
         .transpose()?;
     let mut external = Vec::new();
     for path in &args.external {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("cannot read --external {}: {e}", path.display()))?;
-        external.extend(
-            leaderboard::parse_external_episodes(&text, &path.display().to_string())
-                .map_err(|e| e.to_string())?,
-        );
+        let text = std::fs::read_to_string(path).map_err(CliError::io("read", path))?;
+        external.extend(leaderboard::parse_external_episodes(
+            &text,
+            &path.display().to_string(),
+        )?);
     }
     let config = LeaderboardConfig {
         learners,
@@ -89,8 +91,8 @@ pub fn run(args: LeaderboardArgs) -> Result<(), String> {
         progress: !args.quiet,
         external,
     };
-    let board = leaderboard::run(&config).map_err(|e| e.to_string())?;
-    board.write(&args.out).map_err(|e| e.to_string())?;
+    let board = leaderboard::run(&config)?;
+    board.write(&args.out)?;
     for (sc, p) in board
         .scenarios
         .iter()
@@ -107,7 +109,7 @@ pub fn run(args: LeaderboardArgs) -> Result<(), String> {
         board.threads,
         args.out.join("leaderboard.md").display()
     );
-    if let Some(t) = thresholds {
+    if let (Some(t), Some(file)) = (thresholds, &args.check) {
         let failures = leaderboard::check(&board, &t);
         if failures.is_empty() {
             println!("thresholds: all {} learners pass", board.learners.len());
@@ -115,7 +117,12 @@ pub fn run(args: LeaderboardArgs) -> Result<(), String> {
             for f in &failures {
                 eprintln!("threshold failed: {f}");
             }
-            return Err(format!("{} threshold(s) failed", failures.len()));
+            let file = file.display().to_string();
+            return Err(CliError::ThresholdsFailed {
+                failed: failures.len(),
+                command: t.check.command(&file),
+                file,
+            });
         }
     }
     Ok(())

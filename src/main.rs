@@ -5,8 +5,10 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod error;
 mod leaderboard;
 mod reproduce;
+use error::CliError;
 use throwlab::env::{ArmCommand, EnvConfig, GoalSchedule, NoisePreset, ThrowEnv, ThrowTrace};
 
 #[derive(Parser)]
@@ -111,25 +113,23 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(message) => {
-            eprintln!("error: {message}");
+        Err(error) => {
+            eprintln!("error: {error}");
             ExitCode::FAILURE
         }
     }
 }
 
-fn nlp_instances(args: NlpInstancesArgs) -> Result<(), String> {
+fn nlp_instances(args: NlpInstancesArgs) -> Result<(), CliError> {
     if args.count == 0 {
-        return Err("--count must be at least 1".into());
+        return Err(CliError::ZeroCount { flag: "--count" });
     }
     let instances = throwlab::agents::inverse::benchmark_instances(args.count, args.seed);
-    let json = serde_json::to_string_pretty(&instances).map_err(|e| e.to_string())?;
+    let json = serde_json::to_string_pretty(&instances)?;
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+        std::fs::create_dir_all(dir).map_err(CliError::io("create", dir))?;
     }
-    std::fs::write(&args.out, json)
-        .map_err(|e| format!("cannot write {}: {e}", args.out.display()))?;
+    std::fs::write(&args.out, json).map_err(CliError::io("write", &args.out))?;
     println!(
         "wrote {} instances to {}",
         instances.len(),
@@ -138,41 +138,33 @@ fn nlp_instances(args: NlpInstancesArgs) -> Result<(), String> {
     Ok(())
 }
 
-fn load_config(preset: &str, file: Option<&PathBuf>) -> Result<EnvConfig, String> {
+fn load_config(preset: &str, file: Option<&PathBuf>) -> Result<EnvConfig, CliError> {
     match file {
         Some(path) => {
-            let text = std::fs::read_to_string(path)
-                .map_err(|e| format!("cannot read config file {}: {e}", path.display()))?;
-            EnvConfig::from_toml_str(&text).map_err(|e| e.to_string())
+            let text = std::fs::read_to_string(path).map_err(CliError::io("read", path))?;
+            Ok(EnvConfig::from_toml_str(&text)?)
         }
-        None => {
-            let preset: NoisePreset = preset
-                .parse()
-                .map_err(|e: throwlab::env::ConfigError| e.to_string())?;
-            Ok(EnvConfig::preset(preset))
-        }
+        None => Ok(EnvConfig::preset(preset.parse::<NoisePreset>()?)),
     }
 }
 
-fn throw(args: ThrowArgs) -> Result<(), String> {
+fn throw(args: ThrowArgs) -> Result<(), CliError> {
     let mut config = load_config(&args.preset, args.config.as_ref())?;
     if let Some(g) = &args.goal {
         config.goals = GoalSchedule::Fixed { goal: [g[0], g[1]] };
     }
-    let mut env = ThrowEnv::new(config).map_err(|e| e.to_string())?;
+    let mut env = ThrowEnv::new(config)?;
     env.reset(Some(args.seed));
     let command = ArmCommand::new(args.alpha, args.beta, args.theta_s);
     let mut trace = ThrowTrace::default();
-    let step = env
-        .step_traced(command, &mut trace)
-        .map_err(|e| e.to_string())?;
+    let step = env.step_traced(command, &mut trace)?;
     let r = &step.report;
     if let Some(path) = &args.svg {
-        let svg = throwlab::env::render_svg(&trace, 800, 700).map_err(|e| e.to_string())?;
-        std::fs::write(path, svg).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        let svg = throwlab::env::render_svg(&trace, 800, 700)?;
+        std::fs::write(path, svg).map_err(CliError::io("write", path))?;
     }
     if args.json {
-        let mut value = serde_json::to_value(r).map_err(|e| e.to_string())?;
+        let mut value = serde_json::to_value(r)?;
         value["reward"] = serde_json::json!(step.reward);
         value["error_norm"] = serde_json::json!(r.error_norm());
         println!("{value}");

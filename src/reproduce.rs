@@ -2,36 +2,37 @@
 
 use std::fs;
 
-use throwlab::agents::figures;
 use throwlab::agents::learners::build_learner;
-use throwlab::agents::metrics::{EPSILON, episode_metrics, summarize};
 use throwlab::agents::model::ModelParams;
-use throwlab::agents::runner::{CSV_HEADER, EpisodeLog, JsonLinesLog, Observer, Runner, csv_row};
-use throwlab::agents::scenario::{Scenario, ScenarioKind};
 use throwlab::env::{NoisePreset, ThrowEnv, ThrowTrace, render_svg};
+use throwlab::eval::figures;
+use throwlab::eval::metrics::{EPSILON, episode_metrics, summarize};
+use throwlab::eval::observer::{CsvLog, JsonLinesLog, replay};
+use throwlab::eval::record::EpisodeLog;
+use throwlab::eval::runner::Runner;
+use throwlab::eval::scenario::{Scenario, ScenarioKind};
 
 use crate::ReproduceArgs;
+use crate::error::CliError;
 
-pub fn run(args: ReproduceArgs) -> Result<(), String> {
-    let kind: ScenarioKind = args.scenario.parse().map_err(|e| format!("{e}"))?;
-    let preset: NoisePreset = args.preset.parse().map_err(|e| format!("{e}"))?;
+pub fn run(args: ReproduceArgs) -> Result<(), CliError> {
+    let kind: ScenarioKind = args.scenario.parse()?;
+    let preset: NoisePreset = args.preset.parse()?;
     let params = ModelParams::default();
-    build_learner(&args.learner, params).map_err(|e| e.to_string())?;
+    build_learner(&args.learner, params)?;
     let scenario = Scenario::new(kind, preset);
     let seeds: Vec<u64> = match args.seeds {
-        Some(0) => return Err("--seeds must be at least 1".into()),
+        Some(0) => return Err(CliError::ZeroCount { flag: "--seeds" }),
         Some(n) => (0..n).collect(),
         None => vec![args.seed],
     };
     let runner = Runner::new(params).with_progress(seeds.len() > 1);
     let name = args.learner.clone();
-    let logs = runner
-        .run_seeds(
-            &scenario,
-            || build_learner(&name, params).expect("checked above"),
-            &seeds,
-        )
-        .map_err(|e| e.to_string())?;
+    let logs = runner.run_seeds(
+        &scenario,
+        || build_learner(&name, params).expect("checked above"),
+        &seeds,
+    )?;
     let shown = &logs[0];
     print_table(shown);
     let per_seed: Vec<_> = logs
@@ -76,64 +77,52 @@ pub fn run(args: ReproduceArgs) -> Result<(), String> {
             s.update_micros_median
         );
     }
-    fs::create_dir_all(&args.out)
-        .map_err(|e| format!("cannot create {}: {e}", args.out.display()))?;
-    let write = |file: &str, text: String| {
+    fs::create_dir_all(&args.out).map_err(CliError::io("create", &args.out))?;
+    let write = |file: &str, text: &[u8]| {
         let p = args.out.join(file);
-        fs::write(&p, text).map_err(|e| format!("cannot write {}: {e}", p.display()))
+        fs::write(&p, text).map_err(CliError::io("write", p))
     };
-    let mut csv = String::from("seed,");
-    csv.push_str(CSV_HEADER);
-    csv.push('\n');
+    // Every throw of every seed through the runner's CSV and JSON-lines observers.
+    let mut csv = CsvLog::new(Vec::new());
+    let mut jsonl = JsonLinesLog::new(Vec::new());
     for l in &logs {
-        for r in &l.throws {
-            csv.push_str(&format!("{},{}\n", l.seed, csv_row(r)));
-        }
+        replay(l, &mut [&mut csv, &mut jsonl])?;
     }
-    write("throws.csv", csv)?;
+    write("throws.csv", &csv.into_inner())?;
     write(
         "throws.json",
-        serde_json::to_string_pretty(&logs).map_err(|e| e.to_string())?,
+        serde_json::to_string_pretty(&logs)?.as_bytes(),
     )?;
     write(
         "summary.json",
-        serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?,
+        serde_json::to_string_pretty(&summary)?.as_bytes(),
     )?;
-    // The runner's JSON-lines log of every throw of every seed.
-    let mut jsonl = Vec::new();
-    {
-        let mut log = JsonLinesLog::new(&mut jsonl);
-        for l in &logs {
-            for r in &l.throws {
-                log.on_throw(r);
-            }
-        }
+    write("throws.jsonl", &jsonl.into_inner())?;
+    for (file, svg) in figures::paper_figures(shown, &scenario, &params)? {
+        write(&file, svg.as_bytes())?;
     }
-    write("throws.jsonl", String::from_utf8_lossy(&jsonl).into_owned())?;
-    let figs = figures::paper_figures(shown, &scenario, &params).map_err(|e| e.to_string())?;
-    for (file, svg) in figs {
-        write(&file, svg)?;
-    }
-    write("throw_last.svg", draw_last_throw(&scenario, shown)?)?;
+    write(
+        "throw_last.svg",
+        draw_last_throw(&scenario, shown)?.as_bytes(),
+    )?;
     println!("\nwrote figures and data to {}", args.out.display());
     Ok(())
 }
 
 /// Replays the shown episode's commands (the env is deterministic for its seed) and draws
 /// its last throw: arm, object path, camera frames, apexes and goal.
-fn draw_last_throw(scenario: &Scenario, log: &EpisodeLog) -> Result<String, String> {
-    let mut env = ThrowEnv::new(scenario.env.clone()).map_err(|e| e.to_string())?;
+fn draw_last_throw(scenario: &Scenario, log: &EpisodeLog) -> Result<String, CliError> {
+    let mut env = ThrowEnv::new(scenario.env.clone())?;
     env.reset(Some(log.seed));
     let mut trace = ThrowTrace::default();
     for (i, r) in log.throws.iter().enumerate() {
         if i + 1 == log.throws.len() {
-            env.step_traced(r.command, &mut trace)
-                .map_err(|e| e.to_string())?;
+            env.step_traced(r.command, &mut trace)?;
         } else {
-            env.step(r.command).map_err(|e| e.to_string())?;
+            env.step(r.command)?;
         }
     }
-    render_svg(&trace, 800, 700).map_err(|e| e.to_string())
+    Ok(render_svg(&trace, 800, 700)?)
 }
 
 fn print_table(log: &EpisodeLog) {

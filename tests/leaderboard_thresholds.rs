@@ -4,9 +4,9 @@
 
 use std::path::Path;
 
-use throwlab::agents::leaderboard::{self, LeaderboardConfig, Thresholds};
-use throwlab::agents::scenario::ScenarioKind;
 use throwlab::env::NoisePreset;
+use throwlab::eval::leaderboard::{self, LeaderboardConfig, Thresholds};
+use throwlab::eval::scenario::ScenarioKind;
 
 #[test]
 fn short_leaderboard_meets_thresholds() {

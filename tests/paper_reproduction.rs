@@ -3,11 +3,12 @@
 //! shows; where it differs from the paper, the test says so and guards our number.
 
 use throwlab::agents::learners::build_learner;
-use throwlab::agents::metrics::{EPSILON, SegmentSummary, episode_metrics, summarize};
 use throwlab::agents::model::ModelParams;
-use throwlab::agents::runner::{EpisodeLog, Runner};
-use throwlab::agents::scenario::{Scenario, ScenarioKind};
 use throwlab::env::{GoalSchedule, NoisePreset};
+use throwlab::eval::metrics::{EPSILON, SegmentSummary, episode_metrics, summarize};
+use throwlab::eval::record::EpisodeLog;
+use throwlab::eval::runner::Runner;
+use throwlab::eval::scenario::{Scenario, ScenarioKind};
 
 const SEEDS: u64 = 16;
 

@@ -1,6 +1,6 @@
 //! The learner's role (SPEC §10): a learner proposes the next command and learns from what
-//! the robot measured. A [`crate::runner::Runner`] owns the loop, the observers, the
-//! progress bar and the logs (argmin's Solver/Executor split).
+//! the robot measured. The runner of the crate `throwlab-eval` owns the loop, the observers,
+//! the progress bar and the logs (argmin's Solver/Executor split).
 //!
 //! A learner sees only what a real robot would: the goal of the next throw, the
 //! environment's observation vector, and after the throw the commanded action and the

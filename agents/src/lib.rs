@@ -1,21 +1,19 @@
 //! # throwlab-agents: the throwing model, the SQP, and the learners
 //!
-//! * [`model`]: the paper's throwing model (SPEC §9, paper eq. 1–16), generic over dual
-//!   numbers for exact derivatives.
-//! * [`nlp`]: the dense SQP solver whose QP subproblems go to Clarabel.
-//! * [`inverse`]: the inverse problem of the paper's learner, eq. 19.
-//! * [`learner`]: the [`learner::Learner`] trait (propose and learn);
-//!   [`learners`]: one file per learner and a registry by name.
-//! * [`runner`]: the loop, observers, progress bar, CSV / JSON-lines logs.
-//! * [`scenario`], [`metrics`]: SPEC §11; [`figures`]: SPEC §12; [`leaderboard`]: SPEC §11.
+//! What a learner is made of (SPEC §9–10); what runs, measures and ranks learners lives
+//! in the crate `throwlab-eval`, which knows them only through [`learner::Learner`] and
+//! the registry [`learners::build_learner`].
+//!
+//! | concern | module |
+//! |---|---|
+//! | the paper's throwing model, generic over dual numbers (SPEC §9, paper eq. 1–16) | [`model`] |
+//! | the dense SQP solver whose QP subproblems go to Clarabel | [`nlp`] |
+//! | the inverse problem of the paper's learner, eq. 19, and its benchmark instances | [`inverse`] |
+//! | the [`learner::Learner`] trait (propose and learn) | [`learner`] |
+//! | one file per learner and a registry by name (SPEC §10) | [`learners`] |
 
-pub mod figures;
 pub mod inverse;
-pub mod leaderboard;
 pub mod learner;
 pub mod learners;
-pub mod metrics;
 pub mod model;
 pub mod nlp;
-pub mod runner;
-pub mod scenario;

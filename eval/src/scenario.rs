@@ -161,4 +161,12 @@ impl Scenario {
     pub fn throws(&self) -> usize {
         self.env.max_throws as usize
     }
+
+    /// Name of the segment that holds the 0-based throw `index` (empty if none does).
+    pub fn segment_of(&self, index: usize) -> &str {
+        self.segments
+            .iter()
+            .find(|s| (s.start..s.start + s.len).contains(&index))
+            .map_or("", |s| s.name.as_str())
+    }
 }

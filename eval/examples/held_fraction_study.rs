@@ -1,14 +1,14 @@
 //! What limits the held fraction of the paper's learner: `virtual-goal` on the paper
 //! scenario over 32 seeds with the `paper` preset's friction and placement spreads scaled
 //! by c (1 = the defaults, 2 = the former values), and with the paper's Wu = 0.1 against a
-//! weaker 0.01 on the scaled Δũ. `cargo run --release -p throwlab-agents --example
+//! weaker 0.01 on the scaled Δũ. `cargo run --release -p throwlab-eval --example
 //! held_fraction_study`
 use throwlab_agents::learners::virtual_goal::{VirtualGoalConfig, VirtualGoalLearner};
-use throwlab_agents::metrics::{EPSILON, episode_metrics, summarize};
 use throwlab_agents::model::ModelParams;
-use throwlab_agents::runner::Runner;
-use throwlab_agents::scenario::{Scenario, ScenarioKind};
 use throwlab_env::NoisePreset;
+use throwlab_eval::metrics::{EPSILON, episode_metrics, summarize};
+use throwlab_eval::runner::Runner;
+use throwlab_eval::scenario::{Scenario, ScenarioKind};
 
 fn main() {
     let params = ModelParams::default();

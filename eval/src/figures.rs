@@ -6,10 +6,10 @@
 
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
+use throwlab_agents::model::ModelParams;
 
 use crate::metrics::{EPSILON, quantile};
-use crate::model::ModelParams;
-use crate::runner::EpisodeLog;
+use crate::record::EpisodeLog;
 use crate::scenario::Scenario;
 
 /// Error of a figure.

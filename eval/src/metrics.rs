@@ -10,7 +10,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::runner::{EpisodeLog, within};
+use crate::record::{EpisodeLog, within};
 use crate::scenario::Scenario;
 
 /// The paper's goal tolerance ε, m.

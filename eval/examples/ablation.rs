@@ -1,12 +1,12 @@
 //! The actuator-limit ablation (paper Fig. 13–14) on goals across G: how often does
 //! `virtual-goal-nolimits` leave the actuator region, and what does it cost?
-//! `cargo run --release -p throwlab-agents --example ablation`
+//! `cargo run --release -p throwlab-eval --example ablation`
 use throwlab_agents::learners::build_learner;
-use throwlab_agents::metrics::{EPSILON, episode_metrics, summarize};
 use throwlab_agents::model::ModelParams;
-use throwlab_agents::runner::Runner;
-use throwlab_agents::scenario::{Scenario, ScenarioKind};
 use throwlab_env::{GoalSchedule, NoisePreset};
+use throwlab_eval::metrics::{EPSILON, episode_metrics, summarize};
+use throwlab_eval::runner::Runner;
+use throwlab_eval::scenario::{Scenario, ScenarioKind};
 
 fn main() {
     let params = ModelParams::default();

@@ -1,0 +1,277 @@
+//! The leaderboard (SPEC §11): every learner × scenario × preset × seed, run in parallel
+//! (rayon) and deterministically, summarised per goal segment, ranked, written as
+//! Markdown, JSON and CSV with one error-per-throw figure per scenario and preset, and
+//! checked against thresholds kept in the repository (`leaderboard-thresholds.toml`).
+//!
+//! | concern | module |
+//! |---|---|
+//! | what to run, the results' types, errors | this module |
+//! | the run: jobs, episodes, external episodes, cells and costs | [`run`] |
+//! | ranking within a (scenario, preset) and overall | [`rank`] |
+//! | Markdown, CSV, figures, the output folder | [`report`] |
+//! | threshold rows, the check, the CI command | [`thresholds`] |
+//!
+//! Determinism: every episode is a pure function of (learner, scenario, preset, seed);
+//! results are collected in job order, so the tables are identical for any thread count
+//! and run, except the timing columns (update µs, cost per episode, wall time).
+
+use serde::{Deserialize, Serialize};
+use throwlab_agents::learners::{LEARNER_NAMES, UnknownLearner};
+use throwlab_agents::model::ModelParams;
+use throwlab_env::NoisePreset;
+
+use crate::figures::{FigureError, SeedCurves};
+use crate::metrics::SegmentSummary;
+use crate::record::EpisodeLog;
+use crate::runner::RunError;
+use crate::scenario::ScenarioKind;
+
+pub mod rank;
+pub mod report;
+pub mod run;
+pub mod thresholds;
+
+pub use report::figure_stem;
+pub use run::{parse_external_episodes, run};
+pub use thresholds::{
+    Bound, CHECK_COMMAND, CheckScope, LearnerThresholds, Metric, THRESHOLDS_FILE, ThresholdFailure,
+    ThresholdRow, Thresholds, ThresholdsError, check,
+};
+
+/// What to run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LeaderboardConfig {
+    /// Learner names (registry names).
+    pub learners: Vec<String>,
+    /// Scenarios.
+    pub scenarios: Vec<ScenarioKind>,
+    /// Noise presets.
+    pub presets: Vec<NoisePreset>,
+    /// Seeds 0..seeds per (learner, scenario, preset).
+    pub seeds: u64,
+    /// Nominal model of the learners.
+    pub params: ModelParams,
+    /// Show an indicatif progress bar.
+    pub progress: bool,
+    /// Episodes run outside this process, in the runner's [`EpisodeLog`] form (for
+    /// example stable-baselines3 agents from `bindings/examples/sb3_compare.py
+    /// --episodes`): each (learner, scenario, preset) that has episodes becomes a cell
+    /// beside the Rust learners, with the same metrics. Their learner names must differ
+    /// from `learners`, and their scenario and preset must be part of the run. Default
+    /// none.
+    pub external: Vec<EpisodeLog>,
+}
+
+impl Default for LeaderboardConfig {
+    /// The full run: every registered learner, every scenario, presets paper, windy and
+    /// noisy-camera, 32 seeds.
+    fn default() -> Self {
+        LeaderboardConfig {
+            learners: LEARNER_NAMES.iter().map(|s| (*s).to_owned()).collect(),
+            scenarios: ScenarioKind::ALL.to_vec(),
+            presets: vec![
+                NoisePreset::Paper,
+                NoisePreset::Windy,
+                NoisePreset::NoisyCamera,
+            ],
+            seeds: 32,
+            params: ModelParams::default(),
+            progress: false,
+            external: Vec::new(),
+        }
+    }
+}
+
+/// Error of a leaderboard run.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum LeaderboardError {
+    /// No learner, scenario, preset or seed.
+    #[error("nothing to run: give at least one learner, scenario, preset and seed")]
+    NothingToRun,
+    /// A learner name the registry does not know.
+    #[error(transparent)]
+    UnknownLearner(#[from] UnknownLearner),
+    /// A line of an external episodes file is not an [`EpisodeLog`].
+    #[error(
+        "{input}, line {line}: not an episode log ({error}); write one EpisodeLog as JSON \
+         per line (see `bindings/examples/sb3_compare.py --episodes`)"
+    )]
+    ExternalNotAnEpisode {
+        /// The input's name.
+        input: String,
+        /// 1-based line.
+        line: usize,
+        /// The JSON error.
+        #[source]
+        error: serde_json::Error,
+    },
+    /// External episodes carry the name of a learner of the run.
+    #[error(
+        "external episodes are named `{learner}`, like a learner of this run; give them \
+         another name (e.g. `ext-{learner}`)"
+    )]
+    ExternalNameTaken {
+        /// The name.
+        learner: String,
+    },
+    /// An external episode is on a scenario or preset the run does not include.
+    #[error(
+        "external episode of `{learner}` (seed {seed}) is on {scenario} / {preset}, which this \
+         run does not include; add them with --scenarios and --presets"
+    )]
+    ExternalOutsideRun {
+        /// Its learner.
+        learner: String,
+        /// Its seed.
+        seed: u64,
+        /// Its scenario.
+        scenario: String,
+        /// Its preset.
+        preset: String,
+    },
+    /// An external episode has another number of throws than its scenario.
+    #[error(
+        "external episode of `{learner}` (seed {seed}) on {scenario} / {preset} has {throws} \
+         throws; the scenario has {expected}"
+    )]
+    ExternalLength {
+        /// Its learner.
+        learner: String,
+        /// Its seed.
+        seed: u64,
+        /// Its scenario.
+        scenario: String,
+        /// Its preset.
+        preset: String,
+        /// Its throws.
+        throws: usize,
+        /// The scenario's throws.
+        expected: usize,
+    },
+    /// An episode failed (the environment refused a configuration or action).
+    #[error("episode {learner} / {scenario} / {preset} / seed {seed} failed: {source}")]
+    Episode {
+        /// Learner.
+        learner: String,
+        /// Scenario.
+        scenario: String,
+        /// Preset.
+        preset: String,
+        /// Seed.
+        seed: u64,
+        /// The runner's error.
+        #[source]
+        source: RunError,
+    },
+    /// Writing an output file failed.
+    #[error("cannot write {path}: {source}; check that the output folder is writable")]
+    Io {
+        /// File or folder.
+        path: String,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The leaderboard did not serialise to JSON.
+    #[error("cannot serialise the leaderboard: {0}")]
+    Json(#[from] serde_json::Error),
+    /// A figure could not be drawn.
+    #[error(transparent)]
+    Figure(#[from] FigureError),
+}
+
+/// One learner on one scenario and preset, over all seeds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Cell {
+    /// Learner.
+    pub learner: String,
+    /// Scenario.
+    pub scenario: String,
+    /// Preset.
+    pub preset: String,
+    /// Rank within the (scenario, preset) cell, 1 = best.
+    pub rank: usize,
+    /// Mean over segments of the median throws to ε (the ranking score).
+    pub score_throws_to_epsilon: f64,
+    /// Mean over segments of the median final error, mm (the tie-break).
+    pub score_final_error_mm: f64,
+    /// Per-segment summaries over seeds.
+    pub segments: Vec<SegmentSummary>,
+    /// Training throws the learner spent before each episode.
+    pub training_throws: u64,
+    /// Mean wall time of one episode (learner + simulator), ms (timing).
+    pub episode_millis: f64,
+}
+
+/// Cost of one learner over the whole run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LearnerCost {
+    /// Learner.
+    pub learner: String,
+    /// Episodes run.
+    pub episodes: usize,
+    /// Throws run.
+    pub throws: usize,
+    /// Sum of episode wall times (thread time), s.
+    pub total_seconds: f64,
+    /// Median learner update time (propose + learn) over all throws, µs.
+    pub update_micros_median: f64,
+    /// Mean learner update time over all throws, µs.
+    pub update_micros_mean: f64,
+}
+
+/// One row of the overall table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OverallRow {
+    /// Rank, 1 = best.
+    pub rank: usize,
+    /// Learner.
+    pub learner: String,
+    /// Mean over cells of the cell score (mean median throws to ε).
+    pub throws_to_epsilon: f64,
+    /// Mean over cells and segments of the success rate.
+    pub success_rate: f64,
+    /// Mean over cells of the mean median final error, mm.
+    pub final_error_mm: f64,
+    /// Violations over everything.
+    pub violations: usize,
+    /// Failed throws over everything.
+    pub failed_throws: usize,
+}
+
+/// A finished leaderboard.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Leaderboard {
+    /// Seeds per cell.
+    pub seeds: u64,
+    /// Learners, in the order given.
+    pub learners: Vec<String>,
+    /// Scenarios run.
+    pub scenarios: Vec<String>,
+    /// Presets run.
+    pub presets: Vec<String>,
+    /// Goal tolerance ε, m.
+    pub epsilon: f64,
+    /// Every cell, grouped by (scenario, preset) and ranked.
+    pub cells: Vec<Cell>,
+    /// The overall ranking.
+    pub overall: Vec<OverallRow>,
+    /// Per-learner cost.
+    pub costs: Vec<LearnerCost>,
+    /// Learners whose episodes came from outside the run ([`LeaderboardConfig::external`]),
+    /// in order of first appearance.
+    #[serde(default)]
+    pub external_learners: Vec<String>,
+    /// Wall time of the whole run, s (timing).
+    pub wall_seconds: f64,
+    /// Worker threads used (timing context).
+    pub threads: usize,
+    /// ‖e‖ per throw (m, `None` without measurement) per seed, per (scenario, preset) and
+    /// learner; for the figures, not serialised.
+    #[serde(skip)]
+    pub curves: Vec<CurveSet>,
+}
+
+/// Error curves of one (scenario, preset): per learner, ‖e‖ per throw per seed.
+pub type CurveSet = ((String, String), Vec<(String, SeedCurves)>);

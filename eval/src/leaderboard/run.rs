@@ -1,0 +1,422 @@
+//! The leaderboard run (SPEC §11): one job per (learner, scenario, preset, seed), run in
+//! parallel (rayon) and collected in job order; external episodes checked against the
+//! run; each learner's episodes of a (scenario, preset) summarised into a [`Cell`], and
+//! its cost over the run into a [`LearnerCost`].
+
+use std::time::Instant;
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+use throwlab_agents::learners::build_learner;
+
+use super::rank::{cell_scores, overall_rows, rank_cells};
+use super::{Cell, CurveSet, Leaderboard, LeaderboardConfig, LeaderboardError, LearnerCost};
+use crate::figures::SeedCurves;
+use crate::metrics::{EPSILON, episode_metrics, median, summarize};
+use crate::record::EpisodeLog;
+use crate::runner::Runner;
+use crate::scenario::Scenario;
+
+/// Reads external episodes, one [`EpisodeLog`] as JSON per line (blank lines skipped);
+/// `source` names the input in errors.
+pub fn parse_external_episodes(
+    text: &str,
+    source: &str,
+) -> Result<Vec<EpisodeLog>, LeaderboardError> {
+    text.lines()
+        .enumerate()
+        .filter(|(_, line)| !line.trim().is_empty())
+        .map(|(i, line)| {
+            serde_json::from_str(line).map_err(|error| LeaderboardError::ExternalNotAnEpisode {
+                input: source.to_owned(),
+                line: i + 1,
+                error,
+            })
+        })
+        .collect()
+}
+
+/// Runs the leaderboard.
+pub fn run(config: &LeaderboardConfig) -> Result<Leaderboard, LeaderboardError> {
+    if config.learners.is_empty()
+        || config.scenarios.is_empty()
+        || config.presets.is_empty()
+        || config.seeds == 0
+    {
+        return Err(LeaderboardError::NothingToRun);
+    }
+    for name in &config.learners {
+        build_learner(name, config.params)?;
+    }
+    let t0 = Instant::now();
+    let params = config.params;
+    let runner = Runner::new(params);
+    let scenarios: Vec<Scenario> = config
+        .scenarios
+        .iter()
+        .flat_map(|&k| config.presets.iter().map(move |&p| Scenario::new(k, p)))
+        .collect();
+    let external_learners = check_external(config, &scenarios)?;
+    // Jobs: (learner index, scenario index, seed).
+    let mut jobs = Vec::new();
+    for (li, _) in config.learners.iter().enumerate() {
+        for (si, _) in scenarios.iter().enumerate() {
+            for seed in 0..config.seeds {
+                jobs.push((li, si, seed));
+            }
+        }
+    }
+    let bar = ProgressBar::with_draw_target(
+        Some(jobs.len() as u64),
+        if config.progress {
+            ProgressDrawTarget::stderr()
+        } else {
+            ProgressDrawTarget::hidden()
+        },
+    );
+    bar.set_style(
+        ProgressStyle::with_template(
+            "leaderboard [{bar:40}] {pos}/{len} episodes ({elapsed} / eta {eta})",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let results: Vec<Result<(EpisodeLog, f64), LeaderboardError>> = jobs
+        .par_iter()
+        .map(|&(li, si, seed)| {
+            let name = &config.learners[li];
+            let scenario = &scenarios[si];
+            let mut learner = build_learner(name, params)?;
+            let t = Instant::now();
+            let log = runner
+                .run_episode(scenario, learner.as_mut(), seed, &mut [])
+                .map_err(|source| LeaderboardError::Episode {
+                    learner: name.clone(),
+                    scenario: scenario.kind.name().into(),
+                    preset: scenario.preset.name().into(),
+                    seed,
+                    source,
+                })?;
+            bar.inc(1);
+            Ok((log, t.elapsed().as_secs_f64()))
+        })
+        .collect();
+    bar.finish_and_clear();
+    let results: Vec<(EpisodeLog, f64)> = results.into_iter().collect::<Result<_, _>>()?;
+
+    let seeds = config.seeds as usize;
+    let ns = scenarios.len();
+    let mut cells = Vec::new();
+    let mut curves: Vec<CurveSet> = scenarios
+        .iter()
+        .map(|s| {
+            (
+                (s.kind.name().to_owned(), s.preset.name().to_owned()),
+                Vec::new(),
+            )
+        })
+        .collect();
+    let mut costs = Vec::new();
+    for (li, name) in config.learners.iter().enumerate() {
+        let mut episodes: Vec<&EpisodeLog> = Vec::new();
+        let mut total = 0.0;
+        for (si, scenario) in scenarios.iter().enumerate() {
+            let start = (li * ns + si) * seeds;
+            let chunk = &results[start..start + seeds];
+            let logs: Vec<&EpisodeLog> = chunk.iter().map(|(l, _)| l).collect();
+            let secs: f64 = chunk.iter().map(|(_, s)| s).sum();
+            total += secs;
+            cells.push(cell_of(name, scenario, &logs, secs));
+            curves[si].1.push((name.clone(), error_curves(&logs)));
+            episodes.extend(logs);
+        }
+        costs.push(cost_of(name, &episodes, total));
+    }
+    for name in &external_learners {
+        let mut episodes: Vec<&EpisodeLog> = Vec::new();
+        for (si, scenario) in scenarios.iter().enumerate() {
+            let logs: Vec<&EpisodeLog> = config
+                .external
+                .iter()
+                .filter(|l| {
+                    &l.learner == name
+                        && l.scenario == scenario.kind.name()
+                        && l.preset == scenario.preset.name()
+                })
+                .collect();
+            if logs.is_empty() {
+                continue;
+            }
+            cells.push(cell_of(name, scenario, &logs, 0.0));
+            curves[si].1.push((name.clone(), error_curves(&logs)));
+            episodes.extend(logs);
+        }
+        costs.push(cost_of(name, &episodes, 0.0));
+    }
+    let grouped = rank_cells(&scenarios, &cells);
+    let everyone: Vec<String> = config
+        .learners
+        .iter()
+        .chain(&external_learners)
+        .cloned()
+        .collect();
+    let overall = overall_rows(&everyone, &grouped);
+    Ok(Leaderboard {
+        seeds: config.seeds,
+        learners: config.learners.clone(),
+        scenarios: config
+            .scenarios
+            .iter()
+            .map(|k| k.name().to_owned())
+            .collect(),
+        presets: config.presets.iter().map(|p| p.name().to_owned()).collect(),
+        epsilon: EPSILON,
+        cells: grouped,
+        overall,
+        costs,
+        external_learners,
+        wall_seconds: t0.elapsed().as_secs_f64(),
+        threads: rayon::current_num_threads(),
+        curves,
+    })
+}
+
+/// Checks the external episodes against the run; returns their learners in order of
+/// first appearance.
+fn check_external(
+    config: &LeaderboardConfig,
+    scenarios: &[Scenario],
+) -> Result<Vec<String>, LeaderboardError> {
+    let mut names: Vec<String> = Vec::new();
+    for log in &config.external {
+        if config.learners.contains(&log.learner) {
+            return Err(LeaderboardError::ExternalNameTaken {
+                learner: log.learner.clone(),
+            });
+        }
+        let Some(scenario) = scenarios
+            .iter()
+            .find(|s| s.kind.name() == log.scenario && s.preset.name() == log.preset)
+        else {
+            return Err(LeaderboardError::ExternalOutsideRun {
+                learner: log.learner.clone(),
+                seed: log.seed,
+                scenario: log.scenario.clone(),
+                preset: log.preset.clone(),
+            });
+        };
+        let len = scenario.env.max_throws as usize;
+        if log.throws.len() != len {
+            return Err(LeaderboardError::ExternalLength {
+                learner: log.learner.clone(),
+                seed: log.seed,
+                scenario: log.scenario.clone(),
+                preset: log.preset.clone(),
+                throws: log.throws.len(),
+                expected: len,
+            });
+        }
+        if !names.contains(&log.learner) {
+            names.push(log.learner.clone());
+        }
+    }
+    Ok(names)
+}
+
+/// The cell of `name` on `scenario` from its episodes; `seconds` is their wall time.
+fn cell_of(name: &str, scenario: &Scenario, logs: &[&EpisodeLog], seconds: f64) -> Cell {
+    let per_seed: Vec<_> = logs
+        .iter()
+        .map(|l| episode_metrics(scenario, l, EPSILON))
+        .collect();
+    let segments = summarize(&per_seed);
+    let (score_throws_to_epsilon, score_final_error_mm) = cell_scores(&segments);
+    Cell {
+        learner: name.to_owned(),
+        scenario: scenario.kind.name().into(),
+        preset: scenario.preset.name().into(),
+        rank: 0,
+        score_throws_to_epsilon,
+        score_final_error_mm,
+        segments,
+        training_throws: logs.first().map_or(0, |l| l.training_throws),
+        episode_millis: seconds / logs.len().max(1) as f64 * 1e3,
+    }
+}
+
+/// ‖e‖ per throw per episode.
+fn error_curves(logs: &[&EpisodeLog]) -> SeedCurves {
+    logs.iter()
+        .map(|l| l.throws.iter().map(|r| r.error_norm).collect())
+        .collect()
+}
+
+/// The cost row of `name` over its episodes; `seconds` is their total wall time.
+fn cost_of(name: &str, episodes: &[&EpisodeLog], seconds: f64) -> LearnerCost {
+    let updates: Vec<f64> = episodes
+        .iter()
+        .flat_map(|l| l.throws.iter().map(|r| r.update_micros))
+        .collect();
+    LearnerCost {
+        learner: name.to_owned(),
+        episodes: episodes.len(),
+        throws: episodes.iter().map(|l| l.throws.len()).sum(),
+        total_seconds: seconds,
+        update_micros_median: median(&updates),
+        update_micros_mean: updates.iter().sum::<f64>() / updates.len().max(1) as f64,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use throwlab_agents::model::ModelParams;
+    use throwlab_env::NoisePreset;
+
+    use super::*;
+    use crate::leaderboard::{Thresholds, check};
+    use crate::scenario::ScenarioKind;
+
+    fn small() -> LeaderboardConfig {
+        LeaderboardConfig {
+            learners: vec!["model-inverse".into(), "newton-ilc".into()],
+            scenarios: vec![ScenarioKind::Paper],
+            presets: vec![NoisePreset::Paper],
+            seeds: 2,
+            ..LeaderboardConfig::default()
+        }
+    }
+
+    #[test]
+    fn deterministic_and_ranked() {
+        let a = run(&small()).expect("run");
+        let b = run(&small()).expect("run");
+        let strip = |l: &Leaderboard| {
+            l.cells
+                .iter()
+                .map(|c| {
+                    let mut c = c.clone();
+                    c.episode_millis = 0.0;
+                    for s in &mut c.segments {
+                        s.update_micros_median = 0.0;
+                    }
+                    c
+                })
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(strip(&a), strip(&b));
+        assert_eq!(a.cells[0].learner, "newton-ilc");
+        assert_eq!(a.cells[0].rank, 1);
+        assert!(a.to_markdown().contains("| 1 | `newton-ilc` |"));
+        assert_eq!(a.to_csv().lines().count(), 1 + 2 * 2);
+        assert_eq!(a.figures().expect("figures").len(), 1);
+    }
+
+    #[test]
+    fn external_episodes_are_scored_like_the_runs_own() {
+        // Write a run's episodes as JSON lines under another name, read them back as
+        // external episodes: their cell must equal the original learner's cell.
+        let plain = run(&small()).expect("run");
+        let runner = Runner::new(ModelParams::default());
+        let scenario = Scenario::new(ScenarioKind::Paper, NoisePreset::Paper);
+        let text: String = (0..2)
+            .map(|seed| {
+                let mut learner = build_learner("model-inverse", ModelParams::default()).unwrap();
+                let mut log = runner
+                    .run_episode(&scenario, learner.as_mut(), seed, &mut [])
+                    .unwrap();
+                log.learner = "ext-model-inverse".into();
+                serde_json::to_string(&log).unwrap() + "\n"
+            })
+            .collect();
+        let external = parse_external_episodes(&text, "test").expect("parse");
+        let board = run(&LeaderboardConfig {
+            external,
+            ..small()
+        })
+        .expect("run");
+        assert_eq!(
+            board.external_learners,
+            vec!["ext-model-inverse".to_owned()]
+        );
+        let ours = plain.cell("model-inverse", "paper", "paper").unwrap();
+        let theirs = board.cell("ext-model-inverse", "paper", "paper").unwrap();
+        let strip = |c: &Cell| {
+            c.segments
+                .iter()
+                .map(|s| {
+                    let mut s = s.clone();
+                    s.update_micros_median = 0.0;
+                    s
+                })
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(strip(ours), strip(theirs));
+        assert_eq!(board.episodes(), 2 * 2 + 2);
+        assert!(board.to_markdown().contains("`ext-model-inverse`"));
+        // The thresholds check covers the run's own learners only.
+        assert!(!board.learners.contains(&"ext-model-inverse".to_owned()));
+    }
+
+    #[test]
+    fn bad_external_episodes_are_named_errors() {
+        let runner = Runner::new(ModelParams::default());
+        let scenario = Scenario::new(ScenarioKind::Paper, NoisePreset::Paper);
+        let mut learner = build_learner("model-inverse", ModelParams::default()).unwrap();
+        let log = runner
+            .run_episode(&scenario, learner.as_mut(), 0, &mut [])
+            .unwrap();
+        let with = |f: &dyn Fn(&mut EpisodeLog)| {
+            let mut l = log.clone();
+            l.learner = "ext".into();
+            f(&mut l);
+            run(&LeaderboardConfig {
+                external: vec![l],
+                ..small()
+            })
+            .map(|_| ())
+            .unwrap_err()
+            .to_string()
+        };
+        assert!(with(&|l| l.learner = "newton-ilc".into()).contains("like a learner of this run"));
+        assert!(with(&|l| l.scenario = "juggle".into()).contains("does not include"));
+        assert!(with(&|l| l.preset = "windy".into()).contains("--presets"));
+        assert!(
+            with(&|l| {
+                l.throws.pop();
+            })
+            .contains("has 31 throws; the scenario has 32")
+        );
+        let e = parse_external_episodes("\n{\"learner\": 1}\n", "f.jsonl").unwrap_err();
+        assert!(e.to_string().contains("f.jsonl, line 2"), "{e}");
+    }
+
+    #[test]
+    fn thresholds_parse_and_fail_with_names() {
+        let board = run(&small()).expect("run");
+        let t = Thresholds::from_toml_str(
+            r#"
+            [check]
+            scenario = "paper"
+            preset = "paper"
+            [learners.newton-ilc]
+            max_throws_to_epsilon_median = 30
+            [learners.model-inverse]
+            max_final_error_mm_median = 100.0
+            [learners.model-inverse.segment.goal-2]
+            max_final_error_mm_median = 1.0
+            "#,
+        )
+        .expect("parse");
+        let f = check(&board, &t);
+        assert!(!f.is_empty());
+        assert!(f.iter().all(|x| x.learner == "model-inverse"), "{f:?}");
+        assert_eq!(f.len(), 1, "{f:?}");
+        assert!(
+            f[0].message.contains("model-inverse")
+                && f[0].message.contains("max_final_error_mm_median")
+        );
+        assert!(f[0].message.contains("goal-2"));
+        assert!(Thresholds::from_toml_str("[check]\n[learners.x]\nmax_typo = 1\n").is_err());
+        let missing = Thresholds::from_toml_str("[check]\n").expect("parse");
+        assert_eq!(check(&board, &missing).len(), 2);
+    }
+}

@@ -1,0 +1,639 @@
+//! Thresholds (SPEC §11): the limits CI holds every learner to, kept in the repository as
+//! [`THRESHOLDS_FILE`] and checked by [`CHECK_COMMAND`] and by `cargo test`.
+//!
+//! A threshold is a row (metric, bound, limit): [`Metric`] names what is measured and its
+//! TOML key once (`max_throws_to_epsilon_median`, `min_success_rate`, ...), and the key's
+//! `max_` or `min_` is its [`Bound`]. The file has one table per learner; its per-segment
+//! rows apply to every goal segment of the checked cell unless
+//! `[learners.NAME.segment.SEGMENT]` overrides them, and its totals (violations, failed
+//! throws) are summed over segments and seeds. An absent row is not checked.
+
+use std::collections::BTreeMap;
+use std::fmt;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::Leaderboard;
+use crate::metrics::SegmentSummary;
+
+/// The thresholds file at the repository root.
+pub const THRESHOLDS_FILE: &str = "leaderboard-thresholds.toml";
+
+/// The CI check: the short leaderboard of [`CheckScope::default`] checked against
+/// [`THRESHOLDS_FILE`] (equal to `CheckScope::default().command(THRESHOLDS_FILE)`).
+pub const CHECK_COMMAND: &str = "throwlab leaderboard --seeds 8 --scenarios paper --presets paper --check leaderboard-thresholds.toml";
+
+/// Which side of its limit a metric must stay on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Bound {
+    /// The measured value must be at most the limit.
+    Max,
+    /// The measured value must be at least the limit.
+    Min,
+}
+
+impl Bound {
+    /// Whether `value` is on the allowed side of `limit` (NaN never is).
+    pub fn admits(self, value: f64, limit: f64) -> bool {
+        match self {
+            Bound::Max => value <= limit,
+            Bound::Min => value >= limit,
+        }
+    }
+
+    /// The allowed relation, `≤` or `≥`.
+    pub fn relation(self) -> &'static str {
+        match self {
+            Bound::Max => "≤",
+            Bound::Min => "≥",
+        }
+    }
+}
+
+/// A metric a threshold limits, of a segment's [`SegmentSummary`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[non_exhaustive]
+pub enum Metric {
+    /// Median throws to ε per segment (unreached counts as len + 1).
+    ThrowsToEpsilonMedian,
+    /// p90 of throws to ε per segment.
+    ThrowsToEpsilonP90,
+    /// Share of seeds reaching ε per segment.
+    SuccessRate,
+    /// Median held fraction per segment.
+    HeldFractionMedian,
+    /// Median final error per segment, mm (a segment without one counts as infinite).
+    FinalErrorMmMedian,
+    /// Commands outside h_M, total over segments and seeds.
+    Violations,
+    /// Throws without measurement, total over segments and seeds.
+    FailedThrows,
+}
+
+impl Metric {
+    /// Every metric, in the order the check reports them.
+    pub const ALL: [Metric; 7] = [
+        Metric::ThrowsToEpsilonMedian,
+        Metric::ThrowsToEpsilonP90,
+        Metric::SuccessRate,
+        Metric::HeldFractionMedian,
+        Metric::FinalErrorMmMedian,
+        Metric::Violations,
+        Metric::FailedThrows,
+    ];
+
+    /// Its key in the thresholds file.
+    pub fn toml_key(self) -> &'static str {
+        match self {
+            Metric::ThrowsToEpsilonMedian => "max_throws_to_epsilon_median",
+            Metric::ThrowsToEpsilonP90 => "max_throws_to_epsilon_p90",
+            Metric::SuccessRate => "min_success_rate",
+            Metric::HeldFractionMedian => "min_held_fraction_median",
+            Metric::FinalErrorMmMedian => "max_final_error_mm_median",
+            Metric::Violations => "max_violations",
+            Metric::FailedThrows => "max_failed_throws",
+        }
+    }
+
+    /// The metric of a TOML key.
+    pub fn from_toml_key(key: &str) -> Option<Metric> {
+        Metric::ALL.into_iter().find(|m| m.toml_key() == key)
+    }
+
+    /// Its bound.
+    pub fn bound(self) -> Bound {
+        match self {
+            Metric::SuccessRate | Metric::HeldFractionMedian => Bound::Min,
+            _ => Bound::Max,
+        }
+    }
+
+    /// Whether it is checked per segment (else it is a total over segments).
+    pub fn per_segment(self) -> bool {
+        !matches!(self, Metric::Violations | Metric::FailedThrows)
+    }
+
+    /// Its value in one segment (a count for the totals).
+    pub fn of_segment(self, s: &SegmentSummary) -> f64 {
+        match self {
+            Metric::ThrowsToEpsilonMedian => s.throws_to_epsilon_median,
+            Metric::ThrowsToEpsilonP90 => s.throws_to_epsilon_p90,
+            Metric::SuccessRate => s.success_rate,
+            Metric::HeldFractionMedian => s.held_fraction_median,
+            Metric::FinalErrorMmMedian if s.final_error_mm_median.is_nan() => f64::INFINITY,
+            Metric::FinalErrorMmMedian => s.final_error_mm_median,
+            Metric::Violations => s.violations as f64,
+            Metric::FailedThrows => s.failed_throws as f64,
+        }
+    }
+}
+
+impl fmt::Display for Metric {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.toml_key())
+    }
+}
+
+/// One threshold: `metric` must stay on its bound's side of `limit`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ThresholdRow {
+    /// What is limited.
+    pub metric: Metric,
+    /// The limit, in the metric's unit.
+    pub limit: f64,
+}
+
+impl ThresholdRow {
+    /// The row's bound (its metric's).
+    pub fn bound(&self) -> Bound {
+        self.metric.bound()
+    }
+
+    /// Whether `value` passes the row.
+    pub fn admits(&self, value: f64) -> bool {
+        self.bound().admits(value, self.limit)
+    }
+}
+
+/// The rows of one learner, sorted by metric.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct LearnerThresholds {
+    /// Its rows (per segment and totals).
+    pub rows: Vec<ThresholdRow>,
+    /// Per-segment overrides by segment name (per-segment metrics only).
+    pub segment: BTreeMap<String, Vec<ThresholdRow>>,
+}
+
+impl LearnerThresholds {
+    /// The per-segment rows that apply to `segment`: its overrides, else the learner's.
+    pub fn for_segment(&self, segment: &str) -> Vec<ThresholdRow> {
+        let overrides = self.segment.get(segment).map_or(&[][..], Vec::as_slice);
+        Metric::ALL
+            .into_iter()
+            .filter(|m| m.per_segment())
+            .filter_map(|m| {
+                let find = |rows: &[ThresholdRow]| rows.iter().find(|r| r.metric == m).copied();
+                find(overrides).or_else(|| find(&self.rows))
+            })
+            .collect()
+    }
+
+    /// The rows of the totals over segments.
+    pub fn totals(&self) -> impl Iterator<Item = &ThresholdRow> {
+        self.rows.iter().filter(|r| !r.metric.per_segment())
+    }
+}
+
+/// Which run the thresholds apply to; `Default` is the run of [`CHECK_COMMAND`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CheckScope {
+    /// Scenario name. Default `paper`.
+    pub scenario: String,
+    /// Preset name. Default `paper`.
+    pub preset: String,
+    /// Seeds of the short run the thresholds were set on (the CI run and the test).
+    /// Default 8.
+    pub seeds: u64,
+}
+
+impl Default for CheckScope {
+    fn default() -> Self {
+        CheckScope {
+            scenario: "paper".into(),
+            preset: "paper".into(),
+            seeds: 8,
+        }
+    }
+}
+
+impl CheckScope {
+    /// The command line that runs this scope and checks it against the thresholds file
+    /// `file`.
+    pub fn command(&self, file: &str) -> String {
+        format!(
+            "throwlab leaderboard --seeds {} --scenarios {} --presets {} --check {file}",
+            self.seeds, self.scenario, self.preset
+        )
+    }
+}
+
+/// Error of reading a thresholds file.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ThresholdsError {
+    /// The file could not be read.
+    #[error(
+        "cannot read the thresholds file {path}: {source}; pass an existing file, e.g. {THRESHOLDS_FILE}"
+    )]
+    Read {
+        /// The file.
+        path: String,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The file is not TOML of the expected shape.
+    #[error("invalid thresholds file: {0}")]
+    Toml(#[from] toml::de::Error),
+    /// A key that names no metric.
+    #[error(
+        "unknown key `{key}` in [{table}] of the thresholds file; use one of {}",
+        known_keys()
+    )]
+    UnknownKey {
+        /// The table, e.g. `learners.spsa`.
+        table: String,
+        /// The key.
+        key: String,
+    },
+    /// A total given per segment.
+    #[error("`{key}` in [{table}] is a total over segments; set it in the learner's table")]
+    TotalInSegment {
+        /// The segment table.
+        table: String,
+        /// The key.
+        key: String,
+    },
+    /// A limit that is not a number, or a value that is not a table.
+    #[error("`{key}` in [{table}] must be {expected}, not a {found}")]
+    WrongType {
+        /// The table.
+        table: String,
+        /// The key.
+        key: String,
+        /// What it must be.
+        expected: &'static str,
+        /// What it is.
+        found: &'static str,
+    },
+}
+
+fn known_keys() -> String {
+    Metric::ALL.map(Metric::toml_key).join(", ")
+}
+
+/// The thresholds file as TOML reads it.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawThresholds {
+    check: CheckScope,
+    #[serde(default)]
+    learners: BTreeMap<String, toml::Table>,
+}
+
+/// The thresholds file ([`THRESHOLDS_FILE`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Thresholds {
+    /// Which cell is checked.
+    pub check: CheckScope,
+    /// One table per learner.
+    pub learners: BTreeMap<String, LearnerThresholds>,
+}
+
+impl Thresholds {
+    /// Parses the TOML text.
+    pub fn from_toml_str(text: &str) -> Result<Self, ThresholdsError> {
+        let raw: RawThresholds = toml::from_str(text)?;
+        let learners = raw
+            .learners
+            .iter()
+            .map(|(name, table)| Ok((name.clone(), learner_rows(name, table)?)))
+            .collect::<Result<_, ThresholdsError>>()?;
+        Ok(Thresholds {
+            check: raw.check,
+            learners,
+        })
+    }
+
+    /// Reads and parses a thresholds file.
+    pub fn load(path: &Path) -> Result<Self, ThresholdsError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ThresholdsError::Read {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Self::from_toml_str(&text)
+    }
+}
+
+/// The rows of `[learners.NAME]`.
+fn learner_rows(name: &str, table: &toml::Table) -> Result<LearnerThresholds, ThresholdsError> {
+    let here = format!("learners.{name}");
+    let mut out = LearnerThresholds {
+        rows: rows(&here, table.iter().filter(|(k, _)| *k != "segment"))?,
+        segment: BTreeMap::new(),
+    };
+    if let Some(segments) = table.get("segment") {
+        for (segment, value) in as_table(&here, "segment", segments)? {
+            let at = format!("{here}.segment.{segment}");
+            let seg_rows = rows(&at, as_table(&here, segment, value)?.iter())?;
+            if let Some(r) = seg_rows.iter().find(|r| !r.metric.per_segment()) {
+                return Err(ThresholdsError::TotalInSegment {
+                    table: at,
+                    key: r.metric.toml_key().into(),
+                });
+            }
+            out.segment.insert(segment.clone(), seg_rows);
+        }
+    }
+    Ok(out)
+}
+
+/// `value` as a table, else the error naming `key` in `table`.
+fn as_table<'a>(
+    table: &str,
+    key: &str,
+    value: &'a toml::Value,
+) -> Result<&'a toml::Table, ThresholdsError> {
+    value.as_table().ok_or_else(|| ThresholdsError::WrongType {
+        table: table.into(),
+        key: key.into(),
+        expected: "a table",
+        found: value.type_str(),
+    })
+}
+
+/// The rows of the `(key, limit)` entries of `table`, sorted by metric.
+fn rows<'a>(
+    table: &str,
+    entries: impl Iterator<Item = (&'a String, &'a toml::Value)>,
+) -> Result<Vec<ThresholdRow>, ThresholdsError> {
+    let mut out = entries
+        .map(|(key, value)| {
+            let metric = Metric::from_toml_key(key).ok_or_else(|| ThresholdsError::UnknownKey {
+                table: table.into(),
+                key: key.clone(),
+            })?;
+            let limit = match value {
+                toml::Value::Integer(i) => *i as f64,
+                toml::Value::Float(f) => *f,
+                other => {
+                    return Err(ThresholdsError::WrongType {
+                        table: table.into(),
+                        key: key.clone(),
+                        expected: "a number",
+                        found: other.type_str(),
+                    });
+                }
+            };
+            Ok(ThresholdRow { metric, limit })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    out.sort_by_key(|r| r.metric);
+    Ok(out)
+}
+
+/// One row that a learner's metric fell past, or a learner that could not be checked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ThresholdFailure {
+    /// Learner.
+    pub learner: String,
+    /// The row's metric; `None` when the learner has no table or the run lacks the
+    /// thresholds' cell.
+    pub metric: Option<Metric>,
+    /// Segment, where the row is per segment.
+    pub segment: Option<String>,
+    /// Measured value (NaN without a metric).
+    pub value: f64,
+    /// The limit (NaN without a metric).
+    pub limit: f64,
+    /// Explanation.
+    pub message: String,
+}
+
+impl fmt::Display for ThresholdFailure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+/// Checks every learner of the run in the thresholds' (scenario, preset) cell, row by
+/// row. A learner of the run without a thresholds table fails (every learner must have
+/// one); tables of learners that were not run are ignored. Returns every failure, empty
+/// when all pass.
+pub fn check(board: &Leaderboard, thresholds: &Thresholds) -> Vec<ThresholdFailure> {
+    let (sc, pr) = (&thresholds.check.scenario, &thresholds.check.preset);
+    let unchecked = |learner: &str, message: String| ThresholdFailure {
+        learner: learner.into(),
+        metric: None,
+        segment: None,
+        value: f64::NAN,
+        limit: f64::NAN,
+        message,
+    };
+    let mut out = Vec::new();
+    for learner in &board.learners {
+        let Some(limits) = thresholds.learners.get(learner) else {
+            out.push(unchecked(
+                learner,
+                format!(
+                    "learner `{learner}` has no table [learners.{learner}] in the thresholds file"
+                ),
+            ));
+            continue;
+        };
+        let Some(cell) = board.cell(learner, sc, pr) else {
+            out.push(unchecked(
+                learner,
+                format!("the thresholds are for {sc} / {pr}, which this run did not include"),
+            ));
+            continue;
+        };
+        let mut fail = |row: &ThresholdRow, segment: Option<&str>, value: f64| {
+            if row.admits(value) {
+                return;
+            }
+            let at = segment
+                .map(|s| format!(" in segment {s}"))
+                .unwrap_or_default();
+            out.push(ThresholdFailure {
+                learner: learner.clone(),
+                metric: Some(row.metric),
+                segment: segment.map(Into::into),
+                value,
+                limit: row.limit,
+                message: format!(
+                    "learner `{learner}` fails `{}` on {sc} / {pr}{at}: measured {value:.3}, limit {} {}",
+                    row.metric,
+                    row.bound().relation(),
+                    row.limit
+                ),
+            });
+        };
+        for g in &cell.segments {
+            for row in limits.for_segment(&g.segment) {
+                fail(&row, Some(&g.segment), row.metric.of_segment(g));
+            }
+        }
+        for row in limits.totals() {
+            let total = cell.segments.iter().map(|g| row.metric.of_segment(g)).sum();
+            fail(row, None, total);
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::leaderboard::Cell;
+
+    fn segment(name: &str, throws_to_epsilon: f64, violations: usize) -> SegmentSummary {
+        SegmentSummary {
+            segment: name.into(),
+            seeds: 8,
+            throws_to_epsilon_median: throws_to_epsilon,
+            throws_to_epsilon_p90: throws_to_epsilon + 2.0,
+            success_rate: 1.0,
+            held_fraction_median: 0.9,
+            final_error_mm_median: f64::NAN,
+            final_error_mm_p90: f64::NAN,
+            violations,
+            saturated_ticks_per_throw: 0.0,
+            failed_throws: 0,
+            update_micros_median: 1.0,
+        }
+    }
+
+    /// A board with one learner `a` on paper / paper: goal-1 reaches ε in 5 throws,
+    /// goal-2 in 9, with 1 and 2 violations and no final error.
+    fn board() -> Leaderboard {
+        Leaderboard {
+            seeds: 8,
+            learners: vec!["a".into()],
+            scenarios: vec!["paper".into()],
+            presets: vec!["paper".into()],
+            epsilon: 0.005,
+            cells: vec![Cell {
+                learner: "a".into(),
+                scenario: "paper".into(),
+                preset: "paper".into(),
+                rank: 1,
+                score_throws_to_epsilon: 7.0,
+                score_final_error_mm: 1e3,
+                segments: vec![segment("goal-1", 5.0, 1), segment("goal-2", 9.0, 2)],
+                training_throws: 0,
+                episode_millis: 0.0,
+            }],
+            overall: Vec::new(),
+            costs: Vec::new(),
+            external_learners: Vec::new(),
+            wall_seconds: 0.0,
+            threads: 1,
+            curves: Vec::new(),
+        }
+    }
+
+    fn parse(rows: &str) -> Thresholds {
+        Thresholds::from_toml_str(&format!("[check]\n[learners.a]\n{rows}")).expect("parse")
+    }
+
+    #[test]
+    fn keys_name_metrics_once() {
+        for m in Metric::ALL {
+            assert_eq!(Metric::from_toml_key(m.toml_key()), Some(m));
+            let bound = if m.toml_key().starts_with("min_") {
+                Bound::Min
+            } else {
+                Bound::Max
+            };
+            assert_eq!(m.bound(), bound, "{m}");
+        }
+        assert_eq!(
+            CheckScope::default().command(THRESHOLDS_FILE),
+            CHECK_COMMAND
+        );
+    }
+
+    #[test]
+    fn rows_parse_from_toml() {
+        let t = parse(
+            "min_success_rate = 0.875\nmax_violations = 0\n\
+             max_throws_to_epsilon_median = 9\n[learners.a.segment.goal-2]\n\
+             max_throws_to_epsilon_median = 12.5\n",
+        );
+        let a = &t.learners["a"];
+        let row = |metric, limit| ThresholdRow { metric, limit };
+        assert_eq!(
+            a.rows,
+            [
+                row(Metric::ThrowsToEpsilonMedian, 9.0),
+                row(Metric::SuccessRate, 0.875),
+                row(Metric::Violations, 0.0),
+            ]
+        );
+        assert_eq!(a.rows[1].bound(), Bound::Min);
+        assert_eq!(
+            a.for_segment("goal-2"),
+            [
+                row(Metric::ThrowsToEpsilonMedian, 12.5),
+                row(Metric::SuccessRate, 0.875)
+            ]
+        );
+        assert_eq!(a.for_segment("goal-1")[0].limit, 9.0);
+        assert_eq!(t.check, CheckScope::default());
+    }
+
+    #[test]
+    fn failing_rows_name_metric_key_and_segment() {
+        let t = parse(
+            "max_throws_to_epsilon_median = 8\nmin_held_fraction_median = 0.5\nmax_violations = 2\n",
+        );
+        let f = check(&board(), &t);
+        assert_eq!(f.len(), 2, "{f:?}");
+        assert_eq!(f[0].metric, Some(Metric::ThrowsToEpsilonMedian));
+        assert_eq!(f[0].segment.as_deref(), Some("goal-2"));
+        assert_eq!((f[0].value, f[0].limit), (9.0, 8.0));
+        assert!(
+            f[0].message.contains(
+                "fails `max_throws_to_epsilon_median` on paper / paper in segment goal-2"
+            ) && f[0].message.contains("limit ≤ 8"),
+            "{}",
+            f[0]
+        );
+        // Totals are summed over segments: 3 violations > 2.
+        assert_eq!(
+            (f[1].metric, f[1].segment.as_deref()),
+            (Some(Metric::Violations), None)
+        );
+        assert_eq!(f[1].value, 3.0);
+        // A missing final error fails its row.
+        let f = check(&board(), &parse("max_final_error_mm_median = 100\n"));
+        assert_eq!(f.len(), 2);
+        assert!(f.iter().all(|x| x.value.is_infinite()));
+        // A learner without a table fails without a metric.
+        let f = check(&board(), &Thresholds::from_toml_str("[check]\n").unwrap());
+        assert_eq!((f.len(), f[0].metric), (1, None));
+    }
+
+    #[test]
+    fn bad_keys_are_typed_errors() {
+        let e = Thresholds::from_toml_str("[check]\n[learners.a]\nmax_typo = 1\n").unwrap_err();
+        assert!(
+            matches!(&e, ThresholdsError::UnknownKey { table, key } if table == "learners.a" && key == "max_typo"),
+            "{e:?}"
+        );
+        assert!(e.to_string().contains("`max_typo`") && e.to_string().contains("min_success_rate"));
+        let e =
+            Thresholds::from_toml_str("[check]\n[learners.a.segment.goal-1]\nmax_violations = 1\n")
+                .unwrap_err();
+        assert!(matches!(e, ThresholdsError::TotalInSegment { .. }), "{e:?}");
+        let e = Thresholds::from_toml_str("[check]\n[learners.a]\nmin_success_rate = \"x\"\n")
+            .unwrap_err();
+        assert!(
+            matches!(
+                e,
+                ThresholdsError::WrongType {
+                    found: "string",
+                    ..
+                }
+            ),
+            "{e:?}"
+        );
+        let e = Thresholds::from_toml_str("[learners.a]\n").unwrap_err();
+        assert!(matches!(e, ThresholdsError::Toml(_)), "{e:?}");
+        let e = Thresholds::load(Path::new("/nonexistent/thresholds.toml")).unwrap_err();
+        assert!(matches!(e, ThresholdsError::Read { .. }), "{e:?}");
+    }
+}

@@ -1,0 +1,92 @@
+//! Errors of the `throwlab` command line: one typed error per way a command can fail,
+//! each message saying what to do.
+
+use std::path::PathBuf;
+
+use throwlab::agents::learners::UnknownLearner;
+use throwlab::env::{ConfigError, EnvError, RenderError};
+use throwlab::eval::figures::FigureError;
+use throwlab::eval::leaderboard::{LeaderboardError, ThresholdsError};
+use throwlab::eval::runner::RunError;
+use throwlab::eval::scenario::UnknownScenario;
+
+/// Why a `throwlab` command failed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum CliError {
+    /// A bad preset, config file or environment configuration.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// The environment refused a command.
+    #[error(transparent)]
+    Env(#[from] EnvError),
+    /// A throw could not be drawn.
+    #[error(transparent)]
+    Render(#[from] RenderError),
+    /// An unknown scenario name.
+    #[error(transparent)]
+    Scenario(#[from] UnknownScenario),
+    /// An unknown learner name.
+    #[error(transparent)]
+    Learner(#[from] UnknownLearner),
+    /// An episode or its observers failed.
+    #[error(transparent)]
+    Run(#[from] RunError),
+    /// A figure could not be drawn.
+    #[error(transparent)]
+    Figure(#[from] FigureError),
+    /// The leaderboard failed.
+    #[error(transparent)]
+    Leaderboard(#[from] LeaderboardError),
+    /// The thresholds file could not be read.
+    #[error(transparent)]
+    Thresholds(#[from] ThresholdsError),
+    /// An output did not serialise.
+    #[error("cannot serialise the output: {0}")]
+    Json(#[from] serde_json::Error),
+    /// Reading or writing a file failed.
+    #[error("cannot {action} {}: {source}; check the path and its permissions", path.display())]
+    Io {
+        /// What was tried: `read`, `write`, `create`.
+        action: &'static str,
+        /// The file or folder.
+        path: PathBuf,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A count flag was 0.
+    #[error("{flag} must be at least 1")]
+    ZeroCount {
+        /// The flag, e.g. `--seeds`.
+        flag: &'static str,
+    },
+    /// Learners fell past their thresholds (each failure printed before).
+    #[error(
+        "{failed} threshold(s) failed; fix the learner (or, with a measured reason, its row in \
+         {file}) and rerun `{command}`"
+    )]
+    ThresholdsFailed {
+        /// Failures.
+        failed: usize,
+        /// The thresholds file.
+        file: String,
+        /// The command that reproduces the check.
+        command: String,
+    },
+}
+
+impl CliError {
+    /// The error of `action` (`read`, `write`, `create`) on `path`.
+    pub fn io(
+        action: &'static str,
+        path: impl Into<PathBuf>,
+    ) -> impl FnOnce(std::io::Error) -> Self {
+        let path = path.into();
+        move |source| CliError::Io {
+            action,
+            path,
+            source,
+        }
+    }
+}
