@@ -162,7 +162,7 @@ pub enum LeaderboardError {
         seed: u64,
         /// The runner's error.
         #[source]
-        source: RunError,
+        source: Box<RunError>,
     },
     /// Writing an output file failed.
     #[error("cannot write {path}: {source}; check that the output folder is writable")]

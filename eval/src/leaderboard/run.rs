@@ -94,7 +94,7 @@ pub fn run(config: &LeaderboardConfig) -> Result<Leaderboard, LeaderboardError> 
                     scenario: scenario.kind.name().into(),
                     preset: scenario.preset.name().into(),
                     seed,
-                    source,
+                    source: Box::new(source),
                 })?;
             bar.inc(1);
             Ok((log, t.elapsed().as_secs_f64()))
