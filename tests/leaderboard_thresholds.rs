@@ -1,16 +1,18 @@
-//! The CI leaderboard (SPEC §11): 8 seeds of every learner on the paper scenario and
-//! preset, checked against `leaderboard-thresholds.toml`, so that `cargo test` fails when
-//! a learner regresses past its row.
+//! The CI leaderboard (SPEC §11): the run of [`CHECK_COMMAND`] (8 seeds of every learner
+//! on the paper scenario and preset, checked against [`THRESHOLDS_FILE`]), so that
+//! `cargo test` fails when a learner regresses past its row.
 
 use std::path::Path;
 
 use throwlab::env::NoisePreset;
-use throwlab::eval::leaderboard::{self, LeaderboardConfig, Thresholds};
+use throwlab::eval::leaderboard::{
+    self, CHECK_COMMAND, LeaderboardConfig, THRESHOLDS_FILE, Thresholds,
+};
 use throwlab::eval::scenario::ScenarioKind;
 
 #[test]
 fn short_leaderboard_meets_thresholds() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("leaderboard-thresholds.toml");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(THRESHOLDS_FILE);
     let thresholds = Thresholds::load(&path).expect("thresholds file");
     let scenario: ScenarioKind = thresholds.check.scenario.parse().expect("scenario");
     let preset: NoisePreset = thresholds.check.preset.parse().expect("preset");
@@ -30,12 +32,24 @@ fn short_leaderboard_meets_thresholds() {
     let failures = leaderboard::check(&board, &thresholds);
     assert!(
         failures.is_empty(),
-        "leaderboard thresholds failed:\n{}\n\n{}",
+        "leaderboard thresholds failed (reproduce with `{CHECK_COMMAND}`):\n{}\n\n{}",
         failures
             .iter()
             .map(|f| f.to_string())
             .collect::<Vec<_>>()
             .join("\n"),
         board.markdown_cell_table(scenario.name(), preset.name())
+    );
+}
+
+#[test]
+fn the_check_command_is_the_files_scope() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(THRESHOLDS_FILE);
+    let thresholds = Thresholds::load(&path).expect("thresholds file");
+    assert_eq!(thresholds.check.command(THRESHOLDS_FILE), CHECK_COMMAND);
+    let text = std::fs::read_to_string(&path).expect("thresholds file");
+    assert!(
+        text.contains(CHECK_COMMAND),
+        "the comment of {THRESHOLDS_FILE} must show `{CHECK_COMMAND}`"
     );
 }

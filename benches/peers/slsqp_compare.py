@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Compare our SQP on the paper's eq. 19 with scipy's SLSQP on the same instances.
 
-Input: a JSON list of instances (as written by `throwlab nlp-instances --out FILE` or
-`cargo run --release -p throwlab-agents --example dump_instances`), each holding the
+Input: a JSON list of instances (as written by `throwlab nlp-instances --out FILE`), each
+holding the
 virtual goal, u_prev, the weights, the model parameters and margins, whether the actuator
 limit rows are on, the variable and row scales, and our solution u, objective and solve
 time (µs).

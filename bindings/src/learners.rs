@@ -10,11 +10,11 @@ use pyo3::types::{PyDict, PyList};
 
 use throwlab_agents::learner::{Learner, ThrowContext, ThrowOutcome};
 use throwlab_agents::learners::{LEARNER_NAMES, build_learner};
-use throwlab_agents::metrics::{EPSILON, episode_metrics};
 use throwlab_agents::model::ModelParams;
-use throwlab_agents::runner::Runner;
-use throwlab_agents::scenario::{Scenario, ScenarioKind};
 use throwlab_env::{ActionBox, ArmCommand, NoisePreset, OBS_DIM};
+use throwlab_eval::metrics::{EPSILON, episode_metrics};
+use throwlab_eval::runner::Runner;
+use throwlab_eval::scenario::{Scenario, ScenarioKind};
 
 use crate::{INVALID_ACTION, INVALID_CONFIG, env_error, parse_config, raise};
 
@@ -30,7 +30,7 @@ fn scenario_of(py: Python<'_>, scenario: &str, preset: &str) -> PyResult<Scenari
     let kind: ScenarioKind =
         scenario
             .parse()
-            .map_err(|e: throwlab_agents::scenario::UnknownScenario| {
+            .map_err(|e: throwlab_eval::scenario::UnknownScenario| {
                 let names: Vec<&str> = ScenarioKind::ALL.iter().map(|k| k.name()).collect();
                 unknown(
                     py,

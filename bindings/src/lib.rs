@@ -739,7 +739,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(preset_config, m)?)?;
     m.add_class::<PyThrowEnv>()?;
     m.add_class::<PyVecThrowEnv>()?;
-    m.add("EPSILON", throwlab_agents::metrics::EPSILON)?;
+    m.add("EPSILON", throwlab_eval::metrics::EPSILON)?;
     m.add_class::<learners::PyLearner>()?;
     m.add_function(wrap_pyfunction!(learners::learner_names, m)?)?;
     m.add_function(wrap_pyfunction!(learners::scenario_names, m)?)?;

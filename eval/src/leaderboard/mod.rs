@@ -6,7 +6,7 @@
 //! | concern | module |
 //! |---|---|
 //! | what to run, the results' types, errors | this module |
-//! | the run: jobs, episodes, external episodes, cells and costs | [`run`] |
+//! | the run: jobs, episodes, external episodes, cells and costs | [`run`](mod@run) |
 //! | ranking within a (scenario, preset) and overall | [`rank`] |
 //! | Markdown, CSV, figures, the output folder | [`report`] |
 //! | threshold rows, the check, the CI command | [`thresholds`] |

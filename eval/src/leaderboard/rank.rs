@@ -41,6 +41,19 @@ pub fn by_score(a: (f64, f64), b: (f64, f64)) -> Ordering {
     a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1))
 }
 
+/// Sorts `items` by [`by_score`] of their `score` (stable: ties keep their order) and
+/// gives each its 1-based rank with `set_rank`.
+fn rank_by_score<T>(
+    items: &mut [T],
+    score: impl Fn(&T) -> (f64, f64),
+    mut set_rank: impl FnMut(&mut T, usize),
+) {
+    items.sort_by(|a, b| by_score(score(a), score(b)));
+    for (i, item) in items.iter_mut().enumerate() {
+        set_rank(item, i + 1);
+    }
+}
+
 /// The cells grouped by (scenario, preset) in the order of `scenarios`, each group
 /// ranked by [`by_score`] (rank 1 = best; ties keep run order).
 pub fn rank_cells(scenarios: &[Scenario], cells: &[Cell]) -> Vec<Cell> {
@@ -51,15 +64,11 @@ pub fn rank_cells(scenarios: &[Scenario], cells: &[Cell]) -> Vec<Cell> {
             .filter(|c| c.scenario == scenario.kind.name() && c.preset == scenario.preset.name())
             .cloned()
             .collect();
-        group.sort_by(|a, b| {
-            by_score(
-                (a.score_throws_to_epsilon, a.score_final_error_mm),
-                (b.score_throws_to_epsilon, b.score_final_error_mm),
-            )
-        });
-        for (i, c) in group.iter_mut().enumerate() {
-            c.rank = i + 1;
-        }
+        rank_by_score(
+            &mut group,
+            |c| (c.score_throws_to_epsilon, c.score_final_error_mm),
+            |c, rank| c.rank = rank,
+        );
         grouped.extend(group);
     }
     grouped
@@ -86,14 +95,10 @@ pub fn overall_rows(learners: &[String], cells: &[Cell]) -> Vec<OverallRow> {
             }
         })
         .collect();
-    rows.sort_by(|a, b| {
-        by_score(
-            (a.throws_to_epsilon, a.final_error_mm),
-            (b.throws_to_epsilon, b.final_error_mm),
-        )
-    });
-    for (i, r) in rows.iter_mut().enumerate() {
-        r.rank = i + 1;
-    }
+    rank_by_score(
+        &mut rows,
+        |r| (r.throws_to_epsilon, r.final_error_mm),
+        |r, rank| r.rank = rank,
+    );
     rows
 }
