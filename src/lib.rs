@@ -2,7 +2,7 @@
 //!
 //! Learning to throw with a one-joint robot arm: the facade of the workspace.
 //!
-//! * [`env`] (crate `throwlab-env`): the stochastic simulator and its step API.
+//! * [`env`](mod@env) (crate `throwlab-env`): the stochastic simulator and its step API.
 //! * [`agents`] (crate `throwlab-agents`): the paper's throwing model and learner, and
 //!   the baselines.
 //! * [`eval`] (crate `throwlab-eval`): the runner, observers, scenarios, metrics, figures
