@@ -235,8 +235,8 @@ pub fn alpha_beta_plane(
     {
         let root = SVGBackend::with_string(&mut out, SIZE).into_drawing_area();
         root.fill(&WHITE).map_err(fe)?;
-        let beta_max = params.tau_max / params.inertia;
-        let slope = params.tau_max / (2.0 * params.theta_dot_max * params.inertia);
+        let limits = params.actuator_limits();
+        let (beta_max, slope) = (limits.beta_max(), limits.speed_row_slope());
         let pts: Vec<(u32, f64, f64)> = log
             .throws
             .iter()

@@ -13,8 +13,9 @@ use serde::{Deserialize, Serialize};
 use crate::record::{EpisodeLog, within};
 use crate::scenario::Scenario;
 
-/// The paper's goal tolerance ε, m.
-pub const EPSILON: f64 = 0.005;
+/// The paper's goal tolerance ε, m: [`throwlab_env::GOAL_TOLERANCE`], the env's default
+/// `success_tolerance`.
+pub const EPSILON: f64 = throwlab_env::GOAL_TOLERANCE;
 
 /// Metrics of one segment of one episode.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

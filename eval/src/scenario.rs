@@ -11,7 +11,7 @@ use std::fmt;
 use std::str::FromStr;
 
 use serde::{Deserialize, Serialize};
-use throwlab_env::{EnvConfig, GoalSchedule, NoisePreset};
+use throwlab_env::{EnvConfig, GoalSchedule, NoisePreset, PAPER_SEGMENTS};
 
 /// The scenarios of SPEC §11.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -108,7 +108,10 @@ impl Scenario {
         let (goals, segments) = match kind {
             ScenarioKind::Paper => (
                 GoalSchedule::paper(),
-                vec![seg("goal-1", 0, 17), seg("goal-2", 17, 15)],
+                PAPER_SEGMENTS
+                    .iter()
+                    .map(|s| seg(s.name, s.start as usize, s.len as usize))
+                    .collect(),
             ),
             ScenarioKind::RandomGoal => (GoalSchedule::random_standard(), vec![seg("goal", 0, 24)]),
             ScenarioKind::Juggle => {
