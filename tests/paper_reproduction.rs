@@ -56,33 +56,41 @@ fn virtual_goal_reaches_epsilon_like_the_paper_holds_it_and_never_leaves_the_act
     assert_eq!(violations(&logs), 0);
 }
 
-#[test]
-fn goal_two_noise_floor_is_a_release_tick_lottery() {
-    // Finding: at the second goal the release happens at a control-tick boundary (the ZOH
-    // torque step is what pushes h below 0), and which of two neighbouring ticks it is
-    // flips with the throw's μ and r_c; one tick later moves the apex by about 4 mm. So
-    // identical commands land in two clusters, and that, not the size of the spreads,
-    // sets the noise floor there. This guards the finding; see the closing note of the
-    // calibration for what a torque-lag model would change.
+/// 200 throws of the learner's goal-2 command (camera noise off) with the current loop's
+/// time constant `torque_lag`: the releases on a control-tick boundary, by tick, with
+/// their measured apex x, and all apexes x.
+fn goal_two_releases(torque_lag: f64) -> (std::collections::BTreeMap<i64, Vec<f64>>, Vec<f64>) {
     use throwlab::env::{ArmCommand, EnvConfig, ThrowEnv};
     let mut c = EnvConfig::default();
     c.sim.camera.noise_std = 0.0;
+    c.sim.motor.torque_lag = torque_lag;
     c.max_throws = 200;
     let mut env = ThrowEnv::new(c).unwrap();
     env.reset(Some(9));
     let command = ArmCommand::new(-2716.0, 224.4, -0.565);
     let mut ticks = std::collections::BTreeMap::<i64, Vec<f64>>::new();
+    let mut apex_x = Vec::new();
     for _ in 0..200 {
         let r = env.step(command).unwrap().report;
         let release = r.release.unwrap().time;
+        let x = r.measured_apex.unwrap()[0];
+        apex_x.push(x);
         let tick = (release * 1e3).round() as i64;
         if (release * 1e3 - tick as f64).abs() < 1e-6 {
-            ticks
-                .entry(tick)
-                .or_default()
-                .push(r.measured_apex.unwrap()[0]);
+            ticks.entry(tick).or_default().push(x);
         }
     }
+    (ticks, apex_x)
+}
+
+#[test]
+fn goal_two_release_tick_lottery_under_a_zero_order_hold() {
+    // Finding (before the current loop): with a pure zero-order hold the release happens at
+    // a control-tick boundary at the second goal (the torque step is what pushes h below
+    // 0), and which of two neighbouring ticks it is flips with the throw's μ and r_c; one
+    // tick later moves the apex by about 4 mm. So identical commands land in two clusters.
+    // `torque_lag = 0` keeps that physics available; this guards the finding.
+    let (ticks, _) = goal_two_releases(0.0);
     let at_boundary: usize = ticks.values().map(Vec::len).sum();
     assert!(
         at_boundary >= 180,
@@ -99,6 +107,22 @@ fn goal_two_noise_floor_is_a_release_tick_lottery() {
         jump > 2e-3 && jump < 8e-3,
         "one tick moves the apex x by {jump:e} m"
     );
+}
+
+#[test]
+fn goal_two_release_tick_lottery_is_gone_with_the_current_loop() {
+    // With the default current loop (SPEC §4, amended) the delivered torque never jumps:
+    // releases spread over the tick and the apexes form one cluster.
+    let (ticks, apex_x) = goal_two_releases(throwlab::env::SimConfig::default().motor.torque_lag);
+    let at_boundary: usize = ticks.values().map(Vec::len).sum();
+    assert!(
+        at_boundary <= 10,
+        "{at_boundary} of 200 releases at a tick boundary"
+    );
+    let n = apex_x.len() as f64;
+    let mean = apex_x.iter().sum::<f64>() / n;
+    let sd = (apex_x.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+    assert!(sd < 2e-3, "apex x sd {sd:e} m");
 }
 
 #[test]

@@ -1,11 +1,24 @@
 //! The release-tick lottery at the paper's second goal: 40 throws of the learner's goal-2
 //! command with only the placement jitter on, sorted by r_c, with the release time and the
-//! measured apex. The release falls on a control-tick boundary, and which of two ticks
-//! does not follow r_c monotonically; one tick moves the apex by about 4 mm.
-//! `cargo run --release -p throwlab-env --example release_tick_lottery`
+//! measured apex, under a pure zero-order hold (`--lag 0`) and under the default current
+//! loop. With the hold the release falls on a control-tick boundary, and which of two
+//! ticks does not follow r_c monotonically; one tick moves the apex by about 4 mm. With the
+//! current loop the torque never jumps: releases spread over 0.1 ms–0.8 ms of the tick and
+//! the apexes form one cluster (measured: x within ±1.6 mm). What is still not monotone in
+//! r_c is the servo's: the encoder-quantised velocity estimate (Kd × one count per tick,
+//! about 0.24 N m) makes the torque sequence, and so the release, depend on r_c in steps.
+//! `cargo run --release -p throwlab-env --example release_tick_lottery [-- --lag SECONDS]`
 use throwlab_env::{ArmCommand, EnvConfig, SimConfig, ThrowEnv};
 fn main() {
     let mut sim = SimConfig::default();
+    let args: Vec<String> = std::env::args().collect();
+    if let Some(i) = args.iter().position(|a| a == "--lag") {
+        sim.motor.torque_lag = args
+            .get(i + 1)
+            .and_then(|v| v.parse().ok())
+            .expect("--lag needs a time constant in seconds");
+    }
+    println!("torque_lag = {} s", sim.motor.torque_lag);
     sim.camera.noise_std = 0.0;
     sim.friction.mu_std = 0.0;
     let mut env = ThrowEnv::new(EnvConfig {

@@ -40,11 +40,11 @@ fn main() {
     let commands = [
         (
             "goal 1 (0.10, 0.30)",
-            ArmCommand::new(-2544.0, 201.8, -0.272),
+            ArmCommand::new(-2547.0, 202.2, -0.277),
         ),
         (
             "goal 2 (0.15, 0.35)",
-            ArmCommand::new(-2716.0, 224.4, -0.565),
+            ArmCommand::new(-2710.0, 223.7, -0.553),
         ),
     ];
     println!("| command | sources | sd x (mm) | sd y (mm) | share within 5 mm of the mean |");
