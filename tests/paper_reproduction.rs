@@ -166,12 +166,16 @@ fn nolimits_ablation_stays_inside_on_the_paper_goals_and_leaves_the_region_for_f
         15 * SEEDS
     );
     assert!(nl[1].saturated_ticks_per_throw > full[1].saturated_ticks_per_throw);
-    // ...but, unlike the paper's robot, its error does not blow up: the saturation of our
-    // servo is repeatable, so the virtual goal learns it away.
+    // ...and, as on the paper's robot (Fig. 14), it no longer converges: with the current
+    // loop's lag the saturated arm's release moves with every throw's μ and r_c, so the
+    // virtual goal chases noise (measured over 16 seeds: final error 19 mm vs 2.9 mm, held
+    // fraction 0.06 vs 1.0). Under the former zero-order hold the saturation was
+    // repeatable and the ablation learned it away, unlike the paper's robot.
     assert!(
-        nl[1].final_error_mm_median < 2.0 * full[1].final_error_mm_median,
+        nl[1].final_error_mm_median > 2.0 * full[1].final_error_mm_median,
         "{nl:?} vs {full:?}"
     );
+    assert!(nl[1].held_fraction_median < 0.5, "{nl:?}");
 }
 
 #[test]
