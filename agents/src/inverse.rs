@@ -36,6 +36,11 @@
 //! of commands `(α, β, θs)` inside the actuator region, each with its own first release
 //! time as `t_t` (so every start satisfies `h_T = 0`).
 //!
+//! **Warm solve** ([`InverseSolver::solve_warm`]): from the previous command and the
+//! previous multipliers. A warm start that is non-finite or absurd (beyond
+//! [`MAX_WARM_START_SCALED`] scales) is treated as no warm start, and a warm solve that
+//! ends [`SolveStatus::Infeasible`] or with an SQP error falls back to the cold solve.
+//!
 //! **Reachability of the goal region** `G = [0.10, 0.35] × [0.30, 0.42]` m (tested in
 //! `reachability_of_goal_region`): with the actuator limits on, the cold solve with
 //! `wT = 1e-5` (wT = 0 is degenerate: a 1-D family of exact solutions) and the
@@ -374,6 +379,12 @@ pub const COLD_START_GRID: [[f64; 3]; 6] = [
     [-1900.0, 180.0, -1.2],
 ];
 
+/// A warm start farther than this many scales [`u_scale`] from zero in any component
+/// (|α| > 4e6 rad/s³, |β| > 1e3 τmax/I, |θs| > 500 π rad, |t_t| > 200 s) is absurd and
+/// treated as no warm start [ours: every command a learner can sensibly hold is within a
+/// few scales].
+pub const MAX_WARM_START_SCALED: f64 = 1e3;
+
 /// Solves eq. 19, warm (from the previous command) or cold (multi-start).
 #[derive(Debug)]
 pub struct InverseSolver {
@@ -458,12 +469,19 @@ impl InverseSolver {
 
     /// Solves eq. 19 for `goal` (m) warm-started from the previous command `u_prev`
     /// (and the multipliers of the previous solve), with the Δu term referenced to
-    /// `u_prev`. Falls back to [`InverseSolver::solve_cold`] when `u_prev` is unusable
-    /// (non-finite, or the model is not finite there). A non-finite goal gives status
-    /// `NumericalError` with `u = u_prev` (or the first cold-start command).
+    /// `u_prev`. Falls back to [`InverseSolver::solve_cold`] (which drops the Δu term)
+    /// when `u_prev` is unusable (a component non-finite or more than
+    /// [`MAX_WARM_START_SCALED`] times its scale [`u_scale`] from zero, or the model not
+    /// finite there), when the SQP reports an error, and when the warm solve ends
+    /// [`SolveStatus::Infeasible`] (the cold multi-start may find a feasible point from
+    /// its grid). A non-finite goal gives status `NumericalError` with `u = u_prev` (or
+    /// the first cold-start command).
     pub fn solve_warm(&mut self, goal: [f64; 2], u_prev: [f64; 4]) -> InverseSolution {
         if !(goal[0].is_finite() && goal[1].is_finite()) {
             return self.invalid_goal(u_prev);
+        }
+        if !self.usable_warm_start(&u_prev) {
+            return self.solve_cold(goal);
         }
         let prob = InverseProblem::new(&self.settings, goal, Some(u_prev));
         let z0 = prob.to_scaled(&u_prev);
@@ -472,12 +490,25 @@ impl InverseSolver {
             _ => self.sqp.solve(&prob, &z0),
         };
         match res {
-            Ok(sol) => {
+            Ok(sol) if sol.status != SolveStatus::Infeasible => {
                 self.last_multipliers = Some(sol.multipliers());
                 self.finish(&prob, &sol, sol.iterations, None)
             }
-            Err(_) => self.solve_cold(goal),
+            _ => self.solve_cold(goal),
         }
+    }
+
+    /// Whether `u_prev` can start a warm solve: finite, within [`MAX_WARM_START_SCALED`]
+    /// scales of zero per component, and with a finite model apex and h_T.
+    fn usable_warm_start(&self, u_prev: &[f64; 4]) -> bool {
+        let p = &self.settings.params;
+        let scale = u_scale(p);
+        let sane = u_prev
+            .iter()
+            .zip(scale)
+            .all(|(v, s)| v.is_finite() && v.abs() <= MAX_WARM_START_SCALED * s);
+        sane && apex(p, u_prev).iter().all(|v| v.is_finite())
+            && throwing_condition(p, u_prev).is_finite()
     }
 
     /// Solves eq. 19 for `goal` (m) without a previous command: multi-start from

@@ -26,7 +26,7 @@ use throwlab_env::{ActuatorLimits, SimConfig};
 #[non_exhaustive]
 pub enum ModelError {
     /// A parameter is not a finite positive number.
-    #[error("model parameter `{field}` = {value} must be finite and > 0; fix the configuration")]
+    #[error("model parameter `{field}` = {value:?} must be finite and > 0; fix the configuration")]
     NotPositive {
         /// Field name.
         field: &'static str,
@@ -153,7 +153,9 @@ impl ModelParams {
     /// The first root of h_T(α, β, θs, t) = 0 for t in (0, −2β/α] (s), to 1e-12 s.
     ///
     /// h_T is sampled on a uniform grid of 400 points to bracket the first sign change from
-    /// positive to non-positive, which is then refined by bisection. Returns `None` when the
+    /// positive to non-positive, which is then refined by bisection (at most
+    /// [`MAX_BISECTIONS`] halvings, and never past adjacent floats: a root beyond ~8192 s,
+    /// where 1e-12 s is below one ulp, is returned to the float resolution). Returns `None` when the
     /// command is outside its domain (α ≥ 0, β ≤ 0, non-finite) or the object never leaves
     /// the arm before the arm stops (no release, SPEC §5 `NoRelease`).
     pub fn first_release_time(&self, alpha: f64, beta: f64, theta_s: f64) -> Option<f64> {
@@ -186,8 +188,14 @@ impl ModelParams {
             }
             if h_hi <= 0.0 {
                 let (mut a, mut b) = (t_lo, t_hi);
-                while b - a > 1e-12 {
+                // Capped [ours]: 1e-12 s is below one ulp once the root lies beyond
+                // ~8192 s, so the width test alone could never end; the midpoint test
+                // ends it at adjacent floats, and 200 halvings bound it whatever happens.
+                for _ in 0..MAX_BISECTIONS {
                     let mid = 0.5 * (a + b);
+                    if b - a <= 1e-12 || mid <= a || mid >= b {
+                        break;
+                    }
                     if h(mid) > 0.0 {
                         a = mid;
                     } else {
@@ -209,6 +217,11 @@ impl ModelParams {
         (a[0].is_finite() && a[1].is_finite()).then_some(a)
     }
 }
+
+/// Most halvings of [`ModelParams::first_release_time`]'s bisection [ours]: 200 take a
+/// bracket of up to 1e48 s down to 1e-12 s; a search in a wider bracket stops at the cap
+/// (or earlier, at adjacent floats) instead of looping.
+pub const MAX_BISECTIONS: u32 = 200;
 
 /// Arm angle θ(t) (rad) [eq. 1].
 pub fn theta<D: DualNum<Primitive = f64>>(alpha: &D, beta: &D, theta_s: &D, t: &D) -> D {

@@ -50,13 +50,15 @@
 //! [`EnvConfig`]: noise preset and physics ([`SimConfig`]), goal schedule, `max_throws`,
 //! `terminate_on_success`, `success_tolerance`, action box, `record_trace`.
 
+use std::f64::consts::FRAC_PI_2;
+
 use rand::Rng;
 use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
 
-use crate::config::{NoisePreset, SimConfig, invalid, positive, range};
+use crate::config::{NoisePreset, SimConfig, bounded, invalid, out_of_bounds, positive, range};
 use crate::error::{ActionError, ConfigError, EnvError};
 use crate::goals::{GOAL_TOLERANCE, GoalSchedule, PAPER_THROWS};
 use crate::report::{ThrowReport, ThrowStatus, ThrowTrace};
@@ -71,14 +73,22 @@ pub const ACTION_DIM: usize = 3;
 pub type Observation = [f64; OBS_DIM];
 /// Reward of a throw without measurement.
 pub const NO_MEASUREMENT_REWARD: f64 = -1.0;
+/// Most throws of an episode, [`EnvConfig::max_throws`] [ours].
+pub const MAX_THROWS: u32 = 1_000_000;
+/// Largest |α| of an [`ActionBox`], rad/s³ [ours]: 12× the default box's −8000.
+pub const ACTION_BOX_MAX_ALPHA: f64 = 1e5;
+/// Largest β of an [`ActionBox`], rad/s² [ours]: 25× the default box's 400.
+pub const ACTION_BOX_MAX_BETA: f64 = 1e4;
 
 /// The physical box a normalised action maps onto, affinely per component [ours].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ActionBox {
     /// α range [min, max], rad/s³, inside α < 0. Default [−8000, −400].
+    /// Bounds [ours]: inside [−1e5, 0) ([`ACTION_BOX_MAX_ALPHA`]).
     pub alpha: [f64; 2],
     /// β range [min, max], rad/s², inside β > 0. Default [20, 400].
+    /// Bounds [ours]: inside (0, 1e4] ([`ACTION_BOX_MAX_BETA`]).
     pub beta: [f64; 2],
     /// θs range [min, max], rad, inside (−π/2, 0). Default [−1.5, −0.02].
     pub theta_s: [f64; 2],
@@ -104,6 +114,15 @@ impl ActionBox {
         range("action_box.alpha", self.alpha)?;
         range("action_box.beta", self.beta)?;
         range("action_box.theta_s", self.theta_s)?;
+        for v in self.alpha {
+            bounded("action_box.alpha", v, -ACTION_BOX_MAX_ALPHA, 0.0, "rad/s^3")?;
+        }
+        for v in self.beta {
+            bounded("action_box.beta", v, 0.0, ACTION_BOX_MAX_BETA, "rad/s^2")?;
+        }
+        for v in self.theta_s {
+            bounded("action_box.theta_s", v, -FRAC_PI_2, 0.0, "rad")?;
+        }
         let corners = [
             ArmCommand::new(self.alpha[0], self.beta[1], self.theta_s[0]),
             ArmCommand::new(self.alpha[1], self.beta[0], self.theta_s[1]),
@@ -116,14 +135,14 @@ impl ActionBox {
                     | ActionError::NonFinite { field, .. } => *field,
                     _ => "alpha",
                 };
-                let name = match field {
-                    "alpha" => "action_box.alpha",
-                    "beta" => "action_box.beta",
-                    _ => "action_box.theta_s",
+                let (name, value) = match field {
+                    "alpha" => ("action_box.alpha", c.alpha),
+                    "beta" => ("action_box.beta", c.beta),
+                    _ => ("action_box.theta_s", c.theta_s),
                 };
                 return Err(invalid(
                     name,
-                    f64::NAN,
+                    value,
                     "must lie inside the command domain alpha < 0, beta > 0, -pi/2 < theta_s < 0 (stop time at most 10 s)",
                 ));
             }
@@ -181,11 +200,13 @@ pub struct EnvConfig {
     pub sim: SimConfig,
     /// Goals per throw. Default: the paper's switch.
     pub goals: GoalSchedule,
-    /// Throws per episode (truncation), ≥ 1. Default [`PAPER_THROWS`] = 32 [paper].
+    /// Throws per episode (truncation). Default [`PAPER_THROWS`] = 32 [paper].
+    /// Bounds [ours]: [1, [`MAX_THROWS`] = 10⁶].
     pub max_throws: u32,
     /// End the episode on the first throw with ‖e‖ ≤ `success_tolerance`. Default false.
     pub terminate_on_success: bool,
     /// Goal tolerance ε, m. Default [`GOAL_TOLERANCE`] = 0.005 [paper].
+    /// Bounds [ours]: (0, 1] m.
     pub success_tolerance: f64,
     /// Box of the normalised action.
     pub action_box: ActionBox,
@@ -232,7 +253,7 @@ impl EnvConfig {
         };
         let base = toml::Table::try_from(EnvConfig::preset(preset)).map_err(|e| toml_err(&e))?;
         let mut merged = base;
-        merge_tables(&mut merged, user);
+        merge_tables(&mut merged, user, "")?;
         let config: EnvConfig = merged.try_into().map_err(|e| toml_err(&e))?;
         config.validate()?;
         Ok(config)
@@ -242,31 +263,70 @@ impl EnvConfig {
     pub fn validate(&self) -> Result<(), ConfigError> {
         self.sim.validate()?;
         self.goals.validate()?;
-        if self.max_throws < 1 {
-            return Err(invalid("max_throws", 0.0, "must be >= 1"));
+        if !(1..=MAX_THROWS).contains(&self.max_throws) {
+            return Err(out_of_bounds(
+                "max_throws",
+                f64::from(self.max_throws),
+                1.0,
+                f64::from(MAX_THROWS),
+                "throws",
+            ));
         }
         positive("success_tolerance", self.success_tolerance)?;
+        bounded("success_tolerance", self.success_tolerance, 0.0, 1.0, "m")?;
         self.action_box.validate()
     }
 }
 
 /// Overlays `over` onto `base`, recursing into tables that both have; other values of
-/// `over` replace those of `base`.
-fn merge_tables(base: &mut toml::Table, over: toml::Table) {
+/// `over` replace those of `base`. A key whose base value is a table (`sim`, `sim.motor`,
+/// `goals`, ...) must be given a table: serde would accept an array there and fill the
+/// fields by position (or take `[]` as "all defaults"), so anything else is a
+/// [`ConfigError::NotATable`] naming the key (`prefix` is the dotted path of `base`).
+fn merge_tables(
+    base: &mut toml::Table,
+    over: toml::Table,
+    prefix: &str,
+) -> Result<(), ConfigError> {
     for (k, v) in over {
+        let key = if prefix.is_empty() {
+            k.clone()
+        } else {
+            format!("{prefix}.{k}")
+        };
         match (base.get_mut(&k), v) {
             (Some(toml::Value::Table(b)), toml::Value::Table(o)) => {
                 // A goal schedule is replaced whole: its `kind` decides its fields.
                 if k == "goals" {
                     *b = o;
                 } else {
-                    merge_tables(b, o);
+                    merge_tables(b, o, &key)?;
                 }
+            }
+            (Some(toml::Value::Table(_)), other) => {
+                return Err(ConfigError::NotATable {
+                    key,
+                    found: value_kind(&other),
+                });
             }
             (_, v) => {
                 base.insert(k, v);
             }
         }
+    }
+    Ok(())
+}
+
+/// "an array", "a string", ... for [`ConfigError::NotATable`].
+fn value_kind(v: &toml::Value) -> &'static str {
+    match v {
+        toml::Value::String(_) => "a string",
+        toml::Value::Integer(_) => "an integer",
+        toml::Value::Float(_) => "a float",
+        toml::Value::Boolean(_) => "a boolean",
+        toml::Value::Datetime(_) => "a datetime",
+        toml::Value::Array(_) => "an array",
+        toml::Value::Table(_) => "a table",
     }
 }
 

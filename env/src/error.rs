@@ -18,6 +18,29 @@ pub enum ConfigError {
         /// What the field must satisfy.
         reason: &'static str,
     },
+    /// A number outside its documented bounds (the field's doc gives them and why).
+    #[error("config field `{field}` = {value} is outside its bounds [{min:?}, {max:?}] {unit}")]
+    OutOfBounds {
+        /// Dotted path of the field, e.g. `servo.control_period`.
+        field: &'static str,
+        /// The rejected value, as text (shortest round-trip form, e.g. `1e-9`).
+        value: String,
+        /// Smallest accepted value.
+        min: f64,
+        /// Largest accepted value.
+        max: f64,
+        /// Unit of the field (empty when dimensionless).
+        unit: &'static str,
+    },
+    /// A key that must hold a table (`[sim.motor]` or `{ ... }`) holds another kind of
+    /// value, e.g. an array.
+    #[error("config key `{key}` must be a table ([{key}] or {{ ... }}), got {found}")]
+    NotATable {
+        /// Dotted path of the key, e.g. `sim.motor`.
+        key: String,
+        /// What it holds instead (`an array`, `a string`, ...).
+        found: &'static str,
+    },
     /// A preset name that does not exist.
     #[error("unknown noise preset `{name}`: use one of ideal, paper, windy, drift, noisy-camera")]
     UnknownPreset {
@@ -44,7 +67,7 @@ pub enum ConfigError {
 #[non_exhaustive]
 pub enum ActionError {
     /// A component is NaN or infinite.
-    #[error("action field `{field}` is not finite ({value}); pass a finite number")]
+    #[error("action field `{field}` is not finite ({value:?}); pass a finite number")]
     NonFinite {
         /// `alpha`, `beta` or `theta_s` (or `action[i]` for a normalised action).
         field: &'static str,
@@ -53,7 +76,7 @@ pub enum ActionError {
     },
     /// A component is outside the domain of SPEC §3 (α < 0, β > 0, −π/2 < θs < 0) or, for a
     /// normalised action, outside [−1, 1].
-    #[error("action field `{field}` = {value} is out of range: {requirement}")]
+    #[error("action field `{field}` = {value:?} is out of range: {requirement}")]
     OutOfRange {
         /// The field.
         field: &'static str,

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::range;
+use crate::config::{bounded, out_of_bounds, range};
 use crate::error::ConfigError;
 
 /// The paper's first goal (x, y), m [paper, Sec. IV-A].
@@ -15,6 +15,22 @@ pub const PAPER_SWITCH_THROW: u32 = 18;
 pub const PAPER_THROWS: u32 = 32;
 /// The goal tolerance ε: a throw within it hits the goal, m [paper, Sec. IV-A].
 pub const GOAL_TOLERANCE: f64 = 0.005;
+
+/// Largest |x| and |y| of a goal (and of a random goal region), m [ours]: thirty times the
+/// arm's reach, far beyond any throw of the robot, small enough that every error and
+/// reward stays finite.
+pub const MAX_GOAL_COORDINATE: f64 = 10.0;
+/// Most goals in a `cycle` or `sequence` schedule [ours].
+pub const MAX_GOALS: usize = 100_000;
+/// Largest `switch_at` and `throws_per_goal` [ours]: the most throws of an episode
+/// ([`crate::env::MAX_THROWS`]).
+pub const MAX_GOAL_THROWS: u32 = crate::env::MAX_THROWS;
+
+/// Both coordinates of `g` finite and within ±[`MAX_GOAL_COORDINATE`].
+fn in_box(field: &'static str, g: &[f64; 2]) -> Result<(), ConfigError> {
+    g.iter()
+        .try_for_each(|&v| bounded(field, v, -MAX_GOAL_COORDINATE, MAX_GOAL_COORDINATE, "m"))
+}
 
 /// A named run of consecutive throws of an episode that aim at one goal (or one phase of a
 /// scenario), the unit the metrics of SPEC §11 are counted over.
@@ -51,7 +67,7 @@ pub const STANDARD_GOAL_REGION: GoalRegion = GoalRegion {
     y: [0.30, 0.42],
 };
 
-/// An axis-aligned box of goals, m.
+/// An axis-aligned box of goals, m; bounds [ours]: inside |x|, |y| ≤ [`MAX_GOAL_COORDINATE`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GoalRegion {
@@ -61,7 +77,9 @@ pub struct GoalRegion {
     pub y: [f64; 2],
 }
 
-/// Which goal each throw aims at.
+/// Which goal each throw aims at. Bounds [ours]: every goal inside |x|, |y| ≤
+/// [`MAX_GOAL_COORDINATE`] = 10 m, lists of at most [`MAX_GOALS`] goals, throw counts in
+/// [1, [`MAX_GOAL_THROWS`]] ([`GoalSchedule::validate`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 #[non_exhaustive]
@@ -125,57 +143,67 @@ impl GoalSchedule {
         }
     }
 
-    /// Checks the schedule.
+    /// Checks the schedule: every goal (and a random region) inside the box
+    /// |x|, |y| ≤ [`MAX_GOAL_COORDINATE`], at most [`MAX_GOALS`] goals in a list, and the
+    /// throw counts in [1, [`MAX_GOAL_THROWS`]]; the error names the field.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        let finite = |g: &[f64; 2]| g.iter().all(|v| v.is_finite());
         let bad = |reason: &str| {
             Err(ConfigError::GoalSchedule {
                 reason: reason.to_owned(),
             })
         };
-        match self {
-            GoalSchedule::Fixed { goal } => {
-                if !finite(goal) {
-                    return bad("goals.goal must be finite");
-                }
+        let list = |goals: &[[f64; 2]]| {
+            if goals.is_empty() {
+                return bad("goals.goals must hold at least one goal");
             }
+            if goals.len() > MAX_GOALS {
+                return Err(out_of_bounds(
+                    "goals.goals",
+                    goals.len() as f64,
+                    1.0,
+                    MAX_GOALS as f64,
+                    "goals",
+                ));
+            }
+            goals.iter().try_for_each(|g| in_box("goals.goals", g))
+        };
+        let count = |field: &'static str, n: u32| {
+            if (1..=MAX_GOAL_THROWS).contains(&n) {
+                Ok(())
+            } else {
+                Err(out_of_bounds(
+                    field,
+                    f64::from(n),
+                    1.0,
+                    f64::from(MAX_GOAL_THROWS),
+                    "throws",
+                ))
+            }
+        };
+        match self {
+            GoalSchedule::Fixed { goal } => in_box("goals.goal", goal)?,
             GoalSchedule::Switch {
                 first,
                 second,
                 switch_at,
             } => {
-                if !finite(first) || !finite(second) {
-                    return bad("goals.first and goals.second must be finite");
-                }
-                if *switch_at < 1 {
-                    return bad("goals.switch_at is a 1-based throw number and must be >= 1");
-                }
+                in_box("goals.first", first)?;
+                in_box("goals.second", second)?;
+                count("goals.switch_at", *switch_at)?;
             }
             GoalSchedule::Cycle {
                 goals,
                 throws_per_goal,
             } => {
-                if goals.is_empty() {
-                    return bad("goals.goals must hold at least one goal");
-                }
-                if !goals.iter().all(finite) {
-                    return bad("every goal in goals.goals must be finite");
-                }
-                if *throws_per_goal < 1 {
-                    return bad("goals.throws_per_goal must be >= 1");
-                }
+                list(goals)?;
+                count("goals.throws_per_goal", *throws_per_goal)?;
             }
-            GoalSchedule::Sequence { goals } => {
-                if goals.is_empty() {
-                    return bad("goals.goals must hold at least one goal");
-                }
-                if !goals.iter().all(finite) {
-                    return bad("every goal in goals.goals must be finite");
-                }
-            }
+            GoalSchedule::Sequence { goals } => list(goals)?,
             GoalSchedule::Random { region } => {
                 range("goals.region.x", region.x)?;
                 range("goals.region.y", region.y)?;
+                in_box("goals.region.x", &region.x)?;
+                in_box("goals.region.y", &region.y)?;
             }
         }
         Ok(())

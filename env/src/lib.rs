@@ -51,6 +51,8 @@ pub mod config;
 pub mod env;
 pub mod error;
 pub mod flight;
+#[doc(hidden)]
+pub mod fuzz;
 pub mod goals;
 pub mod release;
 pub mod render;

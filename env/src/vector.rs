@@ -40,14 +40,30 @@ pub struct VecThrowEnv {
     autoreset: bool,
 }
 
+/// Most environments of a [`VecThrowEnv`] [ours]; each holds its own frame buffer
+/// (48 bytes per frame of [`crate::CameraConfig::max_frames`], 14 kB with the default
+/// camera), and all of them together may hold at most [`MAX_TOTAL_FRAMES`] frames.
+pub const MAX_NUM_ENVS: usize = 4096;
+/// Most camera frames of all buffers of a [`VecThrowEnv`] together (about 800 MB) [ours].
+pub const MAX_TOTAL_FRAMES: usize = 1 << 24;
+
 impl VecThrowEnv {
     /// `num_envs` environments built from `config`, with `NEXT_STEP` autoreset on or off.
     pub fn new(config: EnvConfig, num_envs: usize, autoreset: bool) -> Result<Self, ConfigError> {
-        if num_envs == 0 {
+        if !(1..=MAX_NUM_ENVS).contains(&num_envs) {
+            return Err(ConfigError::OutOfBounds {
+                field: "num_envs",
+                value: num_envs.to_string(),
+                min: 1.0,
+                max: MAX_NUM_ENVS as f64,
+                unit: "environments",
+            });
+        }
+        if num_envs.saturating_mul(config.sim.camera.max_frames()) > MAX_TOTAL_FRAMES {
             return Err(ConfigError::InvalidField {
                 field: "num_envs",
-                value: "0".into(),
-                reason: "must be >= 1",
+                value: num_envs.to_string(),
+                reason: "num_envs × camera.max_frames() exceeds 2^24 frames; use fewer environments or a shorter camera.window",
             });
         }
         let env = ThrowEnv::new(config)?;

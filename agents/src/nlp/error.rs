@@ -21,7 +21,7 @@ pub enum SqpError {
         per: &'static str,
     },
     /// The starting point has a NaN or infinite entry.
-    #[error("starting point x0[{index}] = {value} is not finite; start from a finite point")]
+    #[error("starting point x0[{index}] = {value:?} is not finite; start from a finite point")]
     NonFiniteStart {
         /// Index of the first bad entry.
         index: usize,

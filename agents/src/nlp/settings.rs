@@ -144,7 +144,7 @@ fn positive(field: &'static str, v: f64) -> Result<(), SqpError> {
     } else {
         Err(SqpError::InvalidSetting {
             field,
-            value: v.to_string(),
+            value: format!("{v:?}"),
             reason: "must be finite and > 0",
         })
     }
@@ -156,7 +156,7 @@ fn open_unit(field: &'static str, v: f64, hi: f64) -> Result<(), SqpError> {
     } else {
         Err(SqpError::InvalidSetting {
             field,
-            value: v.to_string(),
+            value: format!("{v:?}"),
             reason: if hi < 1.0 {
                 "must lie in (0, 0.5)"
             } else {
@@ -199,14 +199,14 @@ impl SqpSettings {
         if !(self.penalty_offset.is_finite() && self.penalty_offset >= 0.0) {
             return Err(SqpError::InvalidSetting {
                 field: "penalty_offset",
-                value: self.penalty_offset.to_string(),
+                value: format!("{:?}", self.penalty_offset),
                 reason: "must be finite and >= 0",
             });
         }
         if !(self.acceptable_factor.is_finite() && self.acceptable_factor >= 1.0) {
             return Err(SqpError::InvalidSetting {
                 field: "acceptable_factor",
-                value: self.acceptable_factor.to_string(),
+                value: format!("{:?}", self.acceptable_factor),
                 reason: "must be finite and >= 1",
             });
         }
@@ -215,7 +215,7 @@ impl SqpSettings {
         if self.min_step >= 1.0 {
             return Err(SqpError::InvalidSetting {
                 field: "min_step",
-                value: self.min_step.to_string(),
+                value: format!("{:?}", self.min_step),
                 reason: "must be < 1",
             });
         }

@@ -82,23 +82,41 @@ impl FromStr for NoisePreset {
 #[serde(default, deny_unknown_fields)]
 pub struct ArmConfig {
     /// Arm radius l, joint axis to the wall, m. Default 0.3 [paper].
+    ///
+    /// Bounds [ours]: [0.01, 10] m (a finger to a crane).
     pub radius: f64,
     /// Total inertia I of arm and rotor about the joint, kg m². Default 0.074 [paper].
+    ///
+    /// Bounds [ours]: [1e-4, 100] kg m².
     pub inertia: f64,
     /// Height of the wall at the arm's tip, m. Default 0.03 [paper].
+    ///
+    /// Bounds [ours]: [0, 1] m.
     pub wall_height: f64,
     /// Arm mass m_a (for the gravity torque only; its inertia is in `inertia`), kg.
     /// Default 0.3 [ours].
+    ///
+    /// Bounds [ours]: [0, 100] kg.
     pub link_mass: f64,
     /// Distance l_a of the arm's centre of mass from the axis, m. Default 0.15 [ours].
+    ///
+    /// Bounds [ours]: [0, 10] m.
     pub link_center_of_mass: f64,
     /// Viscous joint friction b, N m s/rad. Default 0.02 [ours].
+    ///
+    /// Bounds [ours]: [0, 100] N m s/rad.
     pub viscous_friction: f64,
     /// Coulomb joint friction τ_c, N m. Default 0.2 [ours].
+    ///
+    /// Bounds [ours]: [0, 1000] N m.
     pub coulomb_friction: f64,
     /// Lower hard stop of the joint, rad. Default −π/2 − 0.2 [ours].
+    ///
+    /// Bounds [ours]: [−2π, −π/2) rad (every legal start angle is reachable).
     pub lower_stop: f64,
     /// Upper hard stop of the joint, rad. Default π/2 + 0.5 [ours].
+    ///
+    /// Bounds [ours]: (0, 2π] rad.
     pub upper_stop: f64,
 }
 
@@ -123,11 +141,17 @@ impl Default for ArmConfig {
 #[serde(default, deny_unknown_fields)]
 pub struct MotorConfig {
     /// Maximum torque τmax, N m. Default 18 [paper].
+    ///
+    /// Bounds [ours]: [1e-3, 1e4] N m.
     pub torque_max: f64,
     /// Maximum speed θ̇max, rad/s. Default 4π [paper].
+    ///
+    /// Bounds [ours]: [1e-2, 1e4] rad/s.
     pub speed_max: f64,
     /// While motoring, the available torque is τmax up to θ̇max and falls linearly to zero
     /// at this multiple of θ̇max (back-EMF), dimensionless, > 1. Default 1.1 [ours].
+    ///
+    /// Bounds [ours]: (1, 100].
     pub zero_torque_speed_factor: f64,
 }
 
@@ -146,16 +170,26 @@ impl Default for MotorConfig {
 #[serde(default, deny_unknown_fields)]
 pub struct ServoConfig {
     /// Control period, s. Default 0.001 [paper].
+    ///
+    /// Bounds [ours]: [1e-5, 0.1] s (100 kHz to 10 Hz; with it a throw needs at most 2.1·10⁶ ticks, [`MAX_TICKS_PER_THROW`], which bounds the trace buffers).
     pub control_period: f64,
     /// Proportional gain Kp, N m/rad. Default 2500 [ours].
+    ///
+    /// Bounds [ours]: [0, 1e7] N m/rad.
     pub kp: f64,
     /// Derivative gain Kd, N m s/rad. Default 40 [ours].
+    ///
+    /// Bounds [ours]: [0, 1e5] N m s/rad.
     pub kd: f64,
     /// Control delay in ticks: the torque computed from tick k's measurement acts during
     /// tick k + delay. 0 to 7. Default 1 [ours].
+    ///
+    /// Bounds [ours]: [0, 7] ticks.
     pub delay_ticks: u32,
     /// Encoder resolution at the joint, counts per revolution; velocity is the backward
     /// difference of the quantised angle. Default 2^20 [ours].
+    ///
+    /// Bounds [ours]: [4, 2^40] counts/rev (exact in f64).
     pub encoder_counts_per_rev: u64,
     /// The arm follows the desired trajectory exactly (no servo, no torque limits); only
     /// the `ideal` preset sets it. Default false [ours].
@@ -183,17 +217,27 @@ pub const MAX_DELAY_TICKS: u32 = 7;
 #[serde(default, deny_unknown_fields)]
 pub struct ObjectConfig {
     /// Object mass m, kg. Default 0.05 (beanbag) [paper].
+    ///
+    /// Bounds [ours]: [1e-4, 100] kg.
     pub mass: f64,
     /// Object diameter d, m. Default 0.05 [paper].
+    ///
+    /// Bounds [ours]: [1e-3, 1] m.
     pub diameter: f64,
     /// Distance r_c of the object's centre from the axis along the arm, m.
     /// Default l − d/2 = 0.275 [ours].
+    ///
+    /// Bounds [ours]: [1e-3, arm.radius] m.
     pub center_radius: f64,
     /// Height h_c of the object's centre above the arm surface, m. Default d/2 = 0.025 [ours].
+    ///
+    /// Bounds [ours]: [0, 1] m.
     pub center_height: f64,
     /// Per-throw placement jitter of r_c, standard deviation, m. Default 0.0005 [ours;
     /// halved from 0.001 together with `friction.mu_std`, because the paper's robot is more
     /// repeatable than the former values allow: see [`FrictionConfig::mu_std`]].
+    ///
+    /// Bounds [ours]: [0, 0.1] m.
     pub placement_std: f64,
 }
 
@@ -214,6 +258,8 @@ impl Default for ObjectConfig {
 #[serde(default, deny_unknown_fields)]
 pub struct FrictionConfig {
     /// Nominal friction coefficient μ, dimensionless. Default 0.3 [ours].
+    ///
+    /// Bounds [ours]: [mu_min, mu_max], inside [0, 10].
     pub mu_nominal: f64,
     /// Per-throw spread of μ, standard deviation. Default 0.015 [ours].
     ///
@@ -230,13 +276,21 @@ pub struct FrictionConfig {
     /// `tests/paper_reproduction.rs`), which is why halving the placement jitter barely
     /// shrinks its share. Nothing else about the world changed; the `drift`, `windy` and
     /// `noisy-camera` presets stay harder variants.
+    ///
+    /// Bounds [ours]: [0, 1].
     pub mu_std: f64,
     /// Lower clip of the drawn μ. Default 0.05 [ours].
+    ///
+    /// Bounds [ours]: [0, 10].
     pub mu_min: f64,
     /// Upper clip of the drawn μ. Default 1.0 [ours].
+    ///
+    /// Bounds [ours]: [mu_min, 10].
     pub mu_max: f64,
     /// Standard deviation of the per-throw random-walk step of μ's mean (the `drift`
     /// preset); 0 disables drift. Default 0 (`drift`: 0.01) [ours].
+    ///
+    /// Bounds [ours]: [0, 1].
     pub mu_drift_std: f64,
 }
 
@@ -257,11 +311,17 @@ impl Default for FrictionConfig {
 #[serde(default, deny_unknown_fields)]
 pub struct AirConfig {
     /// Air density ρ, kg/m³; 0 switches drag off. Default 1.2 [ours].
+    ///
+    /// Bounds [ours]: [0, 100] kg/m³.
     pub density: f64,
     /// Drag coefficient C_d of a sphere, dimensionless. Default 0.47 [ours].
+    ///
+    /// Bounds [ours]: [0, 10].
     pub drag_coefficient: f64,
     /// Standard deviation of a horizontal wind drawn per throw, m/s. Default 0
     /// (`windy`: 2) [ours].
+    ///
+    /// Bounds [ours]: [0, 100] m/s.
     pub wind_std: f64,
 }
 
@@ -280,8 +340,12 @@ impl Default for AirConfig {
 #[serde(default, deny_unknown_fields)]
 pub struct FlightConfig {
     /// The flight ends when the object falls below this height, m. Default −0.1 [ours].
+    ///
+    /// Bounds [ours]: [−10, 10] m.
     pub floor_height: f64,
     /// The flight ends at the latest this long after release, s. Default 0.8 [ours].
+    ///
+    /// Bounds [ours]: [1e-3, 10] s (at most 10⁶ flight steps with the smallest `integrator.flight_step`).
     pub max_duration: f64,
 }
 
@@ -299,27 +363,47 @@ impl Default for FlightConfig {
 #[serde(default, deny_unknown_fields)]
 pub struct CameraConfig {
     /// Frame period, s. Default 0.001 (1 kHz) [paper].
+    ///
+    /// Bounds [ours]: [1e-4, 0.1] s (10 kHz to 10 Hz).
     pub frame_period: f64,
     /// Frames are kept from this long after release, s. Default 0.010 [ours].
+    ///
+    /// Bounds [ours]: [0, 10] s.
     pub start_delay: f64,
     /// ... for this long, s. Default 0.300 [ours].
+    ///
+    /// Bounds [ours]: [1e-3, 10] s, and at most 100 000 frames (`window / frame_period`, which bounds [`CameraConfig::max_frames`]).
     pub window: f64,
     /// Field of view, x range [min, max], m. Default [−0.6, 0.9] [ours].
+    ///
+    /// Bounds [ours]: a non-empty range inside [−100, 100] m.
     pub fov_x: [f64; 2],
     /// Field of view, y range [min, max], m. Default [−0.1, 1.0] [ours].
+    ///
+    /// Bounds [ours]: a non-empty range inside [−100, 100] m.
     pub fov_y: [f64; 2],
     /// Position noise per frame and axis, standard deviation, m. Default 0.001 [ours].
+    ///
+    /// Bounds [ours]: [0, 1] m.
     pub noise_std: f64,
     /// Probability that a frame is lost. Default 0 (`noisy-camera`: 0.02) [ours].
+    ///
+    /// Bounds [ours]: [0, 1].
     pub dropout_probability: f64,
     /// Probability that a frame is an outlier. Default 0 (`noisy-camera`: 0.01) [ours].
+    ///
+    /// Bounds [ours]: [0, 1].
     pub outlier_probability: f64,
     /// Size of an outlier's displacement (random direction), m. Default 0.05 [ours].
+    ///
+    /// Bounds [ours]: [0, 10] m.
     pub outlier_distance: f64,
     /// Use the robust (Tukey-biweight re-weighted) fit instead of plain least squares.
     /// Default false (`noisy-camera`: true) [ours].
     pub robust_fit: bool,
     /// Fewer kept frames than this give no measurement (`OutOfView`). Default 20 [ours].
+    ///
+    /// Bounds [ours]: [3, 100 000] frames.
     pub min_frames: u32,
     /// Frames at exact release-aligned times instead of a random clock phase; only the
     /// `ideal` preset sets it. Default false [ours].
@@ -371,6 +455,8 @@ pub struct IntegratorConfig {
     /// RK4 substeps of the arm per control tick, 1 to 64. Default 1 (one 1 ms step per
     /// tick, during which the torque is constant; halving the step moves the measured apex
     /// by well under 1 µm, see `env/tests/integration_step.rs`) [ours].
+    ///
+    /// Bounds [ours]: [1, 64], and the arm step `servo.control_period / arm_substeps` at least 1 µs.
     pub arm_substeps: u32,
     /// RK4 step of the flight, s, at most 0.05. Camera frames between steps are placed by
     /// cubic Hermite interpolation of the step's end states. Measured against a 1.25 ms
@@ -378,8 +464,12 @@ pub struct IntegratorConfig {
     /// measured apex moves by 2e-11 m at 10 ms, 3e-10 m at 20 ms, 8e-9 m at 40 ms and
     /// 2e-8 m at 50 ms (it scales as h⁴). Default 0.04 [ours; it was 0.01 until the
     /// throw had to cost less than a Gymnasium `Pendulum-v1` step].
+    ///
+    /// Bounds [ours]: [1e-5, 0.05] s (at most 10⁶ steps per flight).
     pub flight_step: f64,
     /// Release instant tolerance of the root finder, s. Default 1e-10 [ours].
+    ///
+    /// Bounds [ours]: [1e-15, 1e-3] s.
     pub release_time_tolerance: f64,
 }
 
@@ -398,6 +488,8 @@ impl Default for IntegratorConfig {
 #[serde(default, deny_unknown_fields)]
 pub struct SimConfig {
     /// Gravitational acceleration g, m/s². Default 9.81 [ours].
+    ///
+    /// Bounds [ours]: [0.1, 100] m/s² (the Moon to beyond Jupiter).
     pub gravity: f64,
     /// The arm.
     pub arm: ArmConfig,
@@ -483,7 +575,11 @@ impl SimConfig {
 
 mod validation;
 
-pub(crate) use validation::{invalid, positive, range};
+pub use validation::{
+    MAX_ARM_STEPS_PER_SECOND, MAX_CONTROL_PERIOD, MAX_ENCODER_COUNTS, MAX_FOV_COORDINATE,
+    MAX_FRAMES_PER_WINDOW, MAX_TICKS_PER_THROW, MIN_CONTROL_PERIOD,
+};
+pub(crate) use validation::{bounded, invalid, out_of_bounds, positive, range};
 
 #[cfg(test)]
 mod tests {
