@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 use proptest::prelude::*;
 use throwlab_env::fuzz::{SPECIAL_VALUES, cases};
 use throwlab_env::{
-    ArmCommand, ConfigError, EnvConfig, NO_MEASUREMENT_REWARD, ThrowEnv, ThrowTrace,
+    ArmCommand, ConfigError, EnvConfig, GoalSchedule, NO_MEASUREMENT_REWARD, ThrowEnv, ThrowTrace,
 };
 
 /// Every numeric key of the TOML config, with whether it is an integer.
@@ -274,7 +274,15 @@ fn array_in_place_of_table_is_rejected() {
 
 #[test]
 fn huge_goal_is_rejected() {
-    for v in ["1.8e308", "-1.8e308", "11.0"] {
+    // ±1.8e308 itself is out of f64's range (TOML rejects it as text); f64::MAX is the
+    // struct-level reproducer.
+    for g in [f64::MAX, -f64::MAX] {
+        let mut c = EnvConfig::default();
+        c.goals = GoalSchedule::Fixed { goal: [g, 0.3] };
+        let e = ThrowEnv::new(c).unwrap_err();
+        assert!(e.to_string().contains("goals.goal"), "{e}");
+    }
+    for v in ["1.7e308", "-1.7e308", "11.0"] {
         let e = field_of(&format!("[goals]\nkind = \"fixed\"\ngoal = [{v}, 0.3]\n"));
         assert!(e.contains("goals.goal"), "{e}");
         let e = field_of(&format!(
