@@ -5,6 +5,8 @@
 //! preset and commands in and outside the action box. `THROWLAB_FUZZ_CASES` raises the
 //! case count.
 
+use std::f64::consts::FRAC_PI_2;
+
 use proptest::prelude::*;
 use throwlab_env::fuzz::{SPECIAL_VALUES, cases};
 use throwlab_env::{
@@ -101,7 +103,7 @@ proptest! {
     fn traced_and_untraced_steps_give_the_same_report_bits(
         alpha in prop_oneof![-8000.0..-400.0f64, -30000.0..-1.0f64],
         beta in prop_oneof![20.0..400.0f64, 1e-3..2000.0f64],
-        theta_s in prop_oneof![-1.5..-0.02f64, -1.5707..-1e-4f64],
+        theta_s in prop_oneof![-1.5..-0.02f64, -1.5..-1e-4f64, -FRAC_PI_2 + 1e-9..-1.5f64],
         p in preset(), seed in any::<u64>(),
     ) {
         let c = ArmCommand::new(alpha, beta, theta_s);

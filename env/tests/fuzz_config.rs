@@ -100,16 +100,16 @@ fn toml_line(key: &str, int: bool, v: f64) -> String {
 
 /// A config error must name what is wrong.
 fn names_a_field(e: &ConfigError) -> bool {
+    // Our own messages are short (values in shortest form); the TOML parser's echo the
+    // offending line, as written.
     let text = e.to_string();
-    let short = text.len() < 400;
-    short
-        && match e {
-            ConfigError::InvalidField { field, .. } | ConfigError::OutOfBounds { field, .. } => {
-                !field.is_empty() && text.contains(field)
-            }
-            ConfigError::NotATable { key, .. } => text.contains(key.as_str()),
-            _ => !text.is_empty(),
+    match e {
+        ConfigError::InvalidField { field, .. } | ConfigError::OutOfBounds { field, .. } => {
+            !field.is_empty() && text.contains(field) && text.len() < 400
         }
+        ConfigError::NotATable { key, .. } => text.contains(key.as_str()) && text.len() < 400,
+        _ => !text.is_empty(),
+    }
 }
 
 /// Builds the env of `text` (if valid) and throws `commands`, each within a time bound,
@@ -162,6 +162,8 @@ proptest! {
         c in command(),
     ) {
         let mut text = format!("preset = \"{preset}\"\n");
+        // One line per key (TOML rejects a duplicate key).
+        let fields: std::collections::BTreeMap<usize, f64> = fields.into_iter().collect();
         for (i, v) in &fields {
             let (key, int) = KEYS[*i];
             text.push_str(&toml_line(key, int, *v));
@@ -232,8 +234,10 @@ fn tiny_control_period_is_rejected_naming_the_field() {
     }
     // The render env of the report: record_trace with control_period = 1e-9 or 1e-12.
     for v in [1e-9, 1e-12] {
-        let mut c = EnvConfig::default();
-        c.record_trace = true;
+        let mut c = EnvConfig {
+            record_trace: true,
+            ..EnvConfig::default()
+        };
         c.sim.servo.control_period = v;
         let e = ThrowEnv::new(c).unwrap_err();
         assert!(e.to_string().contains("servo.control_period"), "{e}");
@@ -277,8 +281,10 @@ fn huge_goal_is_rejected() {
     // ±1.8e308 itself is out of f64's range (TOML rejects it as text); f64::MAX is the
     // struct-level reproducer.
     for g in [f64::MAX, -f64::MAX] {
-        let mut c = EnvConfig::default();
-        c.goals = GoalSchedule::Fixed { goal: [g, 0.3] };
+        let c = EnvConfig {
+            goals: GoalSchedule::Fixed { goal: [g, 0.3] },
+            ..EnvConfig::default()
+        };
         let e = ThrowEnv::new(c).unwrap_err();
         assert!(e.to_string().contains("goals.goal"), "{e}");
     }
