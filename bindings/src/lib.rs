@@ -112,7 +112,7 @@ fn resolve(file_text: Option<&str>, overrides_json: Option<&str>) -> Result<Stri
         let over = toml::Table::try_from(value).map_err(|e| {
             toml_config_error(format!("config overrides: {e} (None/null is not a value)"))
         })?;
-        overlay_toml(&mut table, over);
+        overlay_toml(&mut table, over)?;
     }
     let config = parse_config(&table.to_string())?;
     toml::to_string(&config).map_err(|e| toml_config_error(e.to_string()))
