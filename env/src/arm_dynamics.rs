@@ -30,8 +30,7 @@ use crate::config::SimConfig;
 /// order (measured: the release angle moved 3e-9 rad per halving). [`smoothed_sign`] is
 /// the odd polynomial step that is C³ at ±v_s, so RK4 stays fourth order, and it is exactly
 /// ±1 above v_s: the friction is the true Coulomb law at speed, and it costs nothing on
-/// the RK4 stages' critical path (the earlier v/√(v² + 0.1²) form put a square root and a
-/// division on every stage, and the arm phase was half of a throw).
+/// the RK4 stages' critical path (no square root or division per stage).
 ///
 /// Why 1 rad/s: the arm leaves rest with θ̈ of order 100 rad/s², so it crosses the
 /// smoothing zone within the first ticks, and the step's polynomial has derivatives of

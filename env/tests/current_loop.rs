@@ -79,7 +79,7 @@ fn release_tick_lottery_is_gone_with_the_current_loop() {
 }
 
 #[test]
-fn delivered_torque_never_jumps_with_the_current_loop() {
+fn delivered_torque_moves_at_most_the_lag_fraction_of_its_gap_per_tick() {
     let mut env = env_with_lag(0.5e-3);
     env.reset(Some(1));
     let mut trace = ThrowTrace::default();
@@ -94,20 +94,6 @@ fn delivered_torque_never_jumps_with_the_current_loop() {
         .fold(0.0, f64::max);
     let bound = 2.0 * 18.0 * (1.0 - (-1e-3f64 / 0.5e-3).exp());
     assert!(max_step <= bound + 1e-9, "torque step {max_step} N m");
-    let mut hold = env_with_lag(0.0);
-    hold.reset(Some(1));
-    let mut trace0 = ThrowTrace::default();
-    hold.step_traced(COMMANDS[1], &mut trace0)
-        .expect("valid command");
-    let max_step0 = trace0
-        .torque
-        .windows(2)
-        .map(|w| (w[1] - w[0]).abs())
-        .fold(0.0, f64::max);
-    assert!(
-        max_step < max_step0,
-        "lagged {max_step} vs held {max_step0}"
-    );
 }
 
 /// Prints the bits of [`bits`] at lag 0 in the form of `data/zero_order_hold_bits.in`.

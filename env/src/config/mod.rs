@@ -242,9 +242,8 @@ pub struct ObjectConfig {
     ///
     /// Bounds [ours]: [0, 1] m.
     pub center_height: f64,
-    /// Per-throw placement jitter of r_c, standard deviation, m. Default 0.0005 [ours;
-    /// halved from 0.001 together with `friction.mu_std`, because the paper's robot is more
-    /// repeatable than the former values allow: see [`FrictionConfig::mu_std`]].
+    /// Per-throw placement jitter of r_c, standard deviation, m. Default 0.0005 [ours],
+    /// calibrated together with `friction.mu_std` (see [`FrictionConfig::mu_std`]).
     ///
     /// Bounds [ours]: [0, 0.1] m.
     pub placement_std: f64,
@@ -274,17 +273,12 @@ pub struct FrictionConfig {
     ///
     /// Calibrated, with `object.placement_std`, against the one repeatability figure the
     /// paper gives: after converging, its robot kept ‖e‖ ≤ ε = 5 mm on all 10 further
-    /// throws at each goal (Fig. 9). With the former values (0.03 and 1 mm) identical
-    /// commands at the second goal land within 5 mm of their own mean only 73 % of the
-    /// time (`env/examples/repeatability.rs`), so even a learner that aimed perfectly would
-    /// hold 10 of 10 there with probability 0.73¹⁰ ≈ 4 %, and the paper's learner (held
-    /// fraction 0.60 in our runs) with 0.6 %: the paper's data rule those values out.
-    /// Halving both gives 95 % within 5 mm at goal 2 (the README's noise-floor table);
-    /// what is left there is mostly the release-tick lottery (the release falls on one of
-    /// two neighbouring control ticks, about 4 mm apart in the apex;
-    /// `tests/paper_reproduction.rs`), which is why halving the placement jitter barely
-    /// shrinks its share. Nothing else about the world changed; the `drift`, `windy` and
-    /// `noisy-camera` presets stay harder variants.
+    /// throws at each goal (Fig. 9). Identical commands must therefore land within 5 mm of
+    /// their own mean nearly always at both goals: with these spreads 100 % and 99 % of
+    /// them do (`env/examples/repeatability.rs`, the README's noise-floor table). Twice
+    /// these spreads give 73 % at the second goal, which would make the paper's 10 of 10 a
+    /// 4 % event even for a learner that aimed perfectly (the history is in
+    /// CHANGELOG.md). The `drift`, `windy` and `noisy-camera` presets are harder variants.
     ///
     /// Bounds [ours]: [0, 1].
     pub mu_std: f64,
@@ -461,9 +455,9 @@ impl CameraConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct IntegratorConfig {
-    /// RK4 substeps of the arm per control tick, 1 to 64. Default 1 (one 1 ms step per
-    /// tick, during which the torque is constant; halving the step moves the measured apex
-    /// by well under 1 µm, see `env/tests/integration_step.rs`) [ours].
+    /// RK4 substeps of the arm per control tick. Default 1 (one 1 ms step per tick, during
+    /// which the torque command is held; halving the step moves the measured apex by well
+    /// under 1 µm, see `env/tests/integration_step.rs`) [ours].
     ///
     /// Bounds [ours]: [1, 64], and the arm step `servo.control_period / arm_substeps` at least 1 µs.
     pub arm_substeps: u32,
@@ -471,8 +465,7 @@ pub struct IntegratorConfig {
     /// cubic Hermite interpolation of the step's end states. Measured against a 1.25 ms
     /// step (`env/examples/flight_step_study.rs`, with and without 4 m/s wind): the
     /// measured apex moves by 2e-11 m at 10 ms, 3e-10 m at 20 ms, 8e-9 m at 40 ms and
-    /// 2e-8 m at 50 ms (it scales as h⁴). Default 0.04 [ours; it was 0.01 until the
-    /// throw had to cost less than a Gymnasium `Pendulum-v1` step].
+    /// 2e-8 m at 50 ms (it scales as h⁴). Default 0.04 [ours].
     ///
     /// Bounds [ours]: [1e-5, 0.05] s (at most 10⁶ steps per flight).
     pub flight_step: f64,
