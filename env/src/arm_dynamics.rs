@@ -131,34 +131,32 @@ impl TorqueProfile {
         CurrentLoop::new(0.0, 1.0).profile(torque, torque)
     }
 
-    /// τ at the substep's start, N m.
+    /// τ once the gap to the command has decayed by `decay` (= e^(−s/T_lag)), N m.
     #[inline]
-    pub fn start(&self) -> f64 {
+    fn decayed(&self, decay: f64) -> f64 {
         if self.gap == 0.0 {
             self.command
         } else {
-            self.command + self.gap
+            self.command + self.gap * decay
         }
+    }
+
+    /// τ at the substep's start, N m.
+    #[inline]
+    pub fn start(&self) -> f64 {
+        self.decayed(1.0)
     }
 
     /// τ at the middle of a full substep, N m.
     #[inline]
     pub fn middle(&self) -> f64 {
-        if self.gap == 0.0 {
-            self.command
-        } else {
-            self.command + self.gap * self.decay_half
-        }
+        self.decayed(self.decay_half)
     }
 
     /// τ at the end of a full substep, N m.
     #[inline]
     pub fn end(&self) -> f64 {
-        if self.gap == 0.0 {
-            self.command
-        } else {
-            self.command + self.gap * self.decay_full
-        }
+        self.decayed(self.decay_full)
     }
 
     /// τ at `s` (s) after the substep's start, N m.
@@ -167,7 +165,7 @@ impl TorqueProfile {
         if self.gap == 0.0 {
             self.command
         } else {
-            self.command + self.gap * (-s * self.inverse_lag).exp()
+            self.decayed((-s * self.inverse_lag).exp())
         }
     }
 }
