@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use throwlab::agents::learners::UnknownLearner;
 use throwlab::env::{ConfigError, EnvError, RenderError};
 use throwlab::eval::figures::FigureError;
+use throwlab::eval::floor::FloorError;
 use throwlab::eval::leaderboard::{LeaderboardError, ThresholdsError};
 use throwlab::eval::runner::RunError;
 use throwlab::eval::scenario::UnknownScenario;
@@ -38,6 +39,15 @@ pub enum CliError {
     /// The leaderboard failed.
     #[error(transparent)]
     Leaderboard(#[from] LeaderboardError),
+    /// A bad noise-floor configuration, or a floor map that could not be computed.
+    #[error(transparent)]
+    Floor(#[from] FloorError),
+    /// `--grid` is not of the form NxM.
+    #[error("--grid `{given}` is not NxM; give the points along x and y, e.g. `--grid 6x3`")]
+    Grid {
+        /// The text given.
+        given: String,
+    },
     /// The thresholds file could not be read.
     #[error(transparent)]
     Thresholds(#[from] ThresholdsError),

@@ -9,7 +9,8 @@
 //!   and the leaderboard.
 //!
 //! The `throwlab` binary reproduces the paper's experiment (`throwlab reproduce`), throws
-//! single commands (`throwlab throw`) and runs the leaderboard.
+//! single commands (`throwlab throw`), runs the leaderboard and maps the noise floor over
+//! the goal region (`throwlab floor`).
 
 pub use throwlab_agents as agents;
 pub use throwlab_env as env;

@@ -6,6 +6,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod error;
+mod floor;
 mod leaderboard;
 mod reproduce;
 use error::CliError;
@@ -35,6 +36,10 @@ enum Command {
     /// Write instances of the learner's inverse problem (eq. 19) with our solutions as
     /// JSON, for `benches/peers/slsqp_compare.py`.
     NlpInstances(NlpInstancesArgs),
+    /// Converge a learner at each goal of a grid over the goal region, repeat its command
+    /// and map the noise floor: the share of throws within 5 mm of their own mean and the
+    /// sd in x and y (floor.svg, floor.csv, floor.json).
+    Floor(floor::FloorArgs),
 }
 
 #[derive(clap::Args)]
@@ -110,6 +115,7 @@ fn main() -> ExitCode {
         Command::Reproduce(args) => reproduce::run(args),
         Command::Leaderboard(args) => leaderboard::run(args),
         Command::NlpInstances(args) => nlp_instances(args),
+        Command::Floor(args) => floor::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -2,12 +2,16 @@
 //! Fig. 9/14 (error norm per throw with ε), Fig. 10 (measured apex in the x–y plane with
 //! the goals), Fig. 11 (‖Δu‖ per throw) and Fig. 12/13 (α–β plane with the allowable
 //! region of eq. 12 and 14 shaded, throw numbers), plus curves of many learners for the
-//! leaderboard (median with a p10–p90 band).
+//! leaderboard (median with a p10–p90 band), and the noise-floor map of issue #10 (three
+//! heat maps over the goal plane).
 
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use throwlab_agents::model::ModelParams;
 
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+use crate::floor::FloorMap;
 use crate::metrics::{EPSILON, quantile};
 use crate::record::EpisodeLog;
 use crate::scenario::Scenario;
@@ -425,4 +429,242 @@ pub fn learner_curves(curves: &[(String, SeedCurves)], title: &str) -> Result<St
         root.present().map_err(fe)?;
     }
     Ok(out)
+}
+
+/// The viridis colour map (five stops, linear between them) at `t` ∈ [0, 1]: dark violet
+/// at 0, yellow at 1.
+fn viridis(t: f64) -> RGBColor {
+    const STOPS: [(f64, f64, f64); 5] = [
+        (68.0, 1.0, 84.0),
+        (59.0, 82.0, 139.0),
+        (33.0, 145.0, 140.0),
+        (94.0, 201.0, 98.0),
+        (253.0, 231.0, 37.0),
+    ];
+    let x = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    } * 4.0;
+    let k = (x.floor() as usize).min(3);
+    let f = x - k as f64;
+    let (a, b) = (STOPS[k], STOPS[k + 1]);
+    let mix = |p: f64, q: f64| (p + (q - p) * f).round() as u8;
+    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+}
+
+/// One heat-map panel of the floor map: caption, colour range and a label per point.
+struct FloorPanel {
+    caption: String,
+    range: (f64, f64),
+    values: Vec<f64>,
+    labels: Vec<String>,
+}
+
+/// The three panels of [`floor_map`]: share within ε of the mean (colour 0 to 1), sd x
+/// and sd y (mm, colour 0 to the larger sd rounded up to 0.5 mm, the same for both).
+fn floor_panels(map: &FloorMap) -> [FloorPanel; 3] {
+    let sd_top = map
+        .points
+        .iter()
+        .map(|p| p.sd_x_mm.max(p.sd_y_mm))
+        .fold(0.5f64, f64::max);
+    let sd_top = (sd_top * 2.0).ceil() / 2.0;
+    let panel = |caption: String, range, values: Vec<f64>| FloorPanel {
+        caption,
+        range,
+        labels: values.iter().map(|v| format!("{v:.2}")).collect(),
+        values,
+    };
+    let sd_caption = |axis: &str| format!("sd {axis} [mm] (colour 0 dark to {sd_top} yellow)");
+    [
+        panel(
+            format!(
+                "share within {} mm of own mean (colour 0 dark to 1 yellow)",
+                map.epsilon * 1e3
+            ),
+            (0.0, 1.0),
+            map.points.iter().map(|p| p.share_within).collect(),
+        ),
+        panel(
+            sd_caption("x"),
+            (0.0, sd_top),
+            map.points.iter().map(|p| p.sd_x_mm).collect(),
+        ),
+        panel(
+            sd_caption("y"),
+            (0.0, sd_top),
+            map.points.iter().map(|p| p.sd_y_mm).collect(),
+        ),
+    ]
+}
+
+/// The noise-floor map (issue #10) as one SVG: three heat maps side by side over the goal
+/// plane (x, y in mm), one cell per grid point with its value written in it: the share of
+/// the repeated throws within ε of their own mean, and their sd in x and in y (mm).
+/// Cells are centred on their goals and span half the grid spacing to each side, so they
+/// tile the region without overlapping.
+pub fn floor_map(map: &FloorMap) -> Result<String, FigureError> {
+    let c = &map.config;
+    let [nx, ny] = c.grid;
+    let title = format!(
+        "Noise floor: preset {}, source {}, learner {} ({} learning throws), {} throws per goal, seed {}",
+        c.preset, c.source, c.learner, c.learning_throws, c.throws, c.seed
+    );
+    // Cell size along an axis, mm: the grid spacing, or the region's width (10 mm if 0)
+    // for a single point.
+    let cell = |r: [f64; 2], n: usize| {
+        let w = (r[1] - r[0]) * 1e3;
+        if n > 1 {
+            w / (n - 1) as f64
+        } else if w > 0.0 {
+            w
+        } else {
+            10.0
+        }
+    };
+    let (dx, dy) = (cell(c.region.x, nx), cell(c.region.y, ny));
+    let centre = |r: [f64; 2], n: usize| {
+        if n > 1 {
+            r[0] * 1e3
+        } else {
+            0.5 * (r[0] + r[1]) * 1e3
+        }
+    };
+    let (x0, y0) = (centre(c.region.x, nx), centre(c.region.y, ny));
+    let x_range = x0 - dx / 2.0..x0 + dx * (nx as f64 - 0.5);
+    let y_range = y0 - dy / 2.0..y0 + dy * (ny as f64 - 0.5);
+    let size = (1500u32, 560u32);
+    // Label font: fits four characters into a cell of the ~420 × 440 px plot area.
+    let cell_px = (420.0 / nx as f64).min(2.8 * 440.0 / ny as f64);
+    let font = (cell_px / 2.8).clamp(6.0, 14.0);
+    let mut out = String::new();
+    {
+        let root = SVGBackend::with_string(&mut out, size).into_drawing_area();
+        root.fill(&WHITE).map_err(fe)?;
+        let body = root.titled(&title, ("sans-serif", 20)).map_err(fe)?;
+        let panels = body.split_evenly((1, 3));
+        for (area, panel) in panels.iter().zip(floor_panels(map)) {
+            let mut chart = linear_chart(
+                area,
+                &panel.caption,
+                x_range.clone(),
+                y_range.clone(),
+                ("goal x [mm]", "goal y [mm]"),
+            )?;
+            let (lo, hi) = panel.range;
+            for (p, (v, label)) in map
+                .points
+                .iter()
+                .zip(panel.values.iter().zip(&panel.labels))
+            {
+                let (cx, cy) = (p.goal[0] * 1e3, p.goal[1] * 1e3);
+                let colour = viridis((v - lo) / (hi - lo));
+                let corners = [
+                    (cx - dx / 2.0, cy - dy / 2.0),
+                    (cx + dx / 2.0, cy + dy / 2.0),
+                ];
+                chart
+                    .draw_series([
+                        Rectangle::new(corners, colour.filled()),
+                        Rectangle::new(corners, WHITE.stroke_width(1)),
+                    ])
+                    .map_err(fe)?;
+                let luminance = 0.299 * f64::from(colour.0)
+                    + 0.587 * f64::from(colour.1)
+                    + 0.114 * f64::from(colour.2);
+                let ink = if luminance > 140.0 { BLACK } else { WHITE };
+                let style = TextStyle::from(("sans-serif", font).into_font())
+                    .pos(Pos::new(HPos::Center, VPos::Center))
+                    .color(&ink);
+                chart
+                    .draw_series([Text::new(label.clone(), (cx, cy), style)])
+                    .map_err(fe)?;
+            }
+        }
+        root.present().map_err(fe)?;
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::floor::{FloorConfig, FloorPoint};
+    use throwlab_env::ArmCommand;
+
+    /// A synthetic 3 × 2 map (no throws needed).
+    fn map() -> FloorMap {
+        let config = FloorConfig {
+            grid: [3, 2],
+            ..FloorConfig::default()
+        };
+        let points = config
+            .goals()
+            .into_iter()
+            .enumerate()
+            .map(|(index, goal)| FloorPoint {
+                index,
+                goal,
+                command: ArmCommand::new(-2500.0, 200.0, -0.3),
+                throws: 100,
+                measured: 100,
+                mean: goal,
+                sd_x_mm: 0.5 + 0.1 * index as f64,
+                sd_y_mm: 1.0 + 0.2 * index as f64,
+                share_within: 1.0 - 0.05 * index as f64,
+                offset_mm: 0.1,
+                release_sd_ms: 0.01,
+            })
+            .collect();
+        FloorMap {
+            config,
+            epsilon: EPSILON,
+            points,
+        }
+    }
+
+    /// The contents of the SVG's `<text>` elements, in document order.
+    fn texts(svg: &str) -> Vec<String> {
+        svg.split("<text")
+            .skip(1)
+            .map(|t| {
+                let body = &t[t.find('>').expect("text tag closes") + 1..];
+                body[..body.find("</text>").expect("text element ends")].to_owned()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn floor_map_has_three_panels_of_labelled_cells() {
+        let m = map();
+        let svg = floor_map(&m).unwrap();
+        assert!(svg.trim_start().starts_with("<svg"), "{}", &svg[..80]);
+        assert!(svg.trim_end().ends_with("</svg>"));
+        assert_eq!(svg.matches("<text").count(), svg.matches("</text>").count());
+        let texts = texts(&svg);
+        // Every panel's cell labels, in drawing order, are a subsequence of the texts.
+        let expected: Vec<String> = floor_panels(&m)
+            .into_iter()
+            .flat_map(|p| p.labels)
+            .collect();
+        assert_eq!(expected.len(), 3 * 3 * 2);
+        let mut it = texts.iter();
+        for label in &expected {
+            assert!(it.any(|t| t == label), "label {label} missing in {texts:?}");
+        }
+        assert!(texts.iter().any(|t| t.contains("source all")));
+        assert!(texts.iter().any(|t| t == "goal x [mm]"));
+        // One filled cell per point and panel.
+        let cells = svg.matches("<rect").count();
+        assert!(cells >= 3 * 6, "{cells} rects");
+    }
+
+    #[test]
+    fn viridis_runs_dark_to_yellow() {
+        assert_eq!(viridis(0.0), RGBColor(68, 1, 84));
+        assert_eq!(viridis(1.0), RGBColor(253, 231, 37));
+        assert_eq!(viridis(f64::NAN), viridis(0.0));
+        assert_eq!(viridis(2.0), viridis(1.0));
+    }
 }

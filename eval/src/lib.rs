@@ -13,6 +13,7 @@
 //! | scenarios: goal sequences with named segments (SPEC §11) | [`scenario`] |
 //! | metrics per segment and over seeds (SPEC §11) | [`metrics`] |
 //! | figures as SVG (SPEC §12) | [`figures`] |
+//! | the noise-floor map over the goal region (issue #10) | [`floor`] |
 //! | the leaderboard: run, rank, report, thresholds (SPEC §11) | [`leaderboard`] |
 //!
 //! ```
@@ -33,6 +34,7 @@
 //! ```
 
 pub mod figures;
+pub mod floor;
 pub mod leaderboard;
 pub mod metrics;
 pub mod observer;
