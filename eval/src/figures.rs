@@ -630,7 +630,9 @@ mod tests {
             .skip(1)
             .map(|t| {
                 let body = &t[t.find('>').expect("text tag closes") + 1..];
-                body[..body.find("</text>").expect("text element ends")].to_owned()
+                body[..body.find("</text>").expect("text element ends")]
+                    .trim()
+                    .to_owned()
             })
             .collect()
     }
@@ -653,6 +655,9 @@ mod tests {
         for label in &expected {
             assert!(it.any(|t| t == label), "label {label} missing in {texts:?}");
         }
+        // Cell labels have two decimals, axis ticks one: exactly 3 × nx × ny cell labels.
+        let two_decimals = |t: &&String| t.split_once('.').is_some_and(|(_, d)| d.len() == 2);
+        assert_eq!(texts.iter().filter(two_decimals).count(), 3 * 3 * 2);
         assert!(texts.iter().any(|t| t.contains("source all")));
         assert!(texts.iter().any(|t| t == "goal x [mm]"));
         // One filled cell per point and panel.
