@@ -89,7 +89,7 @@ def test_far_goals_widen_the_observation_bounds() -> None:
 def test_terminate_on_success() -> None:
     env = throwlab.ThrowEnv(
         preset="ideal", goals="fixed", goal=(0.2, 0.35), terminate_on_success=True,
-        success_tolerance=10.0,
+        success_tolerance=1.0,  # the largest accepted: 1 m
     )
     env.reset(seed=0)
     action = np.array(env.normalize_command(-2400.0, 184.0, -0.1))
