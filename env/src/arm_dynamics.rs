@@ -64,9 +64,13 @@ pub fn smoothed_sign(v: f64) -> f64 {
 /// and e^(−h/T) at the RK4 stage times are computed once, when the simulator is built.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CurrentLoop {
+    lag: f64,
     inverse_lag: f64,
+    substep: f64,
     decay_half: f64,
     decay_full: f64,
+    response_half: [f64; 2],
+    response_full: [f64; 2],
 }
 
 impl CurrentLoop {
@@ -75,15 +79,23 @@ impl CurrentLoop {
     pub fn new(lag: f64, substep: f64) -> Self {
         if lag > 0.0 {
             CurrentLoop {
+                lag,
                 inverse_lag: 1.0 / lag,
+                substep,
                 decay_half: (-0.5 * substep / lag).exp(),
                 decay_full: (-substep / lag).exp(),
+                response_half: lag_response(lag, 0.5 * substep),
+                response_full: lag_response(lag, substep),
             }
         } else {
             CurrentLoop {
+                lag: 0.0,
                 inverse_lag: f64::INFINITY,
+                substep,
                 decay_half: 0.0,
                 decay_full: 0.0,
+                response_half: [0.0; 2],
+                response_full: [0.0; 2],
             }
         }
     }
@@ -105,11 +117,23 @@ impl CurrentLoop {
             } else {
                 start - command
             },
+            lag: self.lag,
             inverse_lag: self.inverse_lag,
+            substep: self.substep,
             decay_half: self.decay_half,
             decay_full: self.decay_full,
+            response_half: self.response_half,
+            response_full: self.response_full,
         }
     }
+}
+
+/// The exact response, after `s`, of the arm's speed and angle to a torque share
+/// e^(−t/T) (per unit of its initial value, with nothing else acting):
+/// g(s) = T(1 − e^(−s/T)) and G(s) = ∫g = T(s − g(s)).
+fn lag_response(lag: f64, s: f64) -> [f64; 2] {
+    let g = -lag * (-s / lag).exp_m1();
+    [g, lag * (s - g)]
 }
 
 /// The delivered torque τ(s) = τ_cmd + (τ₀ − τ_cmd) e^(−s/T_lag) over one substep, s from
@@ -119,9 +143,13 @@ pub struct TorqueProfile {
     command: f64,
     /// τ₀ − τ_cmd; exactly 0 for a held torque.
     gap: f64,
+    lag: f64,
     inverse_lag: f64,
+    substep: f64,
     decay_half: f64,
     decay_full: f64,
+    response_half: [f64; 2],
+    response_full: [f64; 2],
 }
 
 impl TorqueProfile {
@@ -157,6 +185,23 @@ impl TorqueProfile {
     #[inline]
     pub fn end(&self) -> f64 {
         self.decayed(self.decay_full)
+    }
+
+    /// Whether the torque is constant over the substep (the gap is 0).
+    #[inline]
+    pub fn is_held(&self) -> bool {
+        self.gap == 0.0
+    }
+
+    /// [`lag_response`] at s = h/2 and s = h, from the constants of a full substep when
+    /// `h` is one.
+    #[inline]
+    fn responses(&self, h: f64) -> [[f64; 2]; 2] {
+        if h == self.substep {
+            [self.response_half, self.response_full]
+        } else {
+            [lag_response(self.lag, 0.5 * h), lag_response(self.lag, h)]
+        }
     }
 
     /// τ at `s` (s) after the substep's start, N m.
@@ -274,16 +319,20 @@ impl ArmDynamics {
     #[inline]
     pub fn rk4_step(&self, state: ArmState, a0: f64, torque: &TorqueProfile, h: f64) -> ArmState {
         let (s, c) = state.angle.sin_cos();
-        self.rk4_step_trig(state, s, c, a0, [torque.at(0.5 * h), torque.at(h)], h)
-            .0
+        self.rk4_step_trig(state, s, c, a0, torque, h).0
     }
 
     /// [`ArmDynamics::rk4_step`] given sin θ and cos θ of `state`; also returns sin and
     /// cos of the new angle. With G/I = gc cos θ − gs sin θ, the gravity share at θ + d is
     /// A cos d − B sin d with A = G(θ)/I and B = gc sin θ + gs cos θ, and sin d, cos d of
-    /// the small stage offset come by a Taylor series. `torque` is the delivered torque at
-    /// the middle and the end of the step (N m; [`TorqueProfile::middle`] and
-    /// [`TorqueProfile::end`]).
+    /// the small stage offset come by a Taylor series.
+    ///
+    /// The lagging part of the torque is integrated exactly: with the delivered torque
+    /// τ(s) = τ_cmd + (τ₀ − τ_cmd) e^(−s/T), the speed and angle are written as
+    /// v = w + q g(s), θ = φ + q G(s) with q = (τ₀ − τ_cmd)/I and g, G the exact response to
+    /// the decaying share (see `lag_response`); RK4 then integrates (φ, w) under the
+    /// constant command and the state-dependent terms evaluated at the true (θ, v). A
+    /// held torque (q = 0) is plain RK4.
     #[inline(always)]
     pub fn rk4_step_trig(
         &self,
@@ -291,32 +340,53 @@ impl ArmDynamics {
         sin: f64,
         cos: f64,
         a0: f64,
-        torque: [f64; 2],
+        torque: &TorqueProfile,
         h: f64,
     ) -> (ArmState, f64, f64) {
-        let p_middle = torque[0] * self.inverse_inertia;
-        let p_end = torque[1] * self.inverse_inertia;
+        let p = torque.command * self.inverse_inertia;
         let ga = self.gravity_cos * cos - self.gravity_sin * sin;
         let gb = self.gravity_cos * sin + self.gravity_sin * cos;
-        let stage = |p: f64, d: f64, v: f64| {
+        let stage = |d: f64, v: f64| {
             let (sd, cd) = offset_sin_cos(d);
             self.combine(p, v, ga * cd - gb * sd)
         };
         let half = 0.5 * h;
-        let v0 = state.velocity;
-        let v1 = v0 + half * a0;
-        let a1 = stage(p_middle, half * v0, v1);
-        let v2 = v0 + half * a1;
-        let a2 = stage(p_middle, half * v1, v2);
-        let v3 = v0 + h * a2;
-        let a3 = stage(p_end, h * v2, v3);
         let sixth = h * (1.0 / 6.0);
-        let d_end = sixth * (v0 + 2.0 * v1 + 2.0 * v2 + v3);
+        let v0 = state.velocity;
+        let (d_end, v_end) = if torque.is_held() {
+            let v1 = v0 + half * a0;
+            let a1 = stage(half * v0, v1);
+            let v2 = v0 + half * a1;
+            let a2 = stage(half * v1, v2);
+            let v3 = v0 + h * a2;
+            let a3 = stage(h * v2, v3);
+            (
+                sixth * (v0 + 2.0 * v1 + 2.0 * v2 + v3),
+                v0 + sixth * (a0 + 2.0 * a1 + 2.0 * a2 + a3),
+            )
+        } else {
+            let q = torque.gap * self.inverse_inertia;
+            let [[gv_half, gd_half], [gv_end, gd_end]] = torque.responses(h);
+            let (gv_half, gd_half, gv_end, gd_end) =
+                (q * gv_half, q * gd_half, q * gv_end, q * gd_end);
+            // ẇ = θ̈ − q e^(−s/T); at s = 0 that is a0 − q.
+            let b0 = a0 - q;
+            let w1 = v0 + half * b0;
+            let b1 = stage(half * v0 + gd_half, w1 + gv_half);
+            let w2 = v0 + half * b1;
+            let b2 = stage(half * w1 + gd_half, w2 + gv_half);
+            let w3 = v0 + h * b2;
+            let b3 = stage(h * w2 + gd_end, w3 + gv_end);
+            (
+                sixth * (v0 + 2.0 * w1 + 2.0 * w2 + w3) + gd_end,
+                v0 + sixth * (b0 + 2.0 * b1 + 2.0 * b2 + b3) + gv_end,
+            )
+        };
         let (sd, cd) = offset_sin_cos(d_end);
         (
             ArmState {
                 angle: state.angle + d_end,
-                velocity: v0 + sixth * (a0 + 2.0 * a1 + 2.0 * a2 + a3),
+                velocity: v_end,
             },
             sin * cd + cos * sd,
             cos * cd - sin * sd,

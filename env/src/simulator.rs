@@ -319,8 +319,7 @@ impl Simulator {
                     }
                 }
                 let torque_end = profile.end();
-                let (next, s1, c1) =
-                    dynamics.rk4_step_trig(state, sin, cos, a0, [profile.middle(), torque_end], h);
+                let (next, s1, c1) = dynamics.rk4_step_trig(state, sin, cos, a0, &profile, h);
                 let a1 = dynamics.acceleration_with(next, torque_end, s1, c1);
                 if !(next.angle.is_finite() && next.velocity.is_finite() && a1.is_finite()) {
                     if watching {
