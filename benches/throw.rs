@@ -4,7 +4,16 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
-use throwlab::env::{ArmCommand, EnvConfig, NoisePreset, ThrowEnv, ThrowTrace};
+use throwlab::env::{ArmCommand, EnvConfig, MAX_THROWS, NoisePreset, Step, ThrowEnv, ThrowTrace};
+
+/// Starts a new episode after the last throw of one (every `MAX_THROWS` throws: the
+/// cost of a reset is spread over a million throws).
+fn restart_if_over(env: &mut ThrowEnv, s: Step) -> Step {
+    if s.terminated || s.truncated {
+        env.reset(None);
+    }
+    s
+}
 
 fn throw(c: &mut Criterion) {
     let mut group = c.benchmark_group("throw");
@@ -14,16 +23,19 @@ fn throw(c: &mut Criterion) {
         NoisePreset::NoisyCamera,
     ] {
         let mut config = EnvConfig::preset(preset);
-        config.max_throws = u32::MAX;
+        config.max_throws = MAX_THROWS;
         let mut env = ThrowEnv::new(config).unwrap();
         env.reset(Some(1));
         let cmd = ArmCommand::new(-2400.0, 184.0, -0.1);
         group.bench_function(format!("{preset}"), |b| {
-            b.iter(|| black_box(env.step(black_box(cmd)).unwrap()))
+            b.iter(|| {
+                let s = env.step(black_box(cmd)).unwrap();
+                black_box(restart_if_over(&mut env, s))
+            })
         });
     }
     let config = EnvConfig {
-        max_throws: u32::MAX,
+        max_throws: MAX_THROWS,
         ..EnvConfig::default()
     };
     let mut env = ThrowEnv::new(config).unwrap();
@@ -31,7 +43,10 @@ fn throw(c: &mut Criterion) {
     let mut trace = ThrowTrace::default();
     let cmd = ArmCommand::new(-2400.0, 184.0, -0.1);
     group.bench_function("paper-traced", |b| {
-        b.iter(|| black_box(env.step_traced(black_box(cmd), &mut trace).unwrap()))
+        b.iter(|| {
+            let s = env.step_traced(black_box(cmd), &mut trace).unwrap();
+            black_box(restart_if_over(&mut env, s))
+        })
     });
     group.finish();
 }

@@ -2,7 +2,7 @@
 //! prints the fastest and the median of 15 batches of 20,000 throws (the fastest batch is
 //! the least disturbed by other load on a shared machine). `--preset NAME` picks another
 //! preset. Speed targets are checked by the criterion bench `throw`, not by this program.
-use throwlab_env::{ArmCommand, EnvConfig, NoisePreset, ThrowEnv};
+use throwlab_env::{ArmCommand, EnvConfig, MAX_THROWS, NoisePreset, ThrowEnv};
 fn main() {
     let preset: NoisePreset = std::env::args()
         .skip_while(|a| a != "--preset")
@@ -10,7 +10,7 @@ fn main() {
         .map(|s| s.parse().expect("a preset name"))
         .unwrap_or(NoisePreset::Paper);
     let mut env = ThrowEnv::new(EnvConfig {
-        max_throws: u32::MAX,
+        max_throws: MAX_THROWS,
         ..EnvConfig::preset(preset)
     })
     .expect("valid");

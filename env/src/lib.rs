@@ -67,8 +67,8 @@ pub use config::{
     MotorConfig, NoisePreset, ObjectConfig, ServoConfig, SimConfig,
 };
 pub use env::{
-    ACTION_DIM, ActionBox, EnvConfig, NO_MEASUREMENT_REWARD, OBS_DIM, Observation, Step, ThrowEnv,
-    overlay_toml,
+    ACTION_DIM, ActionBox, EnvConfig, MAX_THROWS, NO_MEASUREMENT_REWARD, OBS_DIM, Observation,
+    Step, ThrowEnv, overlay_toml,
 };
 pub use error::{ActionError, ConfigError, EnvError};
 pub use goals::{
