@@ -20,7 +20,7 @@ fn main() {
     let (rc, hc, g) = (d.center_radius, d.center_height, 9.81);
     for k in 1..tr.tick_time.len() - 1 {
         let tt = tr.tick_time[k];
-        if tt < 0.070 || tt > 0.110 {
+        if !(0.070..=0.110).contains(&tt) {
             continue;
         }
         let th = tr.arm_angle[k];

@@ -53,7 +53,7 @@ use crate::flight::HermiteSegment;
 mod fit;
 
 pub use fit::{FitFailure, ParabolaFit};
-use fit::{FitSums, check_apex, reweight, weighted_fit};
+use fit::{FitSums, check_apex, robust_fit};
 
 /// The frames kept during one throw, in a buffer allocated once (its `Clone` keeps the
 /// capacity, so a cloned environment does not allocate in its step either).
@@ -71,8 +71,11 @@ pub struct CameraFrames {
     weight: Vec<f64>,
     /// Residuals of the robust fit (scratch).
     residual: Vec<f64>,
-    /// Copy of the residuals reordered by the median selection (scratch).
-    scratch: Vec<f64>,
+    /// Squared residuals' bit patterns, reordered by the median selection (scratch).
+    scratch: Vec<u64>,
+    /// Frame times minus the robust fit's time centre, and their squares (scratch).
+    tau: Vec<f64>,
+    tau2: Vec<f64>,
     /// Sums of the plain fit over the kept frames.
     sums: FitSums,
     /// The noise [`Camera::measure`] added to the x and y sums (sufficient-statistics
@@ -95,6 +98,8 @@ impl CameraFrames {
             weight: Vec::with_capacity(capacity),
             residual: Vec::with_capacity(capacity),
             scratch: Vec::with_capacity(capacity),
+            tau: Vec::with_capacity(capacity),
+            tau2: Vec::with_capacity(capacity),
             sums: FitSums::new(0.0),
             sums_noise: None,
             count: 0,
@@ -174,6 +179,8 @@ impl Clone for CameraFrames {
         c.weight.extend_from_slice(&self.weight);
         c.residual.extend_from_slice(&self.residual);
         c.scratch.extend_from_slice(&self.scratch);
+        c.tau.extend_from_slice(&self.tau);
+        c.tau2.extend_from_slice(&self.tau2);
         c.sums = self.sums;
         c.sums_noise = self.sums_noise;
         c.count = self.count;
@@ -431,16 +438,7 @@ impl Camera {
             let fit = frames.sums.solve(&frames.sums.cholesky()?)?;
             return check_apex(fit);
         }
-        frames.weight.clear();
-        frames.weight.resize(n, 1.0);
-        let mut fit = weighted_fit(frames)?;
-        for _ in 0..20 {
-            if !reweight(frames, &fit) {
-                break;
-            }
-            fit = weighted_fit(frames)?;
-        }
-        check_apex(fit)
+        check_apex(robust_fit(frames)?)
     }
 }
 
