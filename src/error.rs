@@ -61,6 +61,16 @@ pub enum CliError {
         /// The flag, e.g. `--seeds`.
         flag: &'static str,
     },
+    /// A count flag was beyond its documented limit.
+    #[error("{flag} = {value} is beyond the limit of {max}; pass at most {max}")]
+    CountTooLarge {
+        /// The flag, e.g. `--seeds`.
+        flag: &'static str,
+        /// The count given.
+        value: u64,
+        /// The limit (a named constant: `MAX_SEEDS`, `MAX_INSTANCES`).
+        max: u64,
+    },
     /// Learners fell past their thresholds (each failure printed before).
     #[error(
         "{failed} threshold(s) failed; fix the learner (or, with a measured reason, its row in \
@@ -77,6 +87,19 @@ pub enum CliError {
 }
 
 impl CliError {
+    /// Refuses a count flag's `value` of 0 or beyond `max`.
+    pub fn check_count(flag: &'static str, value: u64, max: u64) -> Result<(), Self> {
+        match value {
+            0 => Err(CliError::ZeroCount { flag }),
+            v if v > max => Err(CliError::CountTooLarge {
+                flag,
+                value: v,
+                max,
+            }),
+            _ => Ok(()),
+        }
+    }
+
     /// The error of `action` (`read`, `write`, `create`) on `path`.
     pub fn io(
         action: &'static str,

@@ -16,8 +16,9 @@ use crate::error::CliError;
 
 /// Arguments of `throwlab leaderboard`.
 #[derive(clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct LeaderboardArgs {
-    /// Seeds per (learner, scenario, preset): seeds 0..N.
+    /// Seeds per (learner, scenario, preset): seeds 0..N, N in 1..=100000 (MAX_SEEDS).
     #[arg(long, default_value_t = 32)]
     pub seeds: u64,
     /// Scenarios (comma-separated): paper, random-goal, juggle, storage. Default: all.
@@ -47,6 +48,7 @@ pub struct LeaderboardArgs {
 }
 
 pub fn run(args: LeaderboardArgs) -> Result<(), CliError> {
+    CliError::check_count("--seeds", args.seeds, leaderboard::MAX_SEEDS)?;
     let defaults = LeaderboardConfig::default();
     let scenarios = if args.scenarios.is_empty() {
         defaults.scenarios.clone()

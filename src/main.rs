@@ -37,11 +37,15 @@ enum Command {
     NlpInstances(NlpInstancesArgs),
 }
 
+/// The most instances `throwlab nlp-instances --count` writes.
+const MAX_INSTANCES: u64 = 100_000;
+
 #[derive(clap::Args)]
+#[command(allow_negative_numbers = true)]
 struct NlpInstancesArgs {
-    /// Number of instances.
+    /// Number of instances, 1..=100000 (MAX_INSTANCES).
     #[arg(long, default_value_t = 100)]
-    count: usize,
+    count: u64,
     /// Seed of the instance generator.
     #[arg(long, default_value_t = 7)]
     seed: u64,
@@ -51,6 +55,7 @@ struct NlpInstancesArgs {
 }
 
 #[derive(clap::Args)]
+#[command(allow_negative_numbers = true)]
 struct ReproduceArgs {
     /// Scenario: paper, random-goal, juggle, storage.
     #[arg(long, default_value = "paper")]
@@ -64,7 +69,8 @@ struct ReproduceArgs {
     /// Seed of the single episode shown in the table and figures.
     #[arg(long, default_value_t = 0, conflicts_with = "seeds")]
     seed: u64,
-    /// Run seeds 0..N for the metrics (the table and figures show seed 0).
+    /// Run seeds 0..N for the metrics (the table and figures show seed 0); N is
+    /// 1..=100000 (MAX_SEEDS).
     #[arg(long)]
     seeds: Option<u64>,
     /// Output folder for figures (SVG) and per-throw data (CSV, JSON).
@@ -72,16 +78,19 @@ struct ReproduceArgs {
     out: PathBuf,
 }
 
+// The numbers take hyphen values: `-1e-300` is a value, not a flag (clap's
+// `allow_negative_numbers` does not see signed exponents as numbers).
 #[derive(clap::Args)]
+#[command(allow_negative_numbers = true)]
 struct ThrowArgs {
     /// Jerk α, rad/s³ (< 0).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     alpha: f64,
     /// Initial angular acceleration β, rad/s² (> 0).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     beta: f64,
     /// Start angle θs, rad (−π/2 < θs < 0).
-    #[arg(long = "theta-s", allow_negative_numbers = true)]
+    #[arg(long = "theta-s", allow_hyphen_values = true)]
     theta_s: f64,
     /// Noise preset: ideal, paper, windy, drift, noisy-camera.
     #[arg(long, default_value = "paper")]
@@ -93,7 +102,7 @@ struct ThrowArgs {
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// Goal (x, y) in metres, for the error; default the paper's first goal.
-    #[arg(long, num_args = 2, value_names = ["X", "Y"], allow_negative_numbers = true)]
+    #[arg(long, num_args = 2, value_names = ["X", "Y"], allow_hyphen_values = true)]
     goal: Option<Vec<f64>>,
     /// Draw the throw as SVG into this file.
     #[arg(long)]
@@ -121,15 +130,15 @@ fn main() -> ExitCode {
 }
 
 fn nlp_instances(args: NlpInstancesArgs) -> Result<(), CliError> {
-    if args.count == 0 {
-        return Err(CliError::ZeroCount { flag: "--count" });
-    }
-    let instances = throwlab::agents::inverse::benchmark_instances(args.count, args.seed);
-    let json = serde_json::to_string_pretty(&instances)?;
+    CliError::check_count("--count", args.count, MAX_INSTANCES)?;
+    let instances = throwlab::agents::inverse::benchmark_instances(args.count as usize, args.seed);
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(CliError::io("create", dir))?;
     }
-    std::fs::write(&args.out, json).map_err(CliError::io("write", &args.out))?;
+    let file = std::fs::File::create(&args.out).map_err(CliError::io("write", &args.out))?;
+    let mut out = std::io::BufWriter::new(file);
+    serde_json::to_writer_pretty(&mut out, &instances)?;
+    std::io::Write::flush(&mut out).map_err(CliError::io("write", &args.out))?;
     println!(
         "wrote {} instances to {}",
         instances.len(),

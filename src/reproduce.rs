@@ -6,6 +6,7 @@ use throwlab::agents::learners::build_learner;
 use throwlab::agents::model::ModelParams;
 use throwlab::env::{NoisePreset, ThrowEnv, ThrowTrace, render_svg};
 use throwlab::eval::figures;
+use throwlab::eval::leaderboard::MAX_SEEDS;
 use throwlab::eval::metrics::{EPSILON, episode_metrics, summarize};
 use throwlab::eval::observer::{CsvLog, JsonLinesLog, replay};
 use throwlab::eval::record::EpisodeLog;
@@ -22,8 +23,10 @@ pub fn run(args: ReproduceArgs) -> Result<(), CliError> {
     build_learner(&args.learner, params)?;
     let scenario = Scenario::new(kind, preset);
     let seeds: Vec<u64> = match args.seeds {
-        Some(0) => return Err(CliError::ZeroCount { flag: "--seeds" }),
-        Some(n) => (0..n).collect(),
+        Some(n) => {
+            CliError::check_count("--seeds", n, MAX_SEEDS)?;
+            (0..n).collect()
+        }
         None => vec![args.seed],
     };
     let runner = Runner::new(params).with_progress(seeds.len() > 1);

@@ -36,6 +36,19 @@ pub(crate) static THROWLAB_ERROR: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 pub(crate) static INVALID_ACTION: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 pub(crate) static INVALID_CONFIG: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 pub(crate) static RESET_NEEDED: PyOnceLock<Py<PyType>> = PyOnceLock::new();
+pub(crate) static CONCURRENT_USE: PyOnceLock<Py<PyType>> = PyOnceLock::new();
+
+/// The most environments one vector env holds: larger `num_envs` are refused before
+/// anything is allocated.
+pub const MAX_NUM_ENVS: usize = 65_536;
+
+/// The error of pickling a native environment.
+fn not_picklable(what: &str) -> PyErr {
+    pyo3::exceptions::PyTypeError::new_err(format!(
+        "{what} cannot be pickled (its state is native); copy.copy or copy.deepcopy it in \
+         this process, or rebuild it from its configuration and seed"
+    ))
+}
 
 fn make_exception<'py>(
     py: Python<'py>,
@@ -323,7 +336,7 @@ fn frame<'py>(
     })?;
     let buf = py
         .detach(|| render_rgb(trace, width, height))
-        .map_err(|e| raise(py, &THROWLAB_ERROR, e.to_string()))?;
+        .map_err(|e| raise(py, &INVALID_CONFIG, e.to_string()))?;
     let arr = Array3::from_shape_vec((height as usize, width as usize, 3), buf)
         .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     Ok(arr.into_pyarray(py))
@@ -553,7 +566,25 @@ impl PyThrowEnv {
                     .into(),
             )
         })?;
-        render_svg(trace, width, height).map_err(|e| raise(py, &THROWLAB_ERROR, e.to_string()))
+        render_svg(trace, width, height).map_err(|e| raise(py, &INVALID_CONFIG, e.to_string()))
+    }
+
+    /// An independent copy: same configuration, RNG state and episode.
+    fn __copy__(&self) -> Self {
+        PyThrowEnv {
+            env: self.env.clone(),
+            config_toml: self.config_toml.clone(),
+        }
+    }
+
+    /// An independent copy (as `__copy__`: the native state holds no Python objects).
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
+        self.__copy__()
+    }
+
+    /// Pickling is refused with a TypeError.
+    fn __reduce__(&self) -> PyResult<()> {
+        Err(not_picklable("throwlab._native.ThrowEnv"))
     }
 }
 
@@ -563,6 +594,7 @@ impl PyThrowEnv {
 /// N throwing environments stepped in parallel (the Rust `VecThrowEnv`). Use
 /// `throwlab.ThrowVectorEnv` or `throwlab.sb3.ThrowVecEnv` instead.
 #[pyclass(module = "throwlab._native", name = "VecThrowEnv")]
+#[derive(Clone)]
 struct PyVecThrowEnv {
     vec: VecThrowEnv,
     actions: Vec<f64>,
@@ -589,7 +621,17 @@ fn slice_mut<'a, T: numpy::Element, D: numpy::ndarray::Dimension>(
 #[pymethods]
 impl PyVecThrowEnv {
     #[new]
-    fn new(py: Python<'_>, config_toml: &str, num_envs: usize, autoreset: bool) -> PyResult<Self> {
+    fn new(py: Python<'_>, config_toml: &str, num_envs: i64, autoreset: bool) -> PyResult<Self> {
+        let num_envs = match usize::try_from(num_envs) {
+            Ok(n @ 1..=MAX_NUM_ENVS) => n,
+            _ => {
+                return Err(raise(
+                    py,
+                    &INVALID_CONFIG,
+                    format!("num_envs must be in 1..={MAX_NUM_ENVS} (MAX_NUM_ENVS), got {num_envs}"),
+                ));
+            }
+        };
         let config = parse_config(config_toml).map_err(|e| config_error(py, &e))?;
         let vec =
             VecThrowEnv::new(config, num_envs, autoreset).map_err(|e| config_error(py, &e))?;
@@ -724,6 +766,21 @@ impl PyVecThrowEnv {
         let env = self.vec.env(index).map_err(|e| env_error(py, &e))?;
         frame(py, env, width, height)
     }
+
+    /// An independent copy of every environment.
+    fn __copy__(&self) -> Self {
+        self.clone()
+    }
+
+    /// An independent copy (as `__copy__`).
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
+        self.clone()
+    }
+
+    /// Pickling is refused with a TypeError.
+    fn __reduce__(&self) -> PyResult<()> {
+        Err(not_picklable("throwlab._native.VecThrowEnv"))
+    }
 }
 
 // ---------------------------------------------------------------------------------------
@@ -757,7 +814,16 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
         vec![base.clone(), py.get_type::<PyRuntimeError>()],
         "step() was called before reset() or after the episode ended.",
     )?;
+    let concurrent_use = make_exception(
+        py,
+        "ConcurrentUseError",
+        vec![base.clone(), py.get_type::<PyRuntimeError>()],
+        "An environment was used from two threads at once: one env must not be stepped \
+         (reset, rendered) from two threads at the same time; give each thread its own env \
+         or serialise the calls with a lock.",
+    )?;
     m.add("ThrowlabError", &base)?;
+    m.add("ConcurrentUseError", &concurrent_use)?;
     m.add("InvalidActionError", &invalid_action)?;
     m.add("InvalidConfigError", &invalid_config)?;
     m.add("ResetNeededError", &reset_needed)?;
@@ -765,9 +831,11 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let _ = INVALID_ACTION.set(py, invalid_action.unbind());
     let _ = INVALID_CONFIG.set(py, invalid_config.unbind());
     let _ = RESET_NEEDED.set(py, reset_needed.unbind());
+    let _ = CONCURRENT_USE.set(py, concurrent_use.unbind());
 
     m.add("OBS_DIM", OBS_DIM)?;
     m.add("ACTION_DIM", ACTION_DIM)?;
+    m.add("MAX_NUM_ENVS", MAX_NUM_ENVS)?;
     m.add("NO_MEASUREMENT_REWARD", NO_MEASUREMENT_REWARD)?;
     m.add(
         "STANDARD_GOAL_REGION",

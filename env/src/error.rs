@@ -2,14 +2,42 @@
 //! are not errors: they are reported in the throw's [`crate::ThrowStatus`]. Errors are for
 //! what a caller passed wrongly; after one, the environment is exactly as before.
 
+use std::fmt;
+
 use thiserror::Error;
+
+/// A number as an error message shows it: Rust's shortest round-trip form (`0.25`,
+/// `-1000`) for ordinary magnitudes, scientific notation (`-1e-300`, `1e308`) for extreme
+/// ones, so that no message prints a 300-digit decimal.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Readable(pub f64);
+
+impl fmt::Display for Readable {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let v = self.0;
+        if v == 0.0 || !v.is_finite() || (1e-4..1e15).contains(&v.abs()) {
+            write!(f, "{v}")
+        } else {
+            write!(f, "{v:e}")
+        }
+    }
+}
+
+/// A value given as text, shown readably: text that parses as a number is printed as
+/// [`Readable`], other text unchanged.
+fn readable_text(text: &str) -> String {
+    match text.parse::<f64>() {
+        Ok(v) => Readable(v).to_string(),
+        Err(_) => text.to_owned(),
+    }
+}
 
 /// A configuration that cannot be simulated.
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
 pub enum ConfigError {
     /// A field holds a value outside its domain.
-    #[error("invalid config field `{field}` = {value}: {reason}")]
+    #[error("invalid config field `{field}` = {}: {reason}", readable_text(value))]
     InvalidField {
         /// Dotted path of the field, e.g. `object.mass`.
         field: &'static str,
@@ -44,7 +72,7 @@ pub enum ConfigError {
 #[non_exhaustive]
 pub enum ActionError {
     /// A component is NaN or infinite.
-    #[error("action field `{field}` is not finite ({value}); pass a finite number")]
+    #[error("action field `{field}` is not finite ({}); pass a finite number", Readable(*value))]
     NonFinite {
         /// `alpha`, `beta` or `theta_s` (or `action[i]` for a normalised action).
         field: &'static str,
@@ -53,7 +81,10 @@ pub enum ActionError {
     },
     /// A component is outside the domain of SPEC §3 (α < 0, β > 0, −π/2 < θs < 0) or, for a
     /// normalised action, outside [−1, 1].
-    #[error("action field `{field}` = {value} is out of range: {requirement}")]
+    #[error(
+        "action field `{field}` = {} is out of range: {requirement}",
+        Readable(*value)
+    )]
     OutOfRange {
         /// The field.
         field: &'static str,
@@ -93,4 +124,37 @@ pub enum EnvError {
         /// Number of environments.
         len: usize,
     },
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn extreme_values_print_in_scientific_notation() {
+        assert_eq!(Readable(-1e-300).to_string(), "-1e-300");
+        assert_eq!(Readable(1e308).to_string(), "1e308");
+        assert_eq!(Readable(-1000.0).to_string(), "-1000");
+        assert_eq!(Readable(0.25).to_string(), "0.25");
+        assert_eq!(Readable(f64::NAN).to_string(), "NaN");
+        let e = ActionError::OutOfRange {
+            field: "alpha",
+            value: -1e-300,
+            requirement: "must be < 0",
+        };
+        assert_eq!(
+            e.to_string(),
+            "action field `alpha` = -1e-300 is out of range: must be < 0"
+        );
+        let c = ConfigError::InvalidField {
+            field: "object.mass",
+            value: 1e300.to_string(),
+            reason: "must be finite",
+        };
+        assert_eq!(
+            c.to_string(),
+            "invalid config field `object.mass` = 1e300: must be finite"
+        );
+        assert!(e.to_string().len() < 80 && c.to_string().len() < 80);
+    }
 }

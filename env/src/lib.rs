@@ -68,7 +68,7 @@ pub use env::{
     ACTION_DIM, ActionBox, EnvConfig, NO_MEASUREMENT_REWARD, OBS_DIM, Observation, Step, ThrowEnv,
     overlay_toml,
 };
-pub use error::{ActionError, ConfigError, EnvError};
+pub use error::{ActionError, ConfigError, EnvError, Readable};
 pub use goals::{
     GOAL_TOLERANCE, GoalRegion, GoalSchedule, GoalSegment, PAPER_SEGMENTS, PAPER_SWITCH_THROW,
     PAPER_THROWS, STANDARD_GOAL_REGION,

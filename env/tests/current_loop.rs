@@ -68,8 +68,14 @@ fn release_tick_lottery_is_gone_with_the_current_loop() {
     // continuous and releases spread over the tick.
     let hold = share_on_tick_boundaries(0.0);
     let lagged = share_on_tick_boundaries(0.5e-3);
-    assert!(hold > 0.3, "zero-order hold: {hold} of releases on tick boundaries");
-    assert!(lagged < 0.05, "current loop: {lagged} of releases on tick boundaries");
+    assert!(
+        hold > 0.3,
+        "zero-order hold: {hold} of releases on tick boundaries"
+    );
+    assert!(
+        lagged < 0.05,
+        "current loop: {lagged} of releases on tick boundaries"
+    );
 }
 
 #[test]
@@ -77,7 +83,8 @@ fn delivered_torque_never_jumps_with_the_current_loop() {
     let mut env = env_with_lag(0.5e-3);
     env.reset(Some(1));
     let mut trace = ThrowTrace::default();
-    env.step_traced(COMMANDS[1], &mut trace).expect("valid command");
+    env.step_traced(COMMANDS[1], &mut trace)
+        .expect("valid command");
     // Between tick starts the delivered torque moves by at most (1 − e^(−T/T_lag)) of the
     // gap to the command, which is bounded by 2 τmax: never the full step of a hold.
     let max_step = trace
@@ -90,13 +97,17 @@ fn delivered_torque_never_jumps_with_the_current_loop() {
     let mut hold = env_with_lag(0.0);
     hold.reset(Some(1));
     let mut trace0 = ThrowTrace::default();
-    hold.step_traced(COMMANDS[1], &mut trace0).expect("valid command");
+    hold.step_traced(COMMANDS[1], &mut trace0)
+        .expect("valid command");
     let max_step0 = trace0
         .torque
         .windows(2)
         .map(|w| (w[1] - w[0]).abs())
         .fold(0.0, f64::max);
-    assert!(max_step < max_step0, "lagged {max_step} vs held {max_step0}");
+    assert!(
+        max_step < max_step0,
+        "lagged {max_step} vs held {max_step0}"
+    );
 }
 
 /// Prints the bits of [`bits`] at lag 0 in the form of `data/zero_order_hold_bits.in`.

@@ -17,7 +17,16 @@ env.
 Errors: every error is a :class:`ThrowlabError`; bad actions raise
 :class:`InvalidActionError` and bad configurations :class:`InvalidConfigError` (both also
 ``ValueError``); ``step`` before ``reset`` raises :class:`ResetNeededError` (also
-``RuntimeError``).
+``RuntimeError``). Every bad argument (a negative seed, ``num_envs`` beyond
+:data:`MAX_NUM_ENVS`, a frame size of 0) is an :class:`InvalidConfigError` or
+:class:`InvalidActionError` naming it, never an ``OverflowError`` or a crash.
+
+Threads: one environment (or learner) must not be used from two threads at once; a call
+while another thread is inside one raises :class:`ConcurrentUseError` (also
+``RuntimeError``). Give each thread its own environment. Copies: ``copy.copy`` and
+``copy.deepcopy`` of an environment give an independent one (same configuration, RNG state
+and episode); pickling raises ``TypeError``; a :class:`Learner` cannot be copied or pickled
+(``TypeError``).
 """
 
 from __future__ import annotations
@@ -28,7 +37,9 @@ from ._native import (
     ACTION_DIM,
     NO_MEASUREMENT_REWARD,
     OBS_DIM,
+    MAX_NUM_ENVS,
     STANDARD_GOAL_REGION,
+    ConcurrentUseError,
     InvalidActionError,
     InvalidConfigError,
     ResetNeededError,
@@ -41,9 +52,11 @@ from .vector import ThrowVectorEnv
 __all__ = [
     "ACTION_DIM",
     "EPSILON",
+    "MAX_NUM_ENVS",
     "NO_MEASUREMENT_REWARD",
     "OBS_DIM",
     "STANDARD_GOAL_REGION",
+    "ConcurrentUseError",
     "InvalidActionError",
     "InvalidConfigError",
     "Learner",

@@ -10,11 +10,15 @@ JSON and takes the observation bounds from Rust, so it parses no TOML.
 
 from __future__ import annotations
 
+import copy
+import functools
 import json
+import operator
 import os
-from collections.abc import Mapping
+import threading
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, TypedDict
+from typing import TYPE_CHECKING, Any, TypedDict, TypeVar
 
 import numpy as np
 from gymnasium import spaces
@@ -22,12 +26,100 @@ from numpy.typing import NDArray
 
 from . import _native
 from ._config import GoalsArg, build_config
-from ._native import InvalidConfigError
+from ._native import ConcurrentUseError, InvalidConfigError
 
 if TYPE_CHECKING:  # typing.Unpack is Python 3.11+; only the type checker needs it
     from typing_extensions import Unpack
 
-__all__ = ["EnvOptions", "Resolved", "StepBuffers", "native_vec", "resolve"]
+__all__ = [
+    "MAX_NUM_ENVS",
+    "MAX_RENDER_SIZE",
+    "EnvOptions",
+    "NativeEnv",
+    "Resolved",
+    "StepBuffers",
+    "check_int",
+    "exclusive",
+    "native_vec",
+    "resolve",
+]
+
+#: The most environments one vector env holds (``num_envs``); checked before allocating.
+MAX_NUM_ENVS: int = _native.MAX_NUM_ENVS
+#: The largest frame side (pixels) of ``render_width`` / ``render_height``.
+MAX_RENDER_SIZE = 4096
+U64_MAX = 2**64 - 1
+U32_MAX = 2**32 - 1
+
+
+def check_int(value: Any, name: str, low: int, high: int) -> int:
+    """``value`` as an int in ``[low, high]``; anything else (a float, a string, a bool, an
+    integer out of range) raises :class:`InvalidConfigError` naming ``name`` (never
+    ``OverflowError``)."""
+    try:
+        if isinstance(value, bool):
+            raise TypeError
+        v = operator.index(value)
+    except TypeError:
+        raise InvalidConfigError(
+            f"{name} must be an integer in [{low}, {high}], got {type(value).__name__} {value!r}"
+        ) from None
+    if not low <= v <= high:
+        raise InvalidConfigError(f"{name} must be an integer in [{low}, {high}], got {v}")
+    return v
+
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+def exclusive(method: F) -> F:
+    """Runs ``method`` holding the env's use lock: a call while another thread is inside
+    one raises :class:`ConcurrentUseError` instead of racing on the native state."""
+
+    @functools.wraps(method)
+    def guarded(self: Any, *args: Any, **kwargs: Any) -> Any:
+        lock: threading.Lock = self._use_lock
+        if not lock.acquire(blocking=False):
+            raise ConcurrentUseError(
+                f"{type(self).__name__}.{method.__name__}: this environment is in use by "
+                "another thread; one env must not be stepped from two threads at once (give "
+                "each thread its own env, or serialise the calls with a lock)"
+            )
+        try:
+            return method(self, *args, **kwargs)
+        finally:
+            lock.release()
+
+    return guarded  # type: ignore[return-value]
+
+
+class NativeEnv:
+    """Copying and pickling of an environment that holds native state: ``copy.copy`` and
+    ``copy.deepcopy`` both give an independent environment (the native envs cloned: same
+    configuration, RNG state and episode; nothing shared); pickling raises ``TypeError``.
+    Subclasses create ``self._use_lock`` first in ``__init__`` (see :func:`exclusive`)."""
+
+    _use_lock: threading.Lock
+
+    def __copy__(self) -> Any:
+        return self.__deepcopy__({})
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> Any:
+        new = object.__new__(type(self))
+        memo[id(self)] = new
+        for key, value in self.__dict__.items():
+            if key == "_use_lock":
+                new.__dict__[key] = threading.Lock()
+            else:
+                new.__dict__[key] = copy.deepcopy(value, memo)
+        return new
+
+    def __reduce_ex__(self, protocol: Any) -> Any:
+        raise TypeError(
+            f"{type(self).__name__} cannot be pickled (its state is native); copy.copy or "
+            "copy.deepcopy it in this process, or rebuild it from its configuration "
+            "(config_toml) and seed"
+        )
 
 Float32Space = spaces.Space[NDArray[np.float32]]
 
@@ -80,10 +172,10 @@ def resolve(owner: str, options: Mapping[str, Any]) -> Resolved:
 
 
 def native_vec(toml_text: str, num_envs: int, autoreset: bool) -> _native.VecThrowEnv:
-    """The native vector env; ``num_envs`` must be an integer >= 1."""
-    if not isinstance(num_envs, (int, np.integer)) or isinstance(num_envs, bool) or num_envs < 1:
-        raise InvalidConfigError(f"num_envs must be an integer >= 1, got {num_envs!r}")
-    return _native.VecThrowEnv(toml_text, int(num_envs), autoreset)
+    """The native vector env; ``num_envs`` must be an integer in 1..=:data:`MAX_NUM_ENVS`
+    (checked before anything is allocated)."""
+    n = check_int(num_envs, "num_envs", 1, MAX_NUM_ENVS)
+    return _native.VecThrowEnv(toml_text, n, autoreset)
 
 
 class StepBuffers:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import threading
 from typing import TYPE_CHECKING, Any, SupportsFloat
 
 import gymnasium as gym
@@ -10,7 +11,7 @@ from numpy.typing import NDArray
 
 from . import _native
 from ._native import InvalidActionError, InvalidConfigError
-from ._options import EnvOptions, resolve
+from ._options import MAX_RENDER_SIZE, EnvOptions, NativeEnv, check_int, exclusive, resolve
 
 if TYPE_CHECKING:
     from typing_extensions import Unpack
@@ -18,6 +19,8 @@ if TYPE_CHECKING:
 __all__ = ["ThrowEnv", "as_action", "rust_seed"]
 
 ObsArray = NDArray[np.float32]
+#: The largest seed ``reset(seed=...)`` accepts.
+SEED_MAX = 2**256
 
 
 def rust_seed(rng: np.random.Generator) -> int:
@@ -46,7 +49,7 @@ def as_action(action: Any, shape: tuple[int, ...]) -> NDArray[np.float64]:
     return np.ascontiguousarray(a, dtype=np.float64)
 
 
-class ThrowEnv(gym.Env[ObsArray, NDArray[np.float32]]):
+class ThrowEnv(gym.Env[ObsArray, NDArray[np.float32]], NativeEnv):
     """A one-joint robot arm throws a beanbag at a goal apex; one step is one throw.
 
     The arm follows the paper's cubic trajectory under a PD servo with torque and speed
@@ -149,6 +152,11 @@ class ThrowEnv(gym.Env[ObsArray, NDArray[np.float32]]):
     Precedence: preset < config_file < config < the explicit keyword arguments. Bad values
     raise :class:`throwlab.InvalidConfigError` naming the field.
 
+    Threads and copies: one environment must not be stepped from two threads at once; a
+    call while another thread is inside one raises :class:`throwlab.ConcurrentUseError`.
+    ``copy.copy`` and ``copy.deepcopy`` give an independent environment (native state
+    cloned); pickling raises ``TypeError``.
+
     ## Version History
 
     * v0: initial version.
@@ -164,12 +172,13 @@ class ThrowEnv(gym.Env[ObsArray, NDArray[np.float32]]):
         render_height: int = 400,
         **options: Unpack[EnvOptions],
     ) -> None:
+        self._use_lock = threading.Lock()
         check_render_mode(render_mode)
         if render_mode == "rgb_array":
             options["record_trace"] = True
         self.render_mode = render_mode
-        self.render_width = int(render_width)
-        self.render_height = int(render_height)
+        self.render_width = check_int(render_width, "render_width", 1, MAX_RENDER_SIZE)
+        self.render_height = check_int(render_height, "render_height", 1, MAX_RENDER_SIZE)
         resolved = resolve(type(self).__name__, options)
         self._env = _native.ThrowEnv(resolved.toml)
         #: The complete configuration (the Rust ``EnvConfig``) as a dict.
@@ -183,9 +192,12 @@ class ThrowEnv(gym.Env[ObsArray, NDArray[np.float32]]):
         """The complete configuration as TOML text (loadable with ``config_file=``)."""
         return self._env.config_toml
 
+    @exclusive
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[ObsArray, dict[str, Any]]:
+        if seed is not None:
+            seed = check_int(seed, "seed", 0, SEED_MAX)
         super().reset(seed=seed)
         rust = None
         if options:
@@ -212,6 +224,7 @@ class ThrowEnv(gym.Env[ObsArray, NDArray[np.float32]]):
         obs = self._env.reset(native_seed)
         return obs, {"goal": self._env.goal}
 
+    @exclusive
     def step(
         self, action: Any
     ) -> tuple[ObsArray, SupportsFloat, bool, bool, dict[str, Any]]:
@@ -219,6 +232,7 @@ class ThrowEnv(gym.Env[ObsArray, NDArray[np.float32]]):
         # else goes through `as_action`); range and NaN checks are the Rust env's.
         return self._env.step(action)
 
+    @exclusive
     def step_command(
         self, alpha: float, beta: float, theta_s: float
     ) -> tuple[ObsArray, float, bool, bool, dict[str, Any]]:
@@ -246,6 +260,7 @@ class ThrowEnv(gym.Env[ObsArray, NDArray[np.float32]]):
         """Throws made in this episode."""
         return self._env.throws
 
+    @exclusive
     def render(self) -> NDArray[np.uint8] | None:
         if self.render_mode is None:
             gym.logger.warn(
@@ -255,6 +270,10 @@ class ThrowEnv(gym.Env[ObsArray, NDArray[np.float32]]):
             return None
         return self._env.render_rgb(self.render_width, self.render_height)
 
+    @exclusive
     def render_svg(self, width: int = 800, height: int = 600) -> str:
         """The last throw as an SVG document (needs ``record_trace`` or a render mode)."""
-        return self._env.render_svg(width, height)
+        return self._env.render_svg(
+            check_int(width, "width", 1, MAX_RENDER_SIZE),
+            check_int(height, "height", 1, MAX_RENDER_SIZE),
+        )

@@ -23,6 +23,7 @@ RNG gets the episode seed itself::
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Iterable, Sequence
 from typing import Any
 
@@ -31,6 +32,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _native
 from ._native import InvalidConfigError
+from ._options import U32_MAX, U64_MAX, check_int, exclusive
 
 __all__ = ["EPSILON", "Learner", "learner_names", "run_scenario", "scenario_names"]
 
@@ -62,6 +64,14 @@ def _observation(observation: ArrayLike | None) -> list[float] | None:
     return [float(x) for x in np.asarray(observation, dtype=np.float64).reshape(-1)]
 
 
+def _throw_index(throw_index: int | None) -> int | None:
+    return None if throw_index is None else check_int(throw_index, "throw_index", 0, U32_MAX)
+
+
+#: The most seeds one :func:`run_scenario` call runs.
+MAX_SEEDS = 100_000
+
+
 class Learner:
     """One Rust learner (``throwlab_agents::learners::build_learner(name, ModelParams::default())``).
 
@@ -73,9 +83,26 @@ class Learner:
     A learner sees only what a real robot would: the goal, the observation, and after the
     throw the command and the measured apex (or None). ``throw_index`` (0-based) defaults
     to the number of :meth:`learn` calls since the last :meth:`reset`.
+
+    One learner must not be used from two threads at once (a call while another thread is
+    inside one raises :class:`throwlab.ConcurrentUseError`); it cannot be copied or pickled
+    (``TypeError``).
     """
 
+    def __copy__(self) -> Learner:
+        raise TypeError(
+            "a Learner cannot be copied (its state is native): build another "
+            "Learner(name) and replay its throws"
+        )
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> Learner:
+        return self.__copy__()
+
+    def __reduce_ex__(self, protocol: Any) -> Any:
+        raise TypeError("a Learner cannot be pickled (its state is native)")
+
     def __init__(self, name: str, *, env: Any = None) -> None:
+        self._use_lock = threading.Lock()
         config_toml = None if env is None else env.unwrapped.config_toml
         self._native = _native.Learner(str(name), config_toml)
 
@@ -107,10 +134,12 @@ class Learner:
         """The (min, max) of α, β, θs that :meth:`propose_normalized` maps onto."""
         return self._native.action_box
 
+    @exclusive
     def reset(self, seed: int = 0) -> None:
         """Starts a new episode; the learner forgets what it learned."""
-        self._native.reset(int(seed))
+        self._native.reset(check_int(seed, "seed", 0, U64_MAX))
 
+    @exclusive
     def propose(
         self,
         goal: Sequence[float],
@@ -120,8 +149,9 @@ class Learner:
         """The raw command (α, β, θs) for the next throw at ``goal``, float64 (3,); throw
         it with ``ThrowEnv.step_command(*command)``. ``observation`` is the env's
         observation (8 values; zeros when None)."""
-        return self._native.propose(_pair(goal, "goal"), _observation(observation), throw_index)
+        return self._native.propose(_pair(goal, "goal"), _observation(observation), _throw_index(throw_index))
 
+    @exclusive
     def propose_normalized(
         self,
         goal: Sequence[float],
@@ -131,9 +161,10 @@ class Learner:
         """The next command as the env's normalised action (``ActionBox::to_normalized``,
         clipped to [-1, 1]), float32 (3,): an element of the env's ``action_space``."""
         return self._native.propose_normalized(
-            _pair(goal, "goal"), _observation(observation), throw_index
+            _pair(goal, "goal"), _observation(observation), _throw_index(throw_index)
         )
 
+    @exclusive
     def learn(
         self,
         goal: Sequence[float],
@@ -151,7 +182,7 @@ class Learner:
                 f"command must be (alpha, beta, theta_s), got {command!r}"
             ) from e
         apex = None if measured_apex is None else _pair(measured_apex, "measured_apex")
-        self._native.learn(_pair(goal, "goal"), (a, b, t), apex, throw_index)
+        self._native.learn(_pair(goal, "goal"), (a, b, t), apex, _throw_index(throw_index))
 
 
 def run_scenario(
@@ -179,8 +210,10 @@ def run_scenario(
     naming the allowed ones. Episode seed ``s`` seeds the env's Rust RNG with ``s`` itself:
     ``ThrowEnv.reset(options={"rust_seed": s})`` reproduces it.
     """
-    seed_list = []
+    seed_list: list[int] = []
     for s in seeds:
+        if len(seed_list) == MAX_SEEDS:
+            raise InvalidConfigError(f"seeds: at most {MAX_SEEDS} seeds (MAX_SEEDS) per call")
         if isinstance(s, bool) or not isinstance(s, (int, np.integer)) or not (
             0 <= s <= np.iinfo(np.uint64).max
         ):

@@ -19,6 +19,7 @@ is logged without a VecMonitor). Every info also holds ``error_norm`` (m, or Non
 
 from __future__ import annotations
 
+import threading
 import time
 from collections.abc import Iterable, Sequence
 from typing import TYPE_CHECKING, Any
@@ -26,7 +27,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn
 
-from ._options import EnvOptions, StepBuffers, native_vec, resolve
+from ._options import EnvOptions, NativeEnv, StepBuffers, exclusive, native_vec, resolve
 from .env import as_action, rust_seed
 from .vector import native_seeds
 
@@ -36,7 +37,7 @@ if TYPE_CHECKING:
 __all__ = ["ThrowVecEnv"]
 
 
-class ThrowVecEnv(VecEnv):
+class ThrowVecEnv(VecEnv, NativeEnv):
     """``num_envs`` throwing environments in Rust as a stable-baselines3 ``VecEnv``.
 
     Same keyword arguments as :class:`throwlab.ThrowEnv` (``render_mode`` and the frame size
@@ -44,9 +45,15 @@ class ThrowVecEnv(VecEnv):
     follows SB3: ``venv.seed(s)`` makes the next ``reset()`` seed env i with ``s + i``,
     drawn exactly as ``ThrowEnv.reset(seed=s + i)`` draws it; automatic resets continue
     each env's RNG stream (as ``ThrowEnv.reset()`` without a seed does).
+
+    ``num_envs`` is 1..=:data:`throwlab.MAX_NUM_ENVS` (65536). Threads and copies: one environment must not be stepped from two threads at once; a
+    call while another thread is inside one raises :class:`throwlab.ConcurrentUseError`.
+    ``copy.copy`` and ``copy.deepcopy`` give an independent environment (native state
+    cloned); pickling raises ``TypeError``.
     """
 
     def __init__(self, num_envs: int = 1, **options: Unpack[EnvOptions]) -> None:
+        self._use_lock = threading.Lock()
         resolved = resolve(type(self).__name__, options)
         self._native = native_vec(resolved.toml, num_envs, False)
         self.config: dict[str, Any] = resolved.config
@@ -62,6 +69,7 @@ class ThrowVecEnv(VecEnv):
 
     # -- VecEnv API -------------------------------------------------------------------
 
+    @exclusive
     def reset(self) -> np.ndarray:
         seeds = native_seeds(self._seeds, self.num_envs)
         b = self._buf
@@ -78,9 +86,11 @@ class ThrowVecEnv(VecEnv):
         self._native.observations_into(b.obs)
         return b.obs.copy()
 
+    @exclusive
     def step_async(self, actions: np.ndarray) -> None:
         self._actions = as_action(actions, (self.num_envs, 3))
 
+    @exclusive
     def step_wait(self) -> VecEnvStepReturn:
         if self._actions is None:
             raise RuntimeError("step_wait() without step_async()")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
@@ -13,8 +14,17 @@ from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
 from ._native import InvalidConfigError
-from ._options import EnvOptions, StepBuffers, native_vec, resolve
-from .env import as_action, check_render_mode, rust_seed
+from ._options import (
+    MAX_RENDER_SIZE,
+    EnvOptions,
+    NativeEnv,
+    StepBuffers,
+    check_int,
+    exclusive,
+    native_vec,
+    resolve,
+)
+from .env import SEED_MAX, as_action, check_render_mode, rust_seed
 
 if TYPE_CHECKING:
     from typing_extensions import Unpack
@@ -30,18 +40,24 @@ def native_seeds(
     Gymnasium's SyncVectorEnv does). ``None`` entries mean "continue the stream"."""
     if seed is None:
         seeds: list[int | None] = [None] * num_envs
-    elif isinstance(seed, (int, np.integer)):
-        seeds = [int(seed) + i for i in range(num_envs)]
+    elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+        first = check_int(seed, "seed", 0, SEED_MAX)
+        seeds = [first + i for i in range(num_envs)]
     else:
         seeds = list(seed)
         if len(seeds) != num_envs:
             raise InvalidConfigError(
                 f"got {len(seeds)} seeds for {num_envs} environments; pass one per environment"
             )
-    return [None if s is None else rust_seed(seeding.np_random(int(s))[0]) for s in seeds]
+    return [
+        None if s is None else rust_seed(seeding.np_random(check_int(s, "seed", 0, SEED_MAX))[0])
+        for s in seeds
+    ]
 
 
-class ThrowVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], NDArray[Any]]):
+class ThrowVectorEnv(
+    VectorEnv[NDArray[np.float32], NDArray[np.float32], NDArray[Any]], NativeEnv
+):
     """``num_envs`` :class:`throwlab.ThrowEnv` stepped in parallel in Rust (rayon), with the
     GIL released during the batch.
 
@@ -59,6 +75,11 @@ class ThrowVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], NDArray
     environments that threw in this step): ``measured`` (bool), ``error_norm`` (m, NaN when
     not measured), ``saturated_ticks`` (int64), ``outside_actuator_region`` (bool). The
     full report of env i's last throw is :meth:`report`.
+
+    ``num_envs`` is 1..=:data:`throwlab.MAX_NUM_ENVS` (65536). Threads and copies: one environment must not be stepped from two threads at once; a
+    call while another thread is inside one raises :class:`throwlab.ConcurrentUseError`.
+    ``copy.copy`` and ``copy.deepcopy`` give an independent environment (native state
+    cloned); pickling raises ``TypeError``.
     """
 
     metadata: dict[str, Any] = {
@@ -77,15 +98,18 @@ class ThrowVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], NDArray
         render_height: int = 400,
         **options: Unpack[EnvOptions],
     ) -> None:
+        self._use_lock = threading.Lock()
         check_render_mode(render_mode)
         if render_mode == "rgb_array":
             options["record_trace"] = True
+        render_width = check_int(render_width, "render_width", 1, MAX_RENDER_SIZE)
+        render_height = check_int(render_height, "render_height", 1, MAX_RENDER_SIZE)
         resolved = resolve(type(self).__name__, options)
         self._native = native_vec(resolved.toml, num_envs, True)
         self.num_envs = int(num_envs)
         self.render_mode = render_mode
-        self.render_width = int(render_width)
-        self.render_height = int(render_height)
+        self.render_width = render_width
+        self.render_height = render_height
         self.copy = copy
         self.config: dict[str, Any] = resolved.config
         self.single_observation_space = resolved.observation_space
@@ -94,6 +118,7 @@ class ThrowVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], NDArray
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._buf = StepBuffers(self.num_envs)
 
+    @exclusive
     def reset(
         self,
         *,
@@ -102,8 +127,8 @@ class ThrowVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], NDArray
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:
         """Resets every environment (or those in ``options["reset_mask"]``); an int seed
         seeds env i with ``seed + i``, a list gives one seed (or None) per env."""
-        if isinstance(seed, (int, np.integer)):
-            super().reset(seed=int(seed))
+        if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+            super().reset(seed=check_int(seed, "seed", 0, SEED_MAX))
         mask = None
         if options:
             unknown = set(options) - {"reset_mask"}
@@ -126,6 +151,7 @@ class ThrowVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], NDArray
         self._native.observations_into(b.obs)
         return (b.obs.copy() if self.copy else b.obs), {}
 
+    @exclusive
     def step(
         self, actions: Any
     ) -> tuple[NDArray[np.float32], NDArray[Any], NDArray[Any], NDArray[Any], dict[str, Any]]:
@@ -156,6 +182,7 @@ class ThrowVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], NDArray
         """The full throw report of env ``index``'s last step (None if it did not throw)."""
         return self._native.report(index)
 
+    @exclusive
     def render(self) -> tuple[NDArray[np.uint8], ...] | None:
         if self.render_mode is None:
             gym.logger.warn(

@@ -32,11 +32,16 @@ pub mod run;
 pub mod thresholds;
 
 pub use report::figure_stem;
-pub use run::{parse_external_episodes, run};
+pub use run::{check_episode, parse_external_episodes, run};
 pub use thresholds::{
     Bound, CHECK_COMMAND, CheckScope, LearnerThresholds, Metric, THRESHOLDS_FILE, ThresholdFailure,
     ThresholdRow, Thresholds, ThresholdsError, check,
 };
+
+/// The most seeds per (learner, scenario, preset) a run accepts ([`LeaderboardConfig::seeds`],
+/// `throwlab leaderboard --seeds`, `throwlab reproduce --seeds`): larger counts are refused
+/// up front with [`LeaderboardError::TooManySeeds`] instead of exhausting memory.
+pub const MAX_SEEDS: u64 = 100_000;
 
 /// What to run.
 #[derive(Debug, Clone, PartialEq)]
@@ -47,7 +52,7 @@ pub struct LeaderboardConfig {
     pub scenarios: Vec<ScenarioKind>,
     /// Noise presets.
     pub presets: Vec<NoisePreset>,
-    /// Seeds 0..seeds per (learner, scenario, preset).
+    /// Seeds 0..seeds per (learner, scenario, preset); 1..=[`MAX_SEEDS`].
     pub seeds: u64,
     /// Nominal model of the learners.
     pub params: ModelParams,
@@ -89,6 +94,14 @@ pub enum LeaderboardError {
     /// No learner, scenario, preset or seed.
     #[error("nothing to run: give at least one learner, scenario, preset and seed")]
     NothingToRun,
+    /// More seeds than [`MAX_SEEDS`].
+    #[error("--seeds = {seeds} is beyond the limit of {max} seeds; run at most {max} seeds")]
+    TooManySeeds {
+        /// The seeds asked for.
+        seeds: u64,
+        /// [`MAX_SEEDS`].
+        max: u64,
+    },
     /// A learner name the registry does not know.
     #[error(transparent)]
     UnknownLearner(#[from] UnknownLearner),
@@ -105,6 +118,20 @@ pub enum LeaderboardError {
         /// The JSON error.
         #[source]
         error: serde_json::Error,
+    },
+    /// A line of an external episodes file is an [`EpisodeLog`] with a value that cannot be
+    /// ranked (a negative or non-finite error, a bad learner name, throws out of order, a
+    /// repeated episode).
+    #[error("{input}, line {line}: field `{field}` {reason}")]
+    ExternalInvalid {
+        /// The input's name.
+        input: String,
+        /// 1-based line (for [`LeaderboardConfig::external`], the 1-based index).
+        line: usize,
+        /// The field, e.g. `throws[3].error_norm`.
+        field: String,
+        /// What is wrong and what it must be.
+        reason: String,
     },
     /// External episodes carry the name of a learner of the run.
     #[error(

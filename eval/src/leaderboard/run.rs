@@ -3,14 +3,18 @@
 //! run; each learner's episodes of a (scenario, preset) summarised into a [`Cell`], and
 //! its cost over the run into a [`LearnerCost`].
 
+use std::collections::HashMap;
 use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use throwlab_agents::learners::build_learner;
+use throwlab_env::Readable;
 
 use super::rank::{cell_scores, overall_rows, rank_cells};
-use super::{Cell, CurveSet, Leaderboard, LeaderboardConfig, LeaderboardError, LearnerCost};
+use super::{
+    Cell, CurveSet, Leaderboard, LeaderboardConfig, LeaderboardError, LearnerCost, MAX_SEEDS,
+};
 use crate::figures::SeedCurves;
 use crate::metrics::{EPSILON, episode_metrics, median, summarize};
 use crate::record::EpisodeLog;
@@ -18,22 +22,123 @@ use crate::runner::Runner;
 use crate::scenario::Scenario;
 
 /// Reads external episodes, one [`EpisodeLog`] as JSON per line (blank lines skipped);
-/// `source` names the input in errors.
+/// `source` names the input in errors. Each episode must be rankable (see
+/// [`check_episode`]) and appear once per (learner, scenario, preset, seed); a line that
+/// is not is a [`LeaderboardError::ExternalInvalid`] naming the line and the field.
 pub fn parse_external_episodes(
     text: &str,
     source: &str,
 ) -> Result<Vec<EpisodeLog>, LeaderboardError> {
-    text.lines()
-        .enumerate()
-        .filter(|(_, line)| !line.trim().is_empty())
-        .map(|(i, line)| {
+    let mut logs: Vec<EpisodeLog> = Vec::new();
+    let mut seen: HashMap<(String, String, String, u64), usize> = HashMap::new();
+    for (i, line) in text.lines().enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let invalid = |(field, reason): (String, String)| LeaderboardError::ExternalInvalid {
+            input: source.to_owned(),
+            line: i + 1,
+            field,
+            reason,
+        };
+        let log: EpisodeLog =
             serde_json::from_str(line).map_err(|error| LeaderboardError::ExternalNotAnEpisode {
                 input: source.to_owned(),
                 line: i + 1,
                 error,
-            })
-        })
-        .collect()
+            })?;
+        check_episode(&log).map_err(invalid)?;
+        let key = episode_key(&log);
+        if let Some(first) = seen.get(&key) {
+            return Err(invalid(duplicate(*first, "line")));
+        }
+        seen.insert(key, i + 1);
+        logs.push(log);
+    }
+    Ok(logs)
+}
+
+fn episode_key(log: &EpisodeLog) -> (String, String, String, u64) {
+    (
+        log.learner.clone(),
+        log.scenario.clone(),
+        log.preset.clone(),
+        log.seed,
+    )
+}
+
+fn duplicate(first: usize, unit: &str) -> (String, String) {
+    (
+        "seed".into(),
+        format!(
+            "repeats the episode (learner, scenario, preset, seed) of {unit} {first}; give \
+             each seed once"
+        ),
+    )
+}
+
+/// Whether an external episode can be ranked: returns the first bad field and what it must
+/// be. The learner name is non-empty, printable and free of `|` and backticks (it becomes
+/// a Markdown table cell); throw numbers run 1..=n in order; `error_norm` is finite and
+/// >= 0 or absent (unmeasured); the measured apex, goal and reward are finite.
+pub fn check_episode(log: &EpisodeLog) -> Result<(), (String, String)> {
+    let bad = |field: &str, reason: &str| Err((field.to_owned(), reason.to_owned()));
+    if log.learner.trim().is_empty() {
+        return bad("learner", "is empty; name the learner");
+    }
+    if log
+        .learner
+        .chars()
+        .any(|c| c.is_control() || c == '|' || c == '`')
+    {
+        return bad(
+            "learner",
+            "holds a control character (e.g. a newline), `|` or a backtick; use printable \
+             characters without them",
+        );
+    }
+    for (i, r) in log.throws.iter().enumerate() {
+        let field = |name: &str| format!("throws[{i}].{name}");
+        let bad = |name: &str, reason: String| Err((field(name), reason));
+        if r.throw as usize != i + 1 {
+            return bad(
+                "throw",
+                format!("is {}; throws must be numbered 1..=n in order", r.throw),
+            );
+        }
+        if let Some(e) = r.error_norm
+            && !(e.is_finite() && e >= 0.0)
+        {
+            return bad(
+                "error_norm",
+                format!(
+                    "is {}; it must be finite and >= 0 (or absent when unmeasured)",
+                    Readable(e)
+                ),
+            );
+        }
+        if let Some(a) = r.measured_apex
+            && !a.iter().all(|v| v.is_finite())
+        {
+            return bad("measured_apex", "must be finite".into());
+        }
+        if !r.goal.iter().all(|v| v.is_finite()) {
+            return bad("goal", "must be finite".into());
+        }
+        if !r.reward.is_finite() {
+            return bad(
+                "reward",
+                format!("is {}; it must be finite", Readable(r.reward)),
+            );
+        }
+        if !(r.delta_u.is_finite() && r.delta_u >= 0.0) {
+            return bad("delta_u", "must be finite and >= 0".into());
+        }
+        if !(r.update_micros.is_finite() && r.update_micros >= 0.0) {
+            return bad("update_micros", "must be finite and >= 0".into());
+        }
+    }
+    Ok(())
 }
 
 /// Runs the leaderboard.
@@ -44,6 +149,12 @@ pub fn run(config: &LeaderboardConfig) -> Result<Leaderboard, LeaderboardError> 
         || config.seeds == 0
     {
         return Err(LeaderboardError::NothingToRun);
+    }
+    if config.seeds > MAX_SEEDS {
+        return Err(LeaderboardError::TooManySeeds {
+            seeds: config.seeds,
+            max: MAX_SEEDS,
+        });
     }
     for name in &config.learners {
         build_learner(name, config.params)?;
@@ -57,17 +168,14 @@ pub fn run(config: &LeaderboardConfig) -> Result<Leaderboard, LeaderboardError> 
         .flat_map(|&k| config.presets.iter().map(move |&p| Scenario::new(k, p)))
         .collect();
     let external_learners = check_external(config, &scenarios)?;
-    // Jobs: (learner index, scenario index, seed).
-    let mut jobs = Vec::new();
-    for (li, _) in config.learners.iter().enumerate() {
-        for (si, _) in scenarios.iter().enumerate() {
-            for seed in 0..config.seeds {
-                jobs.push((li, si, seed));
-            }
-        }
-    }
+    // Job j is (learner index, scenario index, seed), learner-major then scenario then
+    // seed: computed from j, not materialised.
+    let seeds = config.seeds as usize;
+    let ns = scenarios.len();
+    let jobs = config.learners.len() * ns * seeds;
+    let job = |j: usize| (j / (ns * seeds), (j / seeds) % ns, (j % seeds) as u64);
     let bar = ProgressBar::with_draw_target(
-        Some(jobs.len() as u64),
+        Some(jobs as u64),
         if config.progress {
             ProgressDrawTarget::stderr()
         } else {
@@ -80,9 +188,10 @@ pub fn run(config: &LeaderboardConfig) -> Result<Leaderboard, LeaderboardError> 
         )
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let results: Vec<Result<(EpisodeLog, f64), LeaderboardError>> = jobs
-        .par_iter()
-        .map(|&(li, si, seed)| {
+    let results: Vec<Result<(EpisodeLog, f64), LeaderboardError>> = (0..jobs)
+        .into_par_iter()
+        .map(|j| {
+            let (li, si, seed) = job(j);
             let name = &config.learners[li];
             let scenario = &scenarios[si];
             let mut learner = build_learner(name, params)?;
@@ -103,8 +212,6 @@ pub fn run(config: &LeaderboardConfig) -> Result<Leaderboard, LeaderboardError> 
     bar.finish_and_clear();
     let results: Vec<(EpisodeLog, f64)> = results.into_iter().collect::<Result<_, _>>()?;
 
-    let seeds = config.seeds as usize;
-    let ns = scenarios.len();
     let mut cells = Vec::new();
     let mut curves: Vec<CurveSet> = scenarios
         .iter()
@@ -187,7 +294,18 @@ fn check_external(
     scenarios: &[Scenario],
 ) -> Result<Vec<String>, LeaderboardError> {
     let mut names: Vec<String> = Vec::new();
-    for log in &config.external {
+    let mut seen: HashMap<(String, String, String, u64), usize> = HashMap::new();
+    for (i, log) in config.external.iter().enumerate() {
+        let invalid = |(field, reason): (String, String)| LeaderboardError::ExternalInvalid {
+            input: "external episodes".into(),
+            line: i + 1,
+            field,
+            reason,
+        };
+        check_episode(log).map_err(invalid)?;
+        if let Some(first) = seen.insert(episode_key(log), i + 1) {
+            return Err(invalid(duplicate(first, "episode")));
+        }
         if config.learners.contains(&log.learner) {
             return Err(LeaderboardError::ExternalNameTaken {
                 learner: log.learner.clone(),

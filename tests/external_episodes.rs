@@ -1,0 +1,221 @@
+//! External episodes (`throwlab leaderboard --external`, issue #11): a line that is not a
+//! rankable episode is a typed error naming the line and the field, never a panic and
+//! never a ranked row. A proptest mutates real episode logs at random; the regression
+//! tests guard each reported defect. `THROWLAB_FUZZ_CASES` sets the number of proptest
+//! cases (default 64).
+
+use proptest::prelude::*;
+use serde_json::Value;
+use throwlab::agents::learners::build_learner;
+use throwlab::agents::model::ModelParams;
+use throwlab::env::NoisePreset;
+use throwlab::eval::leaderboard::{
+    LeaderboardConfig, LeaderboardError, MAX_SEEDS, parse_external_episodes, run,
+};
+use throwlab::eval::runner::Runner;
+use throwlab::eval::scenario::{Scenario, ScenarioKind};
+
+/// One real episode of `model-inverse` on paper / paper (seed 0 or 1), renamed, as a JSON
+/// value; run once per test binary.
+fn episode(seed: u64) -> Value {
+    static EPISODES: std::sync::OnceLock<[Value; 2]> = std::sync::OnceLock::new();
+    EPISODES.get_or_init(|| [run_episode(0), run_episode(1)])[seed as usize].clone()
+}
+
+fn run_episode(seed: u64) -> Value {
+    let scenario = Scenario::new(ScenarioKind::Paper, NoisePreset::Paper);
+    let mut learner = build_learner("model-inverse", ModelParams::default()).unwrap();
+    let mut log = Runner::new(ModelParams::default())
+        .run_episode(&scenario, learner.as_mut(), seed, &mut [])
+        .unwrap();
+    log.learner = "ext-model-inverse".into();
+    serde_json::to_value(&log).unwrap()
+}
+
+/// Two episodes as JSON lines, the second changed by `edit`.
+fn lines_with(edit: impl FnOnce(&mut Value)) -> String {
+    let first = episode(0);
+    let mut second = episode(1);
+    edit(&mut second);
+    format!("{first}\n\n{second}\n")
+}
+
+/// The error of parsing `text`: must be `ExternalInvalid` on line 3 naming `field`.
+fn invalid_on_line_3(text: &str, field: &str) -> String {
+    match parse_external_episodes(text, "ext.jsonl") {
+        Err(
+            e @ LeaderboardError::ExternalInvalid {
+                line: 3,
+                field: ref f,
+                ..
+            },
+        ) if f.contains(field) => {
+            let message = e.to_string();
+            assert!(
+                message.starts_with("ext.jsonl, line 3: field `"),
+                "{message}"
+            );
+            assert!(!message.contains('\n'), "{message}");
+            message
+        }
+        other => panic!("want ExternalInvalid on line 3 naming {field}, got {other:?}"),
+    }
+}
+
+#[test]
+fn valid_external_episodes_parse() {
+    let logs = parse_external_episodes(&lines_with(|_| {}), "ext.jsonl").expect("parse");
+    assert_eq!(logs.len(), 2);
+}
+
+#[test]
+fn external_negative_error_norm_is_rejected_naming_the_line() {
+    let text = lines_with(|v| v["throws"][2]["error_norm"] = (-1.0).into());
+    let m = invalid_on_line_3(&text, "throws[2].error_norm");
+    assert!(m.contains(">= 0"), "{m}");
+}
+
+#[test]
+fn external_unmeasured_error_norm_is_accepted() {
+    let text = lines_with(|v| v["throws"][2]["error_norm"] = Value::Null);
+    parse_external_episodes(&text, "ext.jsonl").expect("an absent error is unmeasured");
+}
+
+#[test]
+fn external_duplicate_seed_is_rejected_naming_the_line() {
+    let text = lines_with(|v| v["seed"] = 0.into());
+    let m = invalid_on_line_3(&text, "seed");
+    assert!(m.contains("line 1"), "{m}");
+}
+
+#[test]
+fn external_duplicates_across_files_are_rejected() {
+    let one = parse_external_episodes(&format!("{}\n", episode(0)), "a.jsonl").unwrap();
+    let mut external = one.clone();
+    external.extend(one);
+    let config = LeaderboardConfig {
+        learners: vec!["model-inverse".into()],
+        scenarios: vec![ScenarioKind::Paper],
+        presets: vec![NoisePreset::Paper],
+        seeds: 1,
+        external,
+        ..LeaderboardConfig::default()
+    };
+    match run(&config) {
+        Err(LeaderboardError::ExternalInvalid { line: 2, field, .. }) => assert_eq!(field, "seed"),
+        other => panic!("want a duplicate error, got {other:?}"),
+    }
+}
+
+#[test]
+fn external_bad_learner_names_are_rejected_naming_the_line() {
+    for name in ["", "  ", "a|b", "a\nb", "tick`", "bell\u{7}"] {
+        let text = lines_with(|v| v["learner"] = name.into());
+        invalid_on_line_3(&text, "learner");
+    }
+}
+
+#[test]
+fn external_throws_out_of_order_are_rejected_naming_the_line() {
+    let text = lines_with(|v| v["throws"][1]["throw"] = 7.into());
+    invalid_on_line_3(&text, "throws[1].throw");
+}
+
+#[test]
+fn external_non_finite_values_are_rejected() {
+    // JSON has no NaN or infinity: out-of-range numbers are not episodes.
+    let text = lines_with(|_| {}).replacen("\"reward\":", "\"reward\":1e999,\"x\":", 1);
+    assert!(matches!(
+        parse_external_episodes(&text, "ext.jsonl"),
+        Err(LeaderboardError::ExternalNotAnEpisode { line: 1, .. })
+    ));
+}
+
+#[test]
+fn leaderboard_refuses_seeds_beyond_the_limit_in_the_library() {
+    let config = LeaderboardConfig {
+        seeds: u64::MAX,
+        ..LeaderboardConfig::default()
+    };
+    match run(&config) {
+        Err(e @ LeaderboardError::TooManySeeds { .. }) => {
+            assert!(e.to_string().contains(&MAX_SEEDS.to_string()), "{e}");
+        }
+        other => panic!("want TooManySeeds, got {other:?}"),
+    }
+}
+
+/// A JSON value to put into a field: numbers of every sign and size, strings, nulls,
+/// arrays, objects.
+fn any_value() -> impl Strategy<Value = Value> {
+    prop_oneof![
+        Just(Value::Null),
+        any::<bool>().prop_map(Value::from),
+        any::<i64>().prop_map(Value::from),
+        any::<u64>().prop_map(Value::from),
+        prop_oneof![
+            Just(-1.0),
+            Just(-1e-300),
+            Just(1e308),
+            Just(-0.0),
+            any::<f64>().prop_filter("finite", |v| v.is_finite())
+        ]
+        .prop_map(Value::from),
+        "[ -~\n|`]{0,6}".prop_map(Value::from),
+        Just(serde_json::json!([1.0, -2.0])),
+        Just(serde_json::json!({})),
+    ]
+}
+
+fn config() -> ProptestConfig {
+    let cases = std::env::var("THROWLAB_FUZZ_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(64);
+    ProptestConfig {
+        cases,
+        ..ProptestConfig::default()
+    }
+}
+
+proptest! {
+    #![proptest_config(config())]
+
+    /// A random field of a random throw (or of the episode) set to a random value: parsing
+    /// never panics; the result is episodes that pass every check, or a typed error
+    /// naming line 3.
+    #[test]
+    fn mutated_external_episodes_never_panic(
+        top in any::<bool>(),
+        throw in 0usize..40,
+        key in prop::sample::select(vec![
+            "learner", "scenario", "preset", "seed", "training_throws", "throws", "throw",
+            "segment", "goal", "command", "u", "delta_u", "status", "measured_apex",
+            "error_norm", "reward", "saturated_ticks", "violation", "update_micros",
+        ]),
+        value in any_value(),
+    ) {
+        let text = lines_with(|v| {
+            let target = if top {
+                v
+            } else {
+                let n = v["throws"].as_array().map_or(0, Vec::len).max(1);
+                &mut v["throws"][throw % n]
+            };
+            if let Some(o) = target.as_object_mut() {
+                o.insert(key.into(), value);
+            }
+        });
+        match parse_external_episodes(&text, "ext.jsonl") {
+            Ok(logs) => {
+                prop_assert_eq!(logs.len(), 2);
+                for log in &logs {
+                    prop_assert!(throwlab::eval::leaderboard::check_episode(log).is_ok());
+                }
+            }
+            Err(LeaderboardError::ExternalInvalid { line, .. })
+            | Err(LeaderboardError::ExternalNotAnEpisode { line, .. }) => prop_assert_eq!(line, 3),
+            Err(other) => prop_assert!(false, "untyped error {other:?}"),
+        }
+    }
+}

@@ -1,0 +1,436 @@
+//! Fuzzes the `throwlab` binary over random and adversarial arguments (issue #11: no input
+//! hangs, kills or bends the physics): huge counts, negatives, NaN, inf, 1e308, empty
+//! strings. Every call runs under a timeout; none may panic (exit 101, "panicked at"),
+//! die by a signal or run past the timeout, and a refused argument exits 1 or 2 with one
+//! readable `error:` line. `THROWLAB_FUZZ_CASES` sets the number of random cases (default
+//! 40); the regression tests below guard each reported defect.
+
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+const BIN: &str = env!("CARGO_BIN_EXE_throwlab");
+/// Longest a single call may run.
+const TIMEOUT: Duration = Duration::from_secs(20);
+
+/// What one call did.
+#[derive(Debug)]
+struct Outcome {
+    args: Vec<String>,
+    code: Option<i32>,
+    stderr: String,
+    elapsed: Duration,
+    timed_out: bool,
+}
+
+/// A fresh, empty working folder for the calls of one test.
+fn workdir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("throwlab-fuzz-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("create the work folder");
+    dir
+}
+
+/// Runs the binary with `args` in `dir`, killing it after [`TIMEOUT`].
+fn call(dir: &Path, args: &[&str]) -> Outcome {
+    let t = Instant::now();
+    let mut child = Command::new(BIN)
+        .args(args)
+        .current_dir(dir)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn throwlab");
+    let mut stderr_pipe = child.stderr.take().expect("stderr");
+    let reader = std::thread::spawn(move || {
+        let mut s = String::new();
+        let _ = stderr_pipe.read_to_string(&mut s);
+        s
+    });
+    let mut timed_out = false;
+    let status = loop {
+        if let Some(status) = child.try_wait().expect("wait") {
+            break status;
+        }
+        if t.elapsed() > TIMEOUT {
+            timed_out = true;
+            let _ = child.kill();
+            break child.wait().expect("wait after kill");
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    };
+    Outcome {
+        args: args.iter().map(|s| (*s).to_owned()).collect(),
+        code: status.code(),
+        stderr: reader.join().unwrap_or_default(),
+        elapsed: t.elapsed(),
+        timed_out,
+    }
+}
+
+/// The faults of an outcome, if any: a panic, a signal, a timeout, a refusal without one
+/// readable error line.
+fn faults(o: &Outcome) -> Vec<String> {
+    let mut f = Vec::new();
+    if o.timed_out {
+        f.push(format!("hang: killed after {:?}", o.elapsed));
+    }
+    if o.stderr.contains("panicked at") || o.code == Some(101) {
+        f.push("panic".into());
+    }
+    match o.code {
+        None if !o.timed_out => f.push("killed by a signal (abort?)".into()),
+        Some(0) | None => {}
+        Some(1 | 2) => {
+            let errors: Vec<&str> = o
+                .stderr
+                .lines()
+                .filter(|l| l.starts_with("error:"))
+                .collect();
+            if errors.len() != 1 {
+                f.push(format!("{} `error:` lines, want 1", errors.len()));
+            }
+            if let Some(line) = errors.first()
+                && (line.len() > 400 || line.contains("0000000000"))
+            {
+                f.push(format!("unreadable error line ({} chars)", line.len()));
+            }
+        }
+        Some(c) => f.push(format!("exit code {c}, want 0, 1 or 2")),
+    }
+    f
+}
+
+fn assert_clean(o: &Outcome) {
+    let f = faults(o);
+    assert!(f.is_empty(), "{:?}: {f:?}\nstderr:\n{}", o.args, o.stderr);
+}
+
+/// The one `error:` line of a refused call.
+fn refused(o: &Outcome, code: i32) -> String {
+    assert_clean(o);
+    assert_eq!(o.code, Some(code), "{:?}: {}", o.args, o.stderr);
+    o.stderr
+        .lines()
+        .find(|l| l.starts_with("error:"))
+        .expect("an error line")
+        .to_owned()
+}
+
+/// xorshift64*: a small deterministic generator (the cases are reproducible by index).
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
+    }
+    fn pick<'a>(&mut self, items: &[&'a str]) -> &'a str {
+        items[(self.next() % items.len() as u64) as usize]
+    }
+    fn chance(&mut self, percent: u64) -> bool {
+        self.next() % 100 < percent
+    }
+}
+
+const FLOATS: &[&str] = &[
+    "-1e-300", "-1e-12", "-0.1", "0.3", "-1000", "120", "-0.5", "0", "-0", "NaN", "nan", "inf",
+    "-inf", "1e308", "-1e308", "1e-320", "", "abc", "--", "-", "1e", "0x10", "1_000",
+];
+/// Counts, all refused (0, negative, beyond the limits, not integers) or tiny.
+const BAD_COUNTS: &[&str] = &[
+    "0",
+    "-1",
+    "100001",
+    "1000000000000",
+    "18446744073709551615",
+    "18446744073709551616",
+    "1e12",
+    "1.5",
+    "",
+    "NaN",
+    "-0",
+    "999999999999999999999999",
+];
+const SEEDS: &[&str] = &[
+    "0",
+    "1",
+    "18446744073709551615",
+    "-1",
+    "",
+    "1e3",
+    "99999999999999999999",
+];
+const NAMES: &[&str] = &[
+    "paper",
+    "ideal",
+    "windy",
+    "",
+    "nope",
+    "random-goal",
+    "virtual-goal",
+    "|",
+    "\u{7f}",
+    "a\nb",
+];
+
+/// One random command line: a subcommand and random flags; a run that could be long
+/// (reproduce, leaderboard, nlp-instances) always carries a refused count.
+fn random_args(rng: &mut Rng) -> Vec<String> {
+    let mut a: Vec<String> = Vec::new();
+    let mut push = |v: &[&str]| a.extend(v.iter().map(|s| (*s).to_owned()));
+    match rng.next() % 5 {
+        0 | 1 => {
+            push(&["throw"]);
+            for flag in ["--alpha", "--beta", "--theta-s"] {
+                if rng.chance(90) {
+                    let v = rng.pick(FLOATS);
+                    push(&[flag, v]);
+                }
+            }
+            if rng.chance(40) {
+                let (x, y) = (rng.pick(FLOATS), rng.pick(FLOATS));
+                push(&["--goal", x, y]);
+            }
+            if rng.chance(30) {
+                let v = rng.pick(NAMES);
+                push(&["--preset", v]);
+            }
+            if rng.chance(30) {
+                let v = rng.pick(SEEDS);
+                push(&["--seed", v]);
+            }
+            if rng.chance(20) {
+                push(&["--json"]);
+            }
+        }
+        2 => {
+            let n = rng.pick(BAD_COUNTS);
+            push(&["reproduce", "--seeds", n]);
+            if rng.chance(40) {
+                let v = rng.pick(NAMES);
+                push(&["--scenario", v]);
+            }
+            if rng.chance(40) {
+                let v = rng.pick(NAMES);
+                push(&["--learner", v]);
+            }
+        }
+        3 => {
+            let n = rng.pick(BAD_COUNTS);
+            push(&["leaderboard", "--quiet", "--seeds", n]);
+            if rng.chance(40) {
+                let v = rng.pick(NAMES);
+                push(&["--presets", v]);
+            }
+        }
+        _ => {
+            let n = rng.pick(BAD_COUNTS);
+            push(&["nlp-instances", "--count", n]);
+            if rng.chance(40) {
+                let v = rng.pick(SEEDS);
+                push(&["--seed", v]);
+            }
+        }
+    }
+    a
+}
+
+fn cases() -> u64 {
+    std::env::var("THROWLAB_FUZZ_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(40)
+}
+
+#[test]
+fn random_arguments_never_panic_hang_or_abort() {
+    let dir = workdir("random");
+    let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+    let n = cases();
+    let (mut panics, mut hangs, mut other) = (0, 0, 0);
+    let mut failures = Vec::new();
+    for i in 0..n {
+        let args = random_args(&mut rng);
+        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+        let o = call(&dir, &refs);
+        let f = faults(&o);
+        panics += f.iter().filter(|s| s.starts_with("panic")).count();
+        hangs += f.iter().filter(|s| s.starts_with("hang")).count();
+        other += f
+            .iter()
+            .filter(|s| !s.starts_with("panic") && !s.starts_with("hang"))
+            .count();
+        if !f.is_empty() {
+            failures.push(format!("case {i} {args:?}: {f:?}\n{}", o.stderr));
+        }
+    }
+    eprintln!("fuzz_cli: {n} cases, {panics} panics, {hangs} hangs, {other} other faults");
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn reproduce_refuses_seeds_beyond_the_limit() {
+    let dir = workdir("reproduce");
+    for n in ["18446744073709551615", "1000000000000", "100001"] {
+        let line = refused(&call(&dir, &["reproduce", "--seeds", n]), 1);
+        assert!(
+            line.contains("--seeds") && line.contains("100000"),
+            "{line}"
+        );
+    }
+    let line = refused(&call(&dir, &["reproduce", "--seeds", "0"]), 1);
+    assert!(line.contains("--seeds"), "{line}");
+}
+
+#[test]
+fn leaderboard_refuses_seeds_beyond_the_limit() {
+    let dir = workdir("leaderboard");
+    for n in ["18446744073709551615", "1000000000000", "100001"] {
+        let o = call(&dir, &["leaderboard", "--quiet", "--seeds", n]);
+        assert!(o.elapsed < Duration::from_secs(5), "took {:?}", o.elapsed);
+        let line = refused(&o, 1);
+        assert!(
+            line.contains("--seeds") && line.contains("100000"),
+            "{line}"
+        );
+    }
+    // Not an integer: clap's usage error.
+    refused(&call(&dir, &["leaderboard", "--seeds", "1e12"]), 2);
+}
+
+#[test]
+fn nlp_instances_refuses_count_beyond_the_limit() {
+    let dir = workdir("nlp");
+    for n in ["18446744073709551615", "100001"] {
+        let line = refused(&call(&dir, &["nlp-instances", "--count", n]), 1);
+        assert!(
+            line.contains("--count") && line.contains("100000"),
+            "{line}"
+        );
+    }
+}
+
+#[test]
+fn count_limits_are_documented_in_the_help() {
+    let dir = workdir("help");
+    for (sub, flag) in [
+        ("reproduce", "--seeds"),
+        ("leaderboard", "--seeds"),
+        ("nlp-instances", "--count"),
+    ] {
+        let out = Command::new(BIN)
+            .args([sub, "--help"])
+            .current_dir(&dir)
+            .output()
+            .expect("run --help");
+        let help = String::from_utf8_lossy(&out.stdout);
+        let line = help
+            .lines()
+            .skip_while(|l| !l.contains(flag))
+            .take(3)
+            .collect::<String>();
+        assert!(line.contains("100000"), "{sub} {flag}: {line}");
+    }
+}
+
+#[test]
+fn negative_numbers_are_accepted_as_values() {
+    let dir = workdir("negative");
+    // A valid throw with a negative goal coordinate.
+    let ok = call(
+        &dir,
+        &[
+            "throw",
+            "--alpha",
+            "-1000",
+            "--beta",
+            "100",
+            "--theta-s",
+            "-0.5",
+            "--goal",
+            "-0.1",
+            "0.3",
+        ],
+    );
+    assert_clean(&ok);
+    assert_eq!(ok.code, Some(0), "{}", ok.stderr);
+    // Signed exponents are values: refused by the environment's range, not by the parser.
+    for (flag, v) in [("--alpha", "-1e-300"), ("--theta-s", "-1e-12")] {
+        let mut args = vec![
+            "throw",
+            "--alpha",
+            "-1000",
+            "--beta",
+            "100",
+            "--theta-s",
+            "-0.5",
+        ];
+        let i = args.iter().position(|a| *a == flag).expect("flag") + 1;
+        args[i] = v;
+        let o = call(&dir, &args);
+        assert_clean(&o);
+        assert!(!o.stderr.contains("unexpected argument"), "{}", o.stderr);
+    }
+    // Negative integers are values too (refused as not unsigned).
+    let line = refused(
+        &call(
+            &dir,
+            &[
+                "throw",
+                "--alpha",
+                "-1000",
+                "--beta",
+                "100",
+                "--theta-s",
+                "-0.5",
+                "--seed",
+                "-1",
+            ],
+        ),
+        2,
+    );
+    assert!(!line.contains("unexpected argument"), "{line}");
+}
+
+#[test]
+fn errors_print_values_readably() {
+    let dir = workdir("readable");
+    let line = refused(
+        &call(
+            &dir,
+            &[
+                "throw",
+                "--alpha",
+                "-1e-300",
+                "--beta",
+                "1",
+                "--theta-s",
+                "-0.5",
+            ],
+        ),
+        1,
+    );
+    assert!(line.contains("-1e-300"), "{line}");
+    assert!(line.len() < 200, "{line}");
+    let line = refused(
+        &call(
+            &dir,
+            &[
+                "throw",
+                "--alpha",
+                "-1000",
+                "--beta",
+                "1e308",
+                "--theta-s",
+                "-0.5",
+            ],
+        ),
+        1,
+    );
+    assert!(line.len() < 200, "{line}");
+}
