@@ -42,24 +42,19 @@ fn lines_with(edit: impl FnOnce(&mut Value)) -> String {
 
 /// The error of parsing `text`: must be `ExternalInvalid` on line 3 naming `field`.
 fn invalid_on_line_3(text: &str, field: &str) -> String {
-    match parse_external_episodes(text, "ext.jsonl") {
-        Err(
-            e @ LeaderboardError::ExternalInvalid {
-                line: 3,
-                field: ref f,
-                ..
-            },
-        ) if f.contains(field) => {
-            let message = e.to_string();
-            assert!(
-                message.starts_with("ext.jsonl, line 3: field `"),
-                "{message}"
-            );
-            assert!(!message.contains('\n'), "{message}");
-            message
-        }
-        other => panic!("want ExternalInvalid on line 3 naming {field}, got {other:?}"),
-    }
+    let e = parse_external_episodes(text, "ext.jsonl").expect_err("an invalid episode");
+    let LeaderboardError::ExternalInvalid { line, field: f, .. } = &e else {
+        panic!("want ExternalInvalid naming {field}, got {e:?}");
+    };
+    assert_eq!(*line, 3, "{e}");
+    assert!(f.contains(field), "want {field}: {e}");
+    let message = e.to_string();
+    assert!(
+        message.starts_with("ext.jsonl, line 3: field `"),
+        "{message}"
+    );
+    assert!(!message.contains('\n'), "{message}");
+    message
 }
 
 #[test]

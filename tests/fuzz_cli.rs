@@ -93,7 +93,7 @@ fn faults(o: &Outcome) -> Vec<String> {
                 f.push(format!("{} `error:` lines, want 1", errors.len()));
             }
             if let Some(line) = errors.first()
-                && (line.len() > 400 || line.contains("0000000000"))
+                && (line.len() > 400 || longest_digit_run(line) > 30)
             {
                 f.push(format!("unreadable error line ({} chars)", line.len()));
             }
@@ -101,6 +101,15 @@ fn faults(o: &Outcome) -> Vec<String> {
         Some(c) => f.push(format!("exit code {c}, want 0, 1 or 2")),
     }
     f
+}
+
+/// The longest run of decimal digits in `s` (a 300-digit decimal is unreadable; the
+/// longest input the fuzz echoes has 24).
+fn longest_digit_run(s: &str) -> usize {
+    s.split(|c: char| !c.is_ascii_digit())
+        .map(str::len)
+        .max()
+        .unwrap_or(0)
 }
 
 fn assert_clean(o: &Outcome) {

@@ -18,7 +18,7 @@ import os
 import threading
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, TypedDict, TypeVar
+from typing import TYPE_CHECKING, Any, TypedDict, TypeVar, cast
 
 import numpy as np
 from gymnasium import spaces
@@ -90,7 +90,7 @@ def exclusive(method: F) -> F:
         finally:
             lock.release()
 
-    return guarded  # type: ignore[return-value]
+    return cast(F, guarded)
 
 
 class NativeEnv:

@@ -40,7 +40,7 @@ def native_seeds(
     Gymnasium's SyncVectorEnv does). ``None`` entries mean "continue the stream"."""
     if seed is None:
         seeds: list[int | None] = [None] * num_envs
-    elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+    elif isinstance(seed, (int, np.integer)):
         first = check_int(seed, "seed", 0, SEED_MAX)
         seeds = [first + i for i in range(num_envs)]
     else:
@@ -127,7 +127,7 @@ class ThrowVectorEnv(
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:
         """Resets every environment (or those in ``options["reset_mask"]``); an int seed
         seeds env i with ``seed + i``, a list gives one seed (or None) per env."""
-        if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+        if isinstance(seed, (int, np.integer)):
             super().reset(seed=check_int(seed, "seed", 0, SEED_MAX))
         mask = None
         if options:
