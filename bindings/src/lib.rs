@@ -328,7 +328,7 @@ fn frame<'py>(
     let trace = env.last_trace().ok_or_else(|| {
         raise(
             py,
-            &THROWLAB_ERROR,
+            &INVALID_CONFIG,
             "rendering needs the throw trace: build the environment with record_trace = true \
              (render_mode=\"rgb_array\" does this)"
                 .into(),
@@ -561,7 +561,7 @@ impl PyThrowEnv {
         let trace = self.env.last_trace().ok_or_else(|| {
             raise(
                 py,
-                &THROWLAB_ERROR,
+                &INVALID_CONFIG,
                 "rendering needs the throw trace: build the environment with record_trace = true"
                     .into(),
             )
@@ -628,7 +628,9 @@ impl PyVecThrowEnv {
                 return Err(raise(
                     py,
                     &INVALID_CONFIG,
-                    format!("num_envs must be in 1..={MAX_NUM_ENVS} (MAX_NUM_ENVS), got {num_envs}"),
+                    format!(
+                        "num_envs must be in 1..={MAX_NUM_ENVS} (MAX_NUM_ENVS), got {num_envs}"
+                    ),
                 ));
             }
         };

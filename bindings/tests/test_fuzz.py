@@ -82,7 +82,12 @@ def test_random_constructor_kwargs_and_actions_raise_only_documented_errors() ->
         if vec is not None:
             attempt(vec.reset, seed=rng.choice(INTS))
             attempt(vec.step, random_action(rng))
-            attempt(vec.report, rng.choice([0, -1, 5]))
+            try:
+                vec.report(rng.choice([0, -1, 5, 2**64]))
+            except IndexError:
+                pass  # documented: an index out of range
+            except ALLOWED:
+                pass
         learner = throwlab.Learner("model-inverse")
         attempt(learner.reset, rng.choice(INTS))
         attempt(learner.propose, (0.1, 0.3), None, rng.choice(INTS))
@@ -195,7 +200,8 @@ def test_concurrent_steps_from_many_threads_never_race() -> None:
 def test_copy_and_deepcopy_clone_the_native_env() -> None:
     env = throwlab.ThrowEnv()
     env.reset(seed=3)
-    for clone in (copy.copy(env), copy.deepcopy(env)):
+    for copier in (copy.copy, copy.deepcopy):
+        clone = copier(env)
         assert clone._env is not env._env
         a = np.array([0.1, -0.2, 0.3], dtype=np.float32)
         o1, r1, *_ = clone.step(a)
@@ -205,7 +211,8 @@ def test_copy_and_deepcopy_clone_the_native_env() -> None:
         assert clone.throws == env.throws
     vec = throwlab.ThrowVectorEnv(2)
     vec.reset(seed=1)
-    for vclone in (copy.copy(vec), copy.deepcopy(vec)):
+    for copier in (copy.copy, copy.deepcopy):
+        vclone = copier(vec)
         assert vclone._native is not vec._native and vclone._buf is not vec._buf
         vclone.step(np.zeros((2, 3), dtype=np.float32))
 

@@ -30,12 +30,14 @@ def test_render_needs_a_trace() -> None:
 
 
 def test_svg_and_bad_frame_size() -> None:
-    env = throwlab.ThrowEnv(render_mode="rgb_array", render_width=0)
+    with pytest.raises(throwlab.InvalidConfigError, match="render_width"):
+        throwlab.ThrowEnv(render_mode="rgb_array", render_width=0)
+    env = throwlab.ThrowEnv(render_mode="rgb_array")
     env.reset(seed=0)
     env.step(np.zeros(3))
     assert env.render_svg().lstrip().startswith("<svg")
-    with pytest.raises(throwlab.ThrowlabError, match="frame size"):
-        env.render()
+    with pytest.raises(throwlab.InvalidConfigError, match="frame size"):
+        env._env.render_rgb(0, 400)
 
 
 def test_vector_render() -> None:

@@ -38,6 +38,7 @@ __all__ = [
     "NativeEnv",
     "Resolved",
     "StepBuffers",
+    "check_index",
     "check_int",
     "exclusive",
     "native_vec",
@@ -67,6 +68,17 @@ def check_int(value: Any, name: str, low: int, high: int) -> int:
     if not low <= v <= high:
         raise InvalidConfigError(f"{name} must be an integer in [{low}, {high}], got {v}")
     return v
+
+
+def check_index(index: Any, num_envs: int) -> int:
+    """``index`` as an environment index in ``[0, num_envs)``: a non-integer raises
+    ``TypeError``, an integer out of range ``IndexError`` (never ``OverflowError``)."""
+    if isinstance(index, bool):
+        raise TypeError(f"index must be an integer, got {index!r}")
+    i = operator.index(index)
+    if not 0 <= i < num_envs:
+        raise IndexError(f"environment index {i} is out of range for {num_envs} environments")
+    return i
 
 
 F = TypeVar("F", bound=Callable[..., Any])

@@ -28,6 +28,18 @@ def rust_seed(rng: np.random.Generator) -> int:
     return int(rng.integers(np.iinfo(np.uint64).max, dtype=np.uint64, endpoint=True))
 
 
+def command3(alpha: Any, beta: Any, theta_s: Any) -> tuple[float, float, float]:
+    """A raw command's three components as floats; one that is not a number raises
+    :class:`InvalidActionError` naming it (range and finiteness are checked in Rust)."""
+    out = []
+    for name, v in (("alpha", alpha), ("beta", beta), ("theta_s", theta_s)):
+        try:
+            out.append(float(v))
+        except (TypeError, ValueError):
+            raise InvalidActionError(f"{name} must be a number, got {v!r}") from None
+    return out[0], out[1], out[2]
+
+
 def check_render_mode(render_mode: str | None) -> None:
     """Raises `InvalidConfigError` unless `render_mode` is None or 'rgb_array'."""
     if render_mode is not None and render_mode != "rgb_array":
@@ -238,7 +250,7 @@ class ThrowEnv(gym.Env[ObsArray, NDArray[np.float32]], NativeEnv):
     ) -> tuple[ObsArray, float, bool, bool, dict[str, Any]]:
         """Throws the raw command (α, β, θs) instead of a normalised action (the command
         domain α < 0, β > 0, −π/2 < θs < 0 is checked; the action box is not)."""
-        return self._env.step_command(float(alpha), float(beta), float(theta_s))
+        return self._env.step_command(*command3(alpha, beta, theta_s))
 
     def command_of(self, action: Any) -> tuple[float, float, float]:
         """The physical command (α, β, θs) of a normalised action."""
@@ -248,7 +260,7 @@ class ThrowEnv(gym.Env[ObsArray, NDArray[np.float32]], NativeEnv):
         self, alpha: float, beta: float, theta_s: float
     ) -> tuple[float, float, float]:
         """The normalised action of a physical command (may lie outside [-1, 1])."""
-        return self._env.normalize_command(float(alpha), float(beta), float(theta_s))
+        return self._env.normalize_command(*command3(alpha, beta, theta_s))
 
     @property
     def goal(self) -> tuple[float, float]:

@@ -27,7 +27,15 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn
 
-from ._options import EnvOptions, NativeEnv, StepBuffers, exclusive, native_vec, resolve
+from ._options import (
+    EnvOptions,
+    NativeEnv,
+    StepBuffers,
+    check_index,
+    exclusive,
+    native_vec,
+    resolve,
+)
 from .env import as_action, rust_seed
 from .vector import native_seeds
 
@@ -130,7 +138,7 @@ class ThrowVecEnv(VecEnv, NativeEnv):
 
     def report(self, index: int) -> dict[str, Any] | None:
         """The full report of env ``index``'s last throw (None after a reset)."""
-        return self._native.report(index)
+        return self._native.report(check_index(index, self.num_envs))
 
     def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
         value = getattr(self, attr_name)

@@ -19,6 +19,7 @@ from ._options import (
     EnvOptions,
     NativeEnv,
     StepBuffers,
+    check_index,
     check_int,
     exclusive,
     native_vec,
@@ -180,7 +181,7 @@ class ThrowVectorEnv(
 
     def report(self, index: int) -> dict[str, Any] | None:
         """The full throw report of env ``index``'s last step (None if it did not throw)."""
-        return self._native.report(index)
+        return self._native.report(check_index(index, self.num_envs))
 
     @exclusive
     def render(self) -> tuple[NDArray[np.uint8], ...] | None:
