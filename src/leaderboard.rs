@@ -44,6 +44,10 @@ pub struct LeaderboardArgs {
     /// Hide the progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Skip the stratified-bootstrap confidence intervals (null in the JSON, "–" in the
+    /// tables); the IQMs stay. For timing the bootstrap.
+    #[arg(long)]
+    pub no_statistics: bool,
 }
 
 pub fn run(args: LeaderboardArgs) -> Result<(), CliError> {
@@ -90,6 +94,7 @@ pub fn run(args: LeaderboardArgs) -> Result<(), CliError> {
         params: ModelParams::default(),
         progress: !args.quiet,
         external,
+        statistics: !args.no_statistics,
     };
     let board = leaderboard::run(&config)?;
     board.write(&args.out)?;

@@ -426,3 +426,61 @@ pub fn learner_curves(curves: &[(String, SeedCurves)], title: &str) -> Result<St
     }
     Ok(out)
 }
+
+/// Performance profile (rliable's score distribution, for errors): per learner, the share
+/// of `scores` (final errors, mm; +∞ for none) at or below τ, τ on a log axis from
+/// `taus.0` to `taus.1` mm, one curve per learner, ε marked.
+pub fn performance_profile(
+    learners: &[(String, Vec<f64>)],
+    taus: (f64, f64),
+    title: &str,
+) -> Result<String, FigureError> {
+    let tau = crate::stats::log_taus(taus.0, taus.1, 200);
+    let mut out = String::new();
+    {
+        let root = SVGBackend::with_string(&mut out, (900, 560)).into_drawing_area();
+        root.fill(&WHITE).map_err(fe)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 18))
+            .margin(10)
+            .x_label_area_size(35)
+            .y_label_area_size(50)
+            .build_cartesian_2d((taus.0..taus.1).log_scale(), 0.0..1.0)
+            .map_err(fe)?;
+        chart
+            .configure_mesh()
+            .x_desc("tau: final error [mm] (log)")
+            .y_desc("share of episode segments with final error <= tau")
+            .draw()
+            .map_err(fe)?;
+        for (k, (name, scores)) in learners.iter().enumerate() {
+            let color = PALETTE[k % PALETTE.len()];
+            let share = crate::stats::performance_profile(scores, &tau);
+            chart
+                .draw_series(LineSeries::new(
+                    tau.iter().copied().zip(share),
+                    color.stroke_width(2),
+                ))
+                .map_err(fe)?
+                .label(name.as_str())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                });
+        }
+        chart
+            .draw_series(LineSeries::new(
+                vec![(EPSILON * 1e3, 0.0), (EPSILON * 1e3, 1.0)],
+                RED,
+            ))
+            .map_err(fe)?;
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerRight)
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(fe)?;
+        root.present().map_err(fe)?;
+    }
+    Ok(out)
+}

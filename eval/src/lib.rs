@@ -12,6 +12,7 @@
 //! | observer hooks (start / throw / end), CSV and JSON-lines logs | [`observer`] |
 //! | scenarios: goal sequences with named segments (SPEC §11) | [`scenario`] |
 //! | metrics per segment and over seeds (SPEC §11) | [`metrics`] |
+//! | IQM, bootstrap intervals, probability of improvement, performance profiles, rliable's way (SPEC §11) | [`stats`] |
 //! | figures as SVG (SPEC §12) | [`figures`] |
 //! | the leaderboard: run, rank, report, thresholds (SPEC §11) | [`leaderboard`] |
 //!
@@ -39,5 +40,6 @@ pub mod observer;
 pub mod record;
 pub mod runner;
 pub mod scenario;
+pub mod stats;
 
 pub use leaderboard::CHECK_COMMAND;

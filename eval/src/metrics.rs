@@ -5,13 +5,16 @@
 //! final error (median ‖e‖ of the segment's last 10 measured throws, mm), violations
 //! (commands outside h_M), saturated ticks, failed throws (no measurement) and the median
 //! learner update time (µs). Over seeds: median and p90, and the success rate (share of
-//! seeds that reached ε in the segment). A segment that never reaches ε counts as
-//! `len + 1` throws in the median and p90 of throws to ε, and held fraction 0.
+//! seeds that reached ε in the segment), and the IQM with its 95 % stratified-bootstrap
+//! interval of throws to ε and final error ([`crate::stats`], rliable's method). A
+//! segment that never reaches ε counts as `len + 1` throws in the median, p90 and IQM of
+//! throws to ε, and held fraction 0.
 
 use serde::{Deserialize, Serialize};
 
 use crate::record::{EpisodeLog, within};
 use crate::scenario::Scenario;
+use crate::stats::{iqm, iqm_ci, seed_of};
 
 /// The paper's goal tolerance ε, m: [`throwlab_env::GOAL_TOLERANCE`], the env's default
 /// `success_tolerance`.
@@ -103,6 +106,13 @@ pub struct SegmentSummary {
     pub throws_to_epsilon_median: f64,
     /// p90 of throws to ε.
     pub throws_to_epsilon_p90: f64,
+    /// Interquartile mean of throws to ε (unreached counts as len + 1).
+    #[serde(default = "nan", deserialize_with = "f64_or_null")]
+    pub throws_to_epsilon_iqm: f64,
+    /// 95 % stratified-bootstrap interval [lo, hi] of that IQM (NaN, null in JSON, when
+    /// the statistics were off).
+    #[serde(default = "nan2", deserialize_with = "pair_or_null")]
+    pub throws_to_epsilon_ci95: [f64; 2],
     /// Share of seeds that reached ε.
     pub success_rate: f64,
     /// Median held fraction (unreached counts as 0).
@@ -111,6 +121,12 @@ pub struct SegmentSummary {
     pub final_error_mm_median: f64,
     /// p90 final error, mm.
     pub final_error_mm_p90: f64,
+    /// Interquartile mean of the final error, mm (seeds with a final error).
+    #[serde(default = "nan", deserialize_with = "f64_or_null")]
+    pub final_error_mm_iqm: f64,
+    /// 95 % stratified-bootstrap interval [lo, hi] of that IQM, mm.
+    #[serde(default = "nan2", deserialize_with = "pair_or_null")]
+    pub final_error_mm_ci95: [f64; 2],
     /// Violations over all seeds.
     pub violations: usize,
     /// Mean saturated ticks per throw.
@@ -119,10 +135,44 @@ pub struct SegmentSummary {
     pub failed_throws: usize,
     /// Median over seeds of the median update time, µs.
     pub update_micros_median: f64,
+    /// Throws to ε per seed (unreached: len + 1), for statistics over cells; not
+    /// serialised.
+    #[serde(skip)]
+    pub throws_to_epsilon_per_seed: Vec<f64>,
+    /// Final error per seed that has one, mm; not serialised.
+    #[serde(skip)]
+    pub final_error_mm_per_seed: Vec<f64>,
 }
 
-/// Aggregates per-episode segment metrics (one `Vec` per seed, same segments).
+fn nan() -> f64 {
+    f64::NAN
+}
+
+fn nan2() -> [f64; 2] {
+    [f64::NAN; 2]
+}
+
+/// A number that JSON may hold as null (how serde_json writes NaN).
+fn f64_or_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
+/// A pair of numbers, each of which (or the whole) may be null.
+fn pair_or_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[f64; 2], D::Error> {
+    let p = Option::<[Option<f64>; 2]>::deserialize(d)?.unwrap_or([None; 2]);
+    Ok(p.map(|v| v.unwrap_or(f64::NAN)))
+}
+
+/// Aggregates per-episode segment metrics (one `Vec` per seed, same segments), with the
+/// bootstrap intervals.
 pub fn summarize(per_seed: &[Vec<SegmentMetrics>]) -> Vec<SegmentSummary> {
+    summarize_with(per_seed, true)
+}
+
+/// [`summarize`]; `intervals = false` skips the bootstrap (the intervals are NaN, the
+/// IQMs are still computed). Each interval's generator is seeded from the segment name,
+/// the metric and the scores ([`seed_of`]): the same episodes give the same intervals.
+pub fn summarize_with(per_seed: &[Vec<SegmentMetrics>], intervals: bool) -> Vec<SegmentSummary> {
     let Some(first) = per_seed.first() else {
         return Vec::new();
     };
@@ -146,16 +196,28 @@ pub fn summarize(per_seed: &[Vec<SegmentMetrics>]) -> Vec<SegmentSummary> {
                 .collect();
             let fin: Vec<f64> = m.iter().filter_map(|s| s.final_error_mm).collect();
             let throws: usize = m.iter().map(|s| s.throws).sum();
+            let ci = |metric: &str, v: &[f64]| {
+                if intervals {
+                    let label = format!("{}/{metric}", first[k].segment);
+                    iqm_ci(&[v], seed_of(&label, &[v]))
+                } else {
+                    [f64::NAN; 2]
+                }
+            };
             SegmentSummary {
                 segment: first[k].segment.clone(),
                 seeds: m.len(),
                 throws_to_epsilon_median: median(&tte),
                 throws_to_epsilon_p90: quantile(&tte, 0.9),
+                throws_to_epsilon_iqm: iqm(&tte),
+                throws_to_epsilon_ci95: ci("throws_to_epsilon", &tte),
                 success_rate: m.iter().filter(|s| s.throws_to_epsilon.is_some()).count() as f64
                     / m.len() as f64,
                 held_fraction_median: median(&held),
                 final_error_mm_median: median(&fin),
                 final_error_mm_p90: quantile(&fin, 0.9),
+                final_error_mm_iqm: iqm(&fin),
+                final_error_mm_ci95: ci("final_error_mm", &fin),
                 violations: m.iter().map(|s| s.violations).sum(),
                 saturated_ticks_per_throw: m.iter().map(|s| s.saturated_ticks).sum::<u64>() as f64
                     / throws.max(1) as f64,
@@ -163,6 +225,8 @@ pub fn summarize(per_seed: &[Vec<SegmentMetrics>]) -> Vec<SegmentSummary> {
                 update_micros_median: median(
                     &m.iter().map(|s| s.median_update_micros).collect::<Vec<_>>(),
                 ),
+                throws_to_epsilon_per_seed: tte,
+                final_error_mm_per_seed: fin,
             }
         })
         .collect()

@@ -8,12 +8,14 @@
 //! | what to run, the results' types, errors | this module |
 //! | the run: jobs, episodes, external episodes, cells and costs | [`run`](mod@run) |
 //! | ranking within a (scenario, preset) and overall | [`rank`] |
+//! | IQM with bootstrap intervals over all cells, probability of improvement, performance profile | [`statistics`] |
 //! | Markdown, CSV, figures, the output folder | [`report`] |
 //! | threshold rows, the check, the CI command | [`thresholds`] |
 //!
 //! Determinism: every episode is a pure function of (learner, scenario, preset, seed);
 //! results are collected in job order, so the tables are identical for any thread count
-//! and run, except the timing columns (update µs, cost per episode, wall time).
+//! and run, except the timing columns (update µs, cost per episode, wall time); so are
+//! the bootstrap intervals, whose generators are seeded from their cell and scores.
 
 use serde::{Deserialize, Serialize};
 use throwlab_agents::learners::{LEARNER_NAMES, UnknownLearner};
@@ -29,10 +31,12 @@ use crate::scenario::ScenarioKind;
 pub mod rank;
 pub mod report;
 pub mod run;
+pub mod statistics;
 pub mod thresholds;
 
 pub use report::figure_stem;
 pub use run::{parse_external_episodes, run};
+pub use statistics::{ImprovementTable, StatisticsRow};
 pub use thresholds::{
     Bound, CHECK_COMMAND, CheckScope, LearnerThresholds, Metric, THRESHOLDS_FILE, ThresholdFailure,
     ThresholdRow, Thresholds, ThresholdsError, check,
@@ -60,6 +64,10 @@ pub struct LeaderboardConfig {
     /// from `learners`, and their scenario and preset must be part of the run. Default
     /// none.
     pub external: Vec<EpisodeLog>,
+    /// Compute the stratified-bootstrap 95 % intervals (per segment and over all cells;
+    /// [`crate::stats`]). Off, the intervals are NaN (null in JSON) and the IQMs and the
+    /// probability of improvement remain. Default on.
+    pub statistics: bool,
 }
 
 impl Default for LeaderboardConfig {
@@ -78,6 +86,7 @@ impl Default for LeaderboardConfig {
             params: ModelParams::default(),
             progress: false,
             external: Vec::new(),
+            statistics: true,
         }
     }
 }
@@ -257,6 +266,14 @@ pub struct Leaderboard {
     pub cells: Vec<Cell>,
     /// The overall ranking.
     pub overall: Vec<OverallRow>,
+    /// Per learner in overall rank order, IQM with 95 % intervals over all cells
+    /// (rliable's aggregation, [`statistics`]).
+    #[serde(default)]
+    pub overall_statistics: Vec<StatisticsRow>,
+    /// Probability of improvement on final error between the top
+    /// [`statistics::IMPROVEMENT_LEARNERS`] learners of the overall ranking.
+    #[serde(default)]
+    pub probability_of_improvement: ImprovementTable,
     /// Per-learner cost.
     pub costs: Vec<LearnerCost>,
     /// Learners whose episodes came from outside the run ([`LeaderboardConfig::external`]),

@@ -5,6 +5,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use super::statistics::profile_scores;
 use super::{Cell, Leaderboard, LeaderboardError};
 use crate::figures;
 use crate::metrics::SegmentSummary;
@@ -26,6 +27,21 @@ fn f1(v: f64) -> String {
         "–".into()
     }
 }
+
+/// "IQM [lo, hi]" with one decimal ("–" for what is missing).
+fn iqm_ci(iqm: f64, ci: [f64; 2]) -> String {
+    if ci.iter().all(|v| v.is_finite()) {
+        format!("{} [{}, {}]", f1(iqm), f1(ci[0]), f1(ci[1]))
+    } else {
+        format!("{} [–]", f1(iqm))
+    }
+}
+
+/// File stem of the performance-profile figure.
+pub const PROFILE_STEM: &str = "performance_profile";
+
+/// The τ range of the performance profile, mm.
+pub const PROFILE_TAUS_MM: (f64, f64) = (0.5, 300.0);
 
 impl Leaderboard {
     /// The cells of one (scenario, preset), ranked.
@@ -61,21 +77,26 @@ impl Leaderboard {
         let _ = writeln!(s, "Segments: {segs}.\n");
         let _ = writeln!(
             s,
-            "| rank | learner | throws to ε, median | p90 | success rate | held fraction | final error mm, median | violations | failed throws | update µs |"
+            "| rank | learner | throws to ε, median | p90 | throws to ε, IQM [95 % CI] | success rate | held fraction | final error mm, median | final error mm, IQM [95 % CI] | violations | failed throws | update µs |"
         );
-        let _ = writeln!(s, "|---:|---|---|---|---|---|---|---:|---:|---|");
+        let _ = writeln!(s, "|---:|---|---|---|---|---|---|---|---|---:|---:|---|");
         for c in group {
             let g = &c.segments;
             let _ = writeln!(
                 s,
-                "| {} | `{}` | {} | {} | {} | {} | {} | {} | {} | {} |",
+                "| {} | `{}` | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 c.rank,
                 c.learner,
                 join(g, |x| f1(x.throws_to_epsilon_median)),
                 join(g, |x| f1(x.throws_to_epsilon_p90)),
+                join(g, |x| iqm_ci(
+                    x.throws_to_epsilon_iqm,
+                    x.throws_to_epsilon_ci95
+                )),
                 join(g, |x| format!("{:.2}", x.success_rate)),
                 join(g, |x| format!("{:.2}", x.held_fraction_median)),
                 join(g, |x| f1(x.final_error_mm_median)),
+                join(g, |x| iqm_ci(x.final_error_mm_iqm, x.final_error_mm_ci95)),
                 g.iter().map(|x| x.violations).sum::<usize>(),
                 g.iter().map(|x| x.failed_throws).sum::<usize>(),
                 join(g, |x| format!("{:.0}", x.update_micros_median)),
@@ -159,6 +180,7 @@ impl Leaderboard {
             );
         }
         let _ = writeln!(s);
+        self.markdown_statistics(&mut s);
         for sc in &self.scenarios {
             for p in &self.presets {
                 let _ = writeln!(s, "## {sc} / {p}\n");
@@ -186,6 +208,72 @@ impl Leaderboard {
             );
         }
         s
+    }
+
+    /// The tables over all cells (rliable) and of the probability of improvement, with
+    /// the performance profile.
+    fn markdown_statistics(&self, s: &mut String) {
+        let _ = writeln!(
+            s,
+            "## Over all cells (rliable)\n\n\
+             Interquartile mean over every (scenario, preset, segment) cell and seed pooled \
+             (rliable's `aggregate_iqm` of the seeds × cells matrix, scores not normalised: \
+             mm and throws in every cell; lower is better), with a 95 % percentile \
+             stratified-bootstrap interval ({} resamples of the seeds within each cell, \
+             seeded: deterministic). The cell tables above give the same per segment over \
+             its seeds.\n",
+            crate::stats::BOOTSTRAP_RESAMPLES
+        );
+        let _ = writeln!(
+            s,
+            "| learner | cells | scores | final error mm, IQM [95 % CI] | throws to ε, IQM [95 % CI] |"
+        );
+        let _ = writeln!(s, "|---|---:|---:|---|---|");
+        for r in &self.overall_statistics {
+            let _ = writeln!(
+                s,
+                "| `{}` | {} | {} | {} | {} |",
+                r.learner,
+                r.tasks,
+                r.runs,
+                iqm_ci(r.final_error_mm_iqm, r.final_error_mm_ci95),
+                iqm_ci(r.throws_to_epsilon_iqm, r.throws_to_epsilon_ci95)
+            );
+        }
+        let t = &self.probability_of_improvement;
+        if !t.learners.is_empty() {
+            let _ = writeln!(
+                s,
+                "\n### Probability of improvement (final error)\n\n\
+                 P(row has a smaller final error than column) on a random seed, averaged \
+                 over the cells both have (rliable's `probability_of_improvement` on the \
+                 negated errors; ties count ½), for the top {} learners of the overall \
+                 ranking.\n",
+                t.learners.len()
+            );
+            let _ = writeln!(
+                s,
+                "| P(row < column) | {} |",
+                t.learners
+                    .iter()
+                    .map(|l| format!("`{l}`"))
+                    .collect::<Vec<_>>()
+                    .join(" | ")
+            );
+            let _ = writeln!(s, "|---|{}", "---:|".repeat(t.learners.len()));
+            for (l, row) in t.learners.iter().zip(&t.probability) {
+                let cells: Vec<String> = row.iter().map(|p| format!("{p:.2}")).collect();
+                let _ = writeln!(s, "| `{l}` | {} |", cells.join(" | "));
+            }
+        }
+        let _ = writeln!(
+            s,
+            "\n### Performance profile\n\n\
+             Share of episode segments (all cells and seeds) whose final error is ≤ τ, τ \
+             from {} to {} mm on a log axis; a segment without a final error never counts. \
+             \n\n![performance profile](figures/{PROFILE_STEM}.svg)\n",
+            PROFILE_TAUS_MM.0, PROFILE_TAUS_MM.1
+        );
     }
 
     /// One CSV row per (learner, scenario, preset, segment).
@@ -220,9 +308,11 @@ impl Leaderboard {
         s
     }
 
-    /// The figures: (file stem, SVG) per (scenario, preset).
+    /// The figures: (file stem, SVG) per (scenario, preset), then the performance profile
+    /// (when the board has its per-seed scores, that is, from a run).
     pub fn figures(&self) -> Result<Vec<(String, String)>, figures::FigureError> {
-        self.curves
+        let mut out: Vec<(String, String)> = self
+            .curves
             .iter()
             .map(|((sc, p), curves)| {
                 let title = format!(
@@ -231,7 +321,24 @@ impl Leaderboard {
                 );
                 Ok((figure_stem(sc, p), figures::learner_curves(curves, &title)?))
             })
-            .collect()
+            .collect::<Result<_, figures::FigureError>>()?;
+        let scores: Vec<(String, Vec<f64>)> = self
+            .overall
+            .iter()
+            .map(|r| (r.learner.clone(), profile_scores(&self.cells, &r.learner)))
+            .filter(|(_, v)| !v.is_empty())
+            .collect();
+        if !scores.is_empty() {
+            let title = format!(
+                "Performance profile: final error over all cells, {} seeds",
+                self.seeds
+            );
+            out.push((
+                PROFILE_STEM.to_owned(),
+                figures::performance_profile(&scores, PROFILE_TAUS_MM, &title)?,
+            ));
+        }
+        Ok(out)
     }
 
     /// Writes leaderboard.md, leaderboard.json, leaderboard.csv and figures/*.svg into `dir`.

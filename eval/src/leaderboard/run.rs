@@ -10,9 +10,10 @@ use rayon::prelude::*;
 use throwlab_agents::learners::build_learner;
 
 use super::rank::{cell_scores, overall_rows, rank_cells};
+use super::statistics::{IMPROVEMENT_LEARNERS, improvement_table, statistics_rows};
 use super::{Cell, CurveSet, Leaderboard, LeaderboardConfig, LeaderboardError, LearnerCost};
 use crate::figures::SeedCurves;
-use crate::metrics::{EPSILON, episode_metrics, median, summarize};
+use crate::metrics::{EPSILON, episode_metrics, median, summarize_with};
 use crate::record::EpisodeLog;
 use crate::runner::Runner;
 use crate::scenario::Scenario;
@@ -116,16 +117,36 @@ pub fn run(config: &LeaderboardConfig) -> Result<Leaderboard, LeaderboardError> 
         })
         .collect();
     let mut costs = Vec::new();
+    // The cells of the run's learners, in parallel (the bootstrap is their main cost) and
+    // in job order.
+    let chunk = |li: usize, si: usize| {
+        let start = (li * ns + si) * seeds;
+        &results[start..start + seeds]
+    };
+    let mut own_cells: Vec<Option<Cell>> = (0..config.learners.len() * ns)
+        .into_par_iter()
+        .map(|i| {
+            let (li, si) = (i / ns, i % ns);
+            let logs: Vec<&EpisodeLog> = chunk(li, si).iter().map(|(l, _)| l).collect();
+            let secs: f64 = chunk(li, si).iter().map(|(_, s)| s).sum();
+            Some(cell_of(
+                &config.learners[li],
+                &scenarios[si],
+                &logs,
+                secs,
+                config.statistics,
+            ))
+        })
+        .collect();
     for (li, name) in config.learners.iter().enumerate() {
         let mut episodes: Vec<&EpisodeLog> = Vec::new();
         let mut total = 0.0;
-        for (si, scenario) in scenarios.iter().enumerate() {
-            let start = (li * ns + si) * seeds;
-            let chunk = &results[start..start + seeds];
+        for (si, _) in scenarios.iter().enumerate() {
+            let chunk = chunk(li, si);
             let logs: Vec<&EpisodeLog> = chunk.iter().map(|(l, _)| l).collect();
             let secs: f64 = chunk.iter().map(|(_, s)| s).sum();
             total += secs;
-            cells.push(cell_of(name, scenario, &logs, secs));
+            cells.extend(own_cells[li * ns + si].take());
             curves[si].1.push((name.clone(), error_curves(&logs)));
             episodes.extend(logs);
         }
@@ -146,7 +167,7 @@ pub fn run(config: &LeaderboardConfig) -> Result<Leaderboard, LeaderboardError> 
             if logs.is_empty() {
                 continue;
             }
-            cells.push(cell_of(name, scenario, &logs, 0.0));
+            cells.push(cell_of(name, scenario, &logs, 0.0, config.statistics));
             curves[si].1.push((name.clone(), error_curves(&logs)));
             episodes.extend(logs);
         }
@@ -160,6 +181,10 @@ pub fn run(config: &LeaderboardConfig) -> Result<Leaderboard, LeaderboardError> 
         .cloned()
         .collect();
     let overall = overall_rows(&everyone, &grouped);
+    let ranked: Vec<String> = overall.iter().map(|r| r.learner.clone()).collect();
+    let overall_statistics = statistics_rows(&ranked, &grouped, config.statistics);
+    let top = &ranked[..ranked.len().min(IMPROVEMENT_LEARNERS)];
+    let probability_of_improvement = improvement_table(top, &grouped);
     Ok(Leaderboard {
         seeds: config.seeds,
         learners: config.learners.clone(),
@@ -172,6 +197,8 @@ pub fn run(config: &LeaderboardConfig) -> Result<Leaderboard, LeaderboardError> 
         epsilon: EPSILON,
         cells: grouped,
         overall,
+        overall_statistics,
+        probability_of_improvement,
         costs,
         external_learners,
         wall_seconds: t0.elapsed().as_secs_f64(),
@@ -222,13 +249,20 @@ fn check_external(
     Ok(names)
 }
 
-/// The cell of `name` on `scenario` from its episodes; `seconds` is their wall time.
-fn cell_of(name: &str, scenario: &Scenario, logs: &[&EpisodeLog], seconds: f64) -> Cell {
+/// The cell of `name` on `scenario` from its episodes; `seconds` is their wall time;
+/// `intervals`: with the bootstrap intervals.
+fn cell_of(
+    name: &str,
+    scenario: &Scenario,
+    logs: &[&EpisodeLog],
+    seconds: f64,
+    intervals: bool,
+) -> Cell {
     let per_seed: Vec<_> = logs
         .iter()
         .map(|l| episode_metrics(scenario, l, EPSILON))
         .collect();
-    let segments = summarize(&per_seed);
+    let segments = summarize_with(&per_seed, intervals);
     let (score_throws_to_epsilon, score_final_error_mm) = cell_scores(&segments);
     Cell {
         learner: name.to_owned(),
@@ -307,7 +341,7 @@ mod tests {
         assert_eq!(a.cells[0].rank, 1);
         assert!(a.to_markdown().contains("| 1 | `newton-ilc` |"));
         assert_eq!(a.to_csv().lines().count(), 1 + 2 * 2);
-        assert_eq!(a.figures().expect("figures").len(), 1);
+        assert_eq!(a.figures().expect("figures").len(), 2); // errors, profile
     }
 
     #[test]

@@ -485,14 +485,20 @@ mod tests {
             seeds: 8,
             throws_to_epsilon_median: throws_to_epsilon,
             throws_to_epsilon_p90: throws_to_epsilon + 2.0,
+            throws_to_epsilon_iqm: throws_to_epsilon,
+            throws_to_epsilon_ci95: [throws_to_epsilon; 2],
             success_rate: 1.0,
             held_fraction_median: 0.9,
             final_error_mm_median: f64::NAN,
             final_error_mm_p90: f64::NAN,
+            final_error_mm_iqm: f64::NAN,
+            final_error_mm_ci95: [f64::NAN; 2],
             violations,
             saturated_ticks_per_throw: 0.0,
             failed_throws: 0,
             update_micros_median: 1.0,
+            throws_to_epsilon_per_seed: Vec::new(),
+            final_error_mm_per_seed: Vec::new(),
         }
     }
 
