@@ -10,6 +10,7 @@
 //! arrays that the caller allocated once.
 
 mod learners;
+mod stats;
 
 use numpy::ndarray::Array3;
 use numpy::{
@@ -784,5 +785,9 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(learners::learner_names, m)?)?;
     m.add_function(wrap_pyfunction!(learners::scenario_names, m)?)?;
     m.add_function(wrap_pyfunction!(learners::run_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(stats::iqm_interval, m)?)?;
+    m.add_function(wrap_pyfunction!(stats::probability_of_improvement, m)?)?;
+    m.add_function(wrap_pyfunction!(stats::performance_profile, m)?)?;
+    m.add("BOOTSTRAP_RESAMPLES", throwlab_eval::stats::BOOTSTRAP_RESAMPLES)?;
     Ok(())
 }

@@ -25,12 +25,17 @@ __all__ = [
     "learner_names",
     "scenario_names",
     "run_scenario",
+    "iqm_interval",
+    "probability_of_improvement",
+    "performance_profile",
+    "BOOTSTRAP_RESAMPLES",
 ]
 
 OBS_DIM: int
 ACTION_DIM: int
 NO_MEASUREMENT_REWARD: float
 EPSILON: float
+BOOTSTRAP_RESAMPLES: int
 STANDARD_GOAL_REGION: tuple[tuple[float, float], tuple[float, float]]
 
 class ThrowlabError(Exception):
@@ -114,6 +119,13 @@ def run_scenario(
     seeds: list[int] = ...,
     epsilon: float = ...,
 ) -> list[dict[str, Any]]: ...
+def iqm_interval(
+    strata: list[list[float]], label: str = "", resamples: int = ...
+) -> tuple[float, float, float]: ...
+def probability_of_improvement(
+    x: list[list[float]], y: list[list[float]], lower_is_better: bool = True
+) -> float: ...
+def performance_profile(values: list[float], taus: list[float]) -> list[float]: ...
 @final
 class Learner:
     def __new__(cls, name: str, config_toml: str | None = None) -> Learner: ...

@@ -523,6 +523,8 @@ mod tests {
                 episode_millis: 0.0,
             }],
             overall: Vec::new(),
+            overall_statistics: Vec::new(),
+            probability_of_improvement: Default::default(),
             costs: Vec::new(),
             external_learners: Vec::new(),
             wall_seconds: 0.0,
