@@ -788,6 +788,9 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(stats::iqm_interval, m)?)?;
     m.add_function(wrap_pyfunction!(stats::probability_of_improvement, m)?)?;
     m.add_function(wrap_pyfunction!(stats::performance_profile, m)?)?;
-    m.add("BOOTSTRAP_RESAMPLES", throwlab_eval::stats::BOOTSTRAP_RESAMPLES)?;
+    m.add(
+        "BOOTSTRAP_RESAMPLES",
+        throwlab_eval::stats::BOOTSTRAP_RESAMPLES,
+    )?;
     Ok(())
 }

@@ -33,7 +33,11 @@ pub fn iqm_interval(
 /// the runs of task k); with `lower_is_better` a smaller score is the better one.
 #[pyfunction]
 #[pyo3(signature = (x, y, lower_is_better=true))]
-pub fn probability_of_improvement(x: Vec<Vec<f64>>, y: Vec<Vec<f64>>, lower_is_better: bool) -> f64 {
+pub fn probability_of_improvement(
+    x: Vec<Vec<f64>>,
+    y: Vec<Vec<f64>>,
+    lower_is_better: bool,
+) -> f64 {
     let better = if lower_is_better {
         Better::Lower
     } else {

@@ -24,6 +24,8 @@
 //!   ([`seed_of`]): the same episodes give the same interval bit for bit, on any thread
 //!   count. A resample allocates nothing: it counts draws per sorted score in one reused
 //!   buffer, and the trimmed mean is one pass over those counts (no sort per resample).
+//!   A draw among m runs is `(32 random bits · m) >> 32` (Lemire's multiply-shift without
+//!   rejection: each run's probability is off by less than m / 2³², 10⁻⁸ for 32 seeds).
 //! * **Probability of improvement** ([`probability_of_improvement`]): rliable's average
 //!   over tasks of the Mann–Whitney U statistic over `n·m`, ties counting ½. rliable reads
 //!   "improvement" as the larger score; for errors and throws to ε smaller is better, so
@@ -31,10 +33,8 @@
 //! * **Performance profile** ([`performance_profile`]): the share of scores ≤ τ (for
 //!   errors; rliable's score distribution is the share > τ of higher-is-better scores).
 
-use rand::{Rng, SeedableRng};
+use rand::{RngCore, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
-
-use crate::metrics::quantile;
 
 /// Resamples of every bootstrap interval.
 pub const BOOTSTRAP_RESAMPLES: usize = 2000;
@@ -125,40 +125,51 @@ pub fn iqm_ci_with(strata: &[&[f64]], seed: u64, resamples: usize) -> [f64; 2] {
     let mut counts = vec![0u32; n];
     let cut = n / 4;
     let (lo, hi) = (cut, n - cut);
-    let estimates: Vec<f64> = (0..resamples)
+    let mut estimates: Vec<f64> = (0..resamples)
         .map(|_| {
             counts.fill(0);
             for p in &positions {
-                let m = p.len() as u32;
-                for _ in 0..m {
-                    counts[p[rng.random_range(0..m) as usize] as usize] += 1;
+                let m = p.len() as u64;
+                let mut draw = |bits: u64| counts[p[((bits * m) >> 32) as usize] as usize] += 1;
+                // Two draws from each 64 random bits.
+                for _ in 0..m / 2 {
+                    let r = rng.next_u64();
+                    draw(r & 0xffff_ffff);
+                    draw(r >> 32);
+                }
+                if m % 2 == 1 {
+                    draw(rng.next_u64() >> 32);
                 }
             }
             trimmed_mean_of_counts(&sorted, &counts, lo, hi)
         })
         .collect();
+    estimates.sort_by(f64::total_cmp);
     let tail = (1.0 - CONFIDENCE) / 2.0;
-    [quantile(&estimates, tail), quantile(&estimates, 1.0 - tail)]
+    [
+        sorted_quantile(&estimates, tail),
+        sorted_quantile(&estimates, 1.0 - tail),
+    ]
+}
+
+/// Linear-interpolation quantile of ascending `v` (numpy's default `percentile`).
+fn sorted_quantile(v: &[f64], q: f64) -> f64 {
+    let pos = q * (v.len() - 1) as f64;
+    let (lo, hi) = (pos.floor() as usize, pos.ceil() as usize);
+    v[lo] + (v[hi] - v[lo]) * (pos - lo as f64)
 }
 
 /// The mean of the ranks `lo..hi` of the multiset that holds `counts[i]` copies of
 /// `sorted[i]` (`sorted` ascending).
 fn trimmed_mean_of_counts(sorted: &[f64], counts: &[u32], lo: usize, hi: usize) -> f64 {
+    // Branch-free: each score adds its copies that fall in ranks lo..hi.
     let mut rank = 0usize;
     let mut sum = 0.0;
     for (&v, &c) in sorted.iter().zip(counts) {
-        if c == 0 {
-            continue;
-        }
         let end = rank + c as usize;
-        let (a, b) = (rank.max(lo), end.min(hi));
-        if b > a {
-            sum += v * (b - a) as f64;
-        }
+        let kept = end.min(hi).saturating_sub(rank.max(lo));
+        sum += v * kept as f64;
         rank = end;
-        if rank >= hi {
-            break;
-        }
     }
     sum / (hi - lo) as f64
 }
@@ -248,7 +259,9 @@ mod tests {
 
     fn sample(n: usize, seed: u64) -> Vec<f64> {
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
-        (0..n).map(|_| rng.random::<f64>() * 10.0).collect()
+        (0..n)
+            .map(|_| (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64 * 10.0)
+            .collect()
     }
 
     #[test]
