@@ -144,21 +144,21 @@ pub struct SegmentSummary {
     pub final_error_mm_per_seed: Vec<f64>,
 }
 
-fn nan() -> f64 {
+pub(crate) fn nan() -> f64 {
     f64::NAN
 }
 
-fn nan2() -> [f64; 2] {
+pub(crate) fn nan2() -> [f64; 2] {
     [f64::NAN; 2]
 }
 
 /// A number that JSON may hold as null (how serde_json writes NaN).
-fn f64_or_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+pub(crate) fn f64_or_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
 /// A pair of numbers, each of which (or the whole) may be null.
-fn pair_or_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[f64; 2], D::Error> {
+pub(crate) fn pair_or_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[f64; 2], D::Error> {
     let p = Option::<[Option<f64>; 2]>::deserialize(d)?.unwrap_or([None; 2]);
     Ok(p.map(|v| v.unwrap_or(f64::NAN)))
 }

@@ -270,7 +270,7 @@ impl Leaderboard {
             s,
             "\n### Performance profile\n\n\
              Share of episode segments (all cells and seeds) whose final error is ≤ τ, τ \
-             from {} to {} mm on a log axis; a segment without a final error never counts. \
+             from {} to {} mm on a log axis; a segment without a final error never counts.\
              \n\n![performance profile](figures/{PROFILE_STEM}.svg)\n",
             PROFILE_TAUS_MM.0, PROFILE_TAUS_MM.1
         );

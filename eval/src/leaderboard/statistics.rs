@@ -30,13 +30,29 @@ pub struct StatisticsRow {
     /// Scores: tasks × seeds.
     pub runs: usize,
     /// IQM of final error over all cells and seeds, mm.
+    #[serde(
+        default = "crate::metrics::nan",
+        deserialize_with = "crate::metrics::f64_or_null"
+    )]
     pub final_error_mm_iqm: f64,
     /// Its 95 % stratified-bootstrap interval [lo, hi], mm (NaN, null in JSON, with the
     /// statistics off).
+    #[serde(
+        default = "crate::metrics::nan2",
+        deserialize_with = "crate::metrics::pair_or_null"
+    )]
     pub final_error_mm_ci95: [f64; 2],
     /// IQM of throws to ε over all cells and seeds.
+    #[serde(
+        default = "crate::metrics::nan",
+        deserialize_with = "crate::metrics::f64_or_null"
+    )]
     pub throws_to_epsilon_iqm: f64,
     /// Its 95 % stratified-bootstrap interval [lo, hi].
+    #[serde(
+        default = "crate::metrics::nan2",
+        deserialize_with = "crate::metrics::pair_or_null"
+    )]
     pub throws_to_epsilon_ci95: [f64; 2],
 }
 
@@ -161,4 +177,85 @@ pub fn profile_scores(cells: &[Cell], learner: &str) -> Vec<f64> {
                 .chain(std::iter::repeat_n(f64::INFINITY, missing))
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use throwlab_env::NoisePreset;
+
+    use crate::leaderboard::{LeaderboardConfig, run};
+    use crate::scenario::ScenarioKind;
+
+    fn small(statistics: bool) -> LeaderboardConfig {
+        LeaderboardConfig {
+            learners: vec!["model-inverse".into(), "newton-ilc".into()],
+            scenarios: vec![ScenarioKind::Paper],
+            presets: vec![NoisePreset::Paper],
+            seeds: 4,
+            statistics,
+            ..LeaderboardConfig::default()
+        }
+    }
+
+    #[test]
+    fn json_carries_the_statistics_deterministically_on_any_thread_count() {
+        let a = run(&small(true)).expect("run");
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let b = one.install(|| run(&small(true))).expect("run");
+        let json = serde_json::to_value(&a).unwrap();
+        let seg = &json["cells"][0]["segments"][0];
+        for key in [
+            "throws_to_epsilon_median",
+            "throws_to_epsilon_iqm",
+            "throws_to_epsilon_ci95",
+            "final_error_mm_median",
+            "final_error_mm_iqm",
+            "final_error_mm_ci95",
+        ] {
+            assert!(!seg[key].is_null(), "{key}: {seg}");
+        }
+        assert_eq!(seg["final_error_mm_ci95"].as_array().unwrap().len(), 2);
+        for (x, y) in a.cells.iter().zip(&b.cells) {
+            for (s, t) in x.segments.iter().zip(&y.segments) {
+                assert_eq!(s.final_error_mm_ci95, t.final_error_mm_ci95);
+                assert_eq!(s.throws_to_epsilon_ci95, t.throws_to_epsilon_ci95);
+                let [lo, hi] = s.final_error_mm_ci95;
+                assert!(
+                    lo <= s.final_error_mm_iqm && s.final_error_mm_iqm <= hi,
+                    "{s:?}"
+                );
+            }
+        }
+        assert_eq!(a.overall_statistics, b.overall_statistics);
+        assert_eq!(a.overall_statistics.len(), 2);
+        assert_eq!(a.overall_statistics[0].learner, a.overall[0].learner);
+        let p = &a.probability_of_improvement;
+        assert_eq!(p.learners.len(), 2);
+        assert_eq!(p.probability[0][0], 0.5);
+        assert!((p.probability[0][1] + p.probability[1][0] - 1.0).abs() < 1e-12);
+        let md = a.to_markdown();
+        assert!(md.contains("Over all cells (rliable)") && md.contains("P(row < column)"));
+        assert!(md.contains("figures/performance_profile.svg"));
+        // Read back from JSON: the same statistics.
+        let back: crate::leaderboard::Leaderboard =
+            serde_json::from_str(&serde_json::to_string(&a).unwrap()).unwrap();
+        assert_eq!(
+            back.cells[0].segments[0].final_error_mm_ci95,
+            a.cells[0].segments[0].final_error_mm_ci95
+        );
+        // Off: the intervals are null, the rest is unchanged.
+        let off = run(&small(false)).expect("run");
+        let seg = &serde_json::to_value(&off).unwrap()["cells"][0]["segments"][0];
+        assert!(seg["final_error_mm_ci95"][0].is_null());
+        assert_eq!(
+            off.cells[0].segments[0].final_error_mm_median,
+            a.cells[0].segments[0].final_error_mm_median
+        );
+        let back: crate::leaderboard::Leaderboard =
+            serde_json::from_str(&serde_json::to_string(&off).unwrap()).unwrap();
+        assert!(back.cells[0].segments[0].final_error_mm_ci95[0].is_nan());
+    }
 }
