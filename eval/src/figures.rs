@@ -50,6 +50,20 @@ fn linear_chart<'a, 'b>(
     Ok(chart)
 }
 
+/// The series legend of a chart at `position`, on a light box.
+fn legend<'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, SVGBackend<'a>, CT>,
+    position: SeriesLabelPosition,
+) -> Result<(), FigureError> {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(fe)
+}
+
 /// Colours of successive series.
 pub const PALETTE: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
@@ -415,13 +429,7 @@ pub fn learner_curves(curves: &[(String, SeedCurves)], title: &str) -> Result<St
                 RED,
             ))
             .map_err(fe)?;
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(fe)?;
+        legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         root.present().map_err(fe)?;
     }
     Ok(out)
@@ -473,13 +481,7 @@ pub fn performance_profile(
                 RED,
             ))
             .map_err(fe)?;
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerRight)
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(fe)?;
+        legend(&mut chart, SeriesLabelPosition::LowerRight)?;
         root.present().map_err(fe)?;
     }
     Ok(out)
