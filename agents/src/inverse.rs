@@ -10,7 +10,7 @@
 //! sense on scaled parameters]. The weights default to the paper's
 //! `wx = wy = 1, wT = 0.01, Wu = diag(0.1, 0.1, 0.1, 0.1)` [paper, §IV-A].
 //!
-//! **Scaling** [ours]: the SQP works on `ũ = u / s` (all O(1)); the objective value it
+//! **Scaling** \[ours\]: the SQP works on `ũ = u / s` (all O(1)); the objective value it
 //! reports is still eq. 19, unscaled. The objective is given both as a function and as
 //! least-squares residuals (`J = ½‖r‖²`, `r = (√(2wx)(x̂−x_m), √(2wy)(ŷ−y_m), √(2wT)β/α,
 //! √(2Wuᵢ)Δũᵢ)`), so Gauss–Newton mode works too. The default is plain Gauss–Newton
@@ -22,11 +22,11 @@
 //! the scale of their units (rad/s³ rows by 4000, rad/s² rows by τmax/I, the time row by
 //! 0.2 s); h_T stays in m/s².
 //!
-//! **Strict inequalities** [ours]: `α < 0, β > 0, −π/2 < θs < 0, t_t > 0` become `α ≤ −1`,
+//! **Strict inequalities** \[ours\]: `α < 0, β > 0, −π/2 < θs < 0, t_t > 0` become `α ≤ −1`,
 //! `β ≥ 1`, `−π/2 + 10⁻³ ≤ θs ≤ −10⁻³`, `t_t ≥ 10⁻³` ([`ActuatorMargins`] defaults), and we
 //! add `t_t ≤ −2β/α` (as `α t_t + 2β ≥ 0`).
 //!
-//! **First root** [ours]: after a solve, `t_t` must be the first root of `h_T` on
+//! **First root** \[ours\]: after a solve, `t_t` must be the first root of `h_T` on
 //! `(0, t_t]` ([`ModelParams::first_release_time`] within 10⁻⁷ s); otherwise the object
 //! would leave the arm earlier than the model assumes. The result is flagged in
 //! [`InverseSolution::first_root_ok`], and the multi-start prefers runs that pass.
@@ -90,7 +90,7 @@ impl Default for Weights {
     }
 }
 
-/// The scale `s = (4000 rad/s³, τmax/I, π/2 rad, 0.2 s)` of Δũ [ours].
+/// The scale `s = (4000 rad/s³, τmax/I, π/2 rad, 0.2 s)` of Δũ \[ours\].
 pub fn u_scale(p: &ModelParams) -> [f64; 4] {
     [4000.0, p.beta_max(), FRAC_PI_2, 0.2]
 }
@@ -368,7 +368,7 @@ impl NlpProblem for InverseProblem {
     }
 }
 
-/// The deterministic grid of cold-start commands `(α, β, θs)` [ours]; `t_t` of each is its
+/// The deterministic grid of cold-start commands `(α, β, θs)` \[ours\]; `t_t` of each is its
 /// first release time. All lie inside the actuator region with limits.
 pub const COLD_START_GRID: [[f64; 3]; 6] = [
     [-2400.0, 184.0, -0.1],

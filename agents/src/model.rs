@@ -11,7 +11,7 @@
 //!   `y_m = l sin θt + v cos θt · ta − g ta²/2`.
 //! * [`throwing_condition`] is `h_T(u)` [eq. 10] per unit mass (m/s²).
 //! * [`actuator_rows`] is the actuator region `h_M(u) ≤ 0` [eq. 4, 5, 12, 14, 15] plus our
-//!   rows `t_min ≤ t_t ≤ −2β/α` [ours].
+//!   rows `t_min ≤ t_t ≤ −2β/α` \[ours\].
 //!
 //! All model functions are generic over [`num_dual::DualNum`] so that gradients, Jacobians
 //! and Hessians come from automatic differentiation (`f64` itself is a `DualNum`).
@@ -65,7 +65,7 @@ impl Default for ModelParams {
     }
 }
 
-/// Margins that turn the strict inequalities of h_M into `≤` rows [ours].
+/// Margins that turn the strict inequalities of h_M into `≤` rows \[ours\].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct ActuatorMargins {
@@ -75,7 +75,7 @@ pub struct ActuatorMargins {
     pub beta_min: f64,
     /// Margin (rad) on −π/2 < θs < 0 [eq. 4]: `−π/2 + m ≤ θs ≤ −m`. Default 1e-3.
     pub theta_s_margin: f64,
-    /// Lower bound on the throwing time t_t (s) replacing t_t > 0 [ours]. Default 1e-3.
+    /// Lower bound on the throwing time t_t (s) replacing t_t > 0 \[ours\]. Default 1e-3.
     pub t_min: f64,
 }
 
@@ -218,7 +218,7 @@ impl ModelParams {
     }
 }
 
-/// Most halvings of [`ModelParams::first_release_time`]'s bisection [ours]: 200 take a
+/// Most halvings of [`ModelParams::first_release_time`]'s bisection \[ours\]: 200 take a
 /// bracket of up to 1e48 s down to 1e-12 s; a search in a wider bracket stops at the cap
 /// (or earlier, at adjacent floats) instead of looping.
 pub const MAX_BISECTIONS: u32 = 200;
@@ -281,14 +281,14 @@ pub fn throwing_condition<D: DualNum<Primitive = f64>>(p: &ModelParams, u: &[D; 
 ///
 /// | row | expression | source |
 /// |---|---|---|
-/// | 0 | `α − α_max` (rad/s³) | α < 0 [eq. 5], margin [ours] |
-/// | 1 | `β_min − β` (rad/s²) | β > 0 [eq. 6, 12], margin [ours] |
+/// | 0 | `α − α_max` (rad/s³) | α < 0 [eq. 5], margin \[ours\] |
+/// | 1 | `β_min − β` (rad/s²) | β > 0 [eq. 6, 12], margin \[ours\] |
 /// | 2 | `β − τmax/I` (rad/s²) | [eq. 12], only with limits |
 /// | 3 | `α + τmax β/(2 θ̇max I)` (rad/s³) | [eq. 14], only with limits |
 /// | 4 | `θs + m` (rad) | θs < 0 [eq. 4] |
 /// | 5 | `−π/2 + m − θs` (rad) | θs > −π/2 [eq. 4] |
-/// | 6 | `t_min − t_t` (s) | t_t > 0 [ours] |
-/// | 7 | `−(α t_t + 2β)` (rad/s²) | t_t ≤ −2β/α for α < 0 [ours] |
+/// | 6 | `t_min − t_t` (s) | t_t > 0 \[ours\] |
+/// | 7 | `−(α t_t + 2β)` (rad/s²) | t_t ≤ −2β/α for α < 0 \[ours\] |
 ///
 /// Without the actuator limits (the ablation of paper Fig. 13–14) rows 2 and 3 are dropped
 /// and the remaining rows keep their order. `out` must have

@@ -23,7 +23,7 @@
 
 use crate::config::SimConfig;
 
-/// Speed v_s below which the Coulomb friction τ_c·sign(θ̇) is smoothed, rad/s [ours].
+/// Speed v_s below which the Coulomb friction τ_c·sign(θ̇) is smoothed, rad/s \[ours\].
 ///
 /// An exact sign(θ̇) makes the arm chatter about θ̇ = 0 at the start of every throw, and
 /// the chatter depends on the step size; a linear ramp has a kink that drops RK4 to first
@@ -58,7 +58,7 @@ pub fn smoothed_sign(v: f64) -> f64 {
     }
 }
 
-/// The motor's current loop [ours]: the delivered torque lags the held command by a
+/// The motor's current loop \[ours\]: the delivered torque lags the held command by a
 /// first-order lag of time constant T_lag (`MotorConfig::torque_lag`). The lag is linear,
 /// so it is integrated exactly: over a substep of length h the decay factors e^(−h/(2T))
 /// and e^(−h/T) at the RK4 stage times are computed once, when the simulator is built.

@@ -5,7 +5,7 @@
 //! The raw command u_cmd = (α, β, θs) ([`ArmCommand`]), or a normalised action a ∈ [−1, 1]³
 //! mapped affinely onto the physical box [`ActionBox`] (for RL):
 //!
-//! | index | field | physical range (default box) [ours] | unit |
+//! | index | field | physical range (default box) \[ours\] | unit |
 //! |---|---|---|---|
 //! | 0 | α, jerk | [−8000, −400] | rad/s³ |
 //! | 1 | β, initial acceleration | [20, 400] | rad/s² |
@@ -43,7 +43,7 @@
 //!
 //! Truncated after `max_throws` throws (default 32). The task is continuing, so
 //! `terminated` is false, unless `terminate_on_success` is set: then a throw with
-//! ‖e‖ ≤ `success_tolerance` (ε = 5 mm [paper]) terminates.
+//! ‖e‖ ≤ `success_tolerance` (ε = 5 mm \[paper\]) terminates.
 //!
 //! ## Arguments
 //!
@@ -73,22 +73,22 @@ pub const ACTION_DIM: usize = 3;
 pub type Observation = [f64; OBS_DIM];
 /// Reward of a throw without measurement.
 pub const NO_MEASUREMENT_REWARD: f64 = -1.0;
-/// Most throws of an episode, [`EnvConfig::max_throws`] [ours].
+/// Most throws of an episode, [`EnvConfig::max_throws`] \[ours\].
 pub const MAX_THROWS: u32 = 1_000_000;
-/// Largest |α| of an [`ActionBox`], rad/s³ [ours]: 12× the default box's −8000.
+/// Largest |α| of an [`ActionBox`], rad/s³ \[ours\]: 12× the default box's −8000.
 pub const ACTION_BOX_MAX_ALPHA: f64 = 1e5;
-/// Largest β of an [`ActionBox`], rad/s² [ours]: 25× the default box's 400.
+/// Largest β of an [`ActionBox`], rad/s² \[ours\]: 25× the default box's 400.
 pub const ACTION_BOX_MAX_BETA: f64 = 1e4;
 
-/// The physical box a normalised action maps onto, affinely per component [ours].
+/// The physical box a normalised action maps onto, affinely per component \[ours\].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ActionBox {
     /// α range [min, max], rad/s³, inside α < 0. Default [−8000, −400].
-    /// Bounds [ours]: inside [−1e5, 0) ([`ACTION_BOX_MAX_ALPHA`]).
+    /// Bounds \[ours\]: inside [−1e5, 0) ([`ACTION_BOX_MAX_ALPHA`]).
     pub alpha: [f64; 2],
     /// β range [min, max], rad/s², inside β > 0. Default [20, 400].
-    /// Bounds [ours]: inside (0, 1e4] ([`ACTION_BOX_MAX_BETA`]).
+    /// Bounds \[ours\]: inside (0, 1e4] ([`ACTION_BOX_MAX_BETA`]).
     pub beta: [f64; 2],
     /// θs range [min, max], rad, inside (−π/2, 0). Default [−1.5, −0.02].
     pub theta_s: [f64; 2],
@@ -200,13 +200,13 @@ pub struct EnvConfig {
     pub sim: SimConfig,
     /// Goals per throw. Default: the paper's switch.
     pub goals: GoalSchedule,
-    /// Throws per episode (truncation). Default [`PAPER_THROWS`] = 32 [paper].
-    /// Bounds [ours]: [1, [`MAX_THROWS`] = 10⁶].
+    /// Throws per episode (truncation). Default [`PAPER_THROWS`] = 32 \[paper\].
+    /// Bounds \[ours\]: [1, [`MAX_THROWS`] = 10⁶].
     pub max_throws: u32,
     /// End the episode on the first throw with ‖e‖ ≤ `success_tolerance`. Default false.
     pub terminate_on_success: bool,
-    /// Goal tolerance ε, m. Default [`GOAL_TOLERANCE`] = 0.005 [paper].
-    /// Bounds [ours]: (0, 1] m.
+    /// Goal tolerance ε, m. Default [`GOAL_TOLERANCE`] = 0.005 \[paper\].
+    /// Bounds \[ours\]: (0, 1] m.
     pub success_tolerance: f64,
     /// Box of the normalised action.
     pub action_box: ActionBox,

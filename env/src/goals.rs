@@ -16,13 +16,13 @@ pub const PAPER_THROWS: u32 = 32;
 /// The goal tolerance ε: a throw within it hits the goal, m [paper, Sec. IV-A].
 pub const GOAL_TOLERANCE: f64 = 0.005;
 
-/// Largest |x| and |y| of a goal (and of a random goal region), m [ours]: thirty times the
+/// Largest |x| and |y| of a goal (and of a random goal region), m \[ours\]: thirty times the
 /// arm's reach, far beyond any throw of the robot, small enough that every error and
 /// reward stays finite.
 pub const MAX_GOAL_COORDINATE: f64 = 10.0;
-/// Most goals in a `cycle` or `sequence` schedule [ours].
+/// Most goals in a `cycle` or `sequence` schedule \[ours\].
 pub const MAX_GOALS: usize = 100_000;
-/// Largest `switch_at` and `throws_per_goal` [ours]: the most throws of an episode
+/// Largest `switch_at` and `throws_per_goal` \[ours\]: the most throws of an episode
 /// ([`crate::env::MAX_THROWS`]).
 pub const MAX_GOAL_THROWS: u32 = crate::env::MAX_THROWS;
 
@@ -67,7 +67,7 @@ pub const STANDARD_GOAL_REGION: GoalRegion = GoalRegion {
     y: [0.30, 0.42],
 };
 
-/// An axis-aligned box of goals, m; bounds [ours]: inside |x|, |y| ≤ [`MAX_GOAL_COORDINATE`].
+/// An axis-aligned box of goals, m; bounds \[ours\]: inside |x|, |y| ≤ [`MAX_GOAL_COORDINATE`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GoalRegion {
@@ -77,7 +77,7 @@ pub struct GoalRegion {
     pub y: [f64; 2],
 }
 
-/// Which goal each throw aims at. Bounds [ours]: every goal inside |x|, |y| ≤
+/// Which goal each throw aims at. Bounds \[ours\]: every goal inside |x|, |y| ≤
 /// [`MAX_GOAL_COORDINATE`] = 10 m, lists of at most [`MAX_GOALS`] goals, throw counts in
 /// [1, [`MAX_GOAL_THROWS`]] ([`GoalSchedule::validate`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -19,7 +19,7 @@
 //! | flight with drag and wind, true apex | [`flight`] |
 //! | camera frames and the apex fit | [`camera`] |
 //! | one throw end to end | [`simulator`] |
-//! | step API, episodes, goals | [`env`], [`goals`] |
+//! | step API, episodes, goals | [`env`](mod@env), [`goals`] |
 //! | parallel vector env | [`vector`] |
 //! | SVG and RGB drawings | [`render`] |
 //!

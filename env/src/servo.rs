@@ -12,7 +12,7 @@ use std::f64::consts::TAU;
 use crate::config::{MAX_DELAY_TICKS, MotorConfig, ServoConfig};
 use crate::trajectory::DesiredState;
 
-/// The motor's available torque as a function of speed [ours]: |τ| ≤ τmax, and while
+/// The motor's available torque as a function of speed \[ours\]: |τ| ≤ τmax, and while
 /// motoring (τ·θ̇ > 0) the limit is τmax up to θ̇max, falling linearly to 0 at
 /// `zero_torque_speed_factor`·θ̇max (back-EMF). Braking torque is always available up to τmax.
 #[derive(Debug, Clone, Copy)]

@@ -33,10 +33,10 @@ use crate::report::{ThrowReport, ThrowStatus, ThrowTrace};
 use crate::servo::{MotorEnvelope, PdServo};
 use crate::trajectory::ArmCommand;
 
-/// How long the arm is traced after the command ends (trace only), s [ours].
+/// How long the arm is traced after the command ends (trace only), s \[ours\].
 const TRACE_SETTLE_TIME: f64 = 0.1;
 
-/// Longest interval between two traced points of the object's path, s [ours].
+/// Longest interval between two traced points of the object's path, s \[ours\].
 const TRACE_PATH_INTERVAL: f64 = 0.005;
 
 /// The random conditions of one throw, drawn by [`Simulator::draw_disturbance`].

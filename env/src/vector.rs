@@ -40,11 +40,11 @@ pub struct VecThrowEnv {
     autoreset: bool,
 }
 
-/// Most environments of a [`VecThrowEnv`] [ours]; each holds its own frame buffer
+/// Most environments of a [`VecThrowEnv`] \[ours\]; each holds its own frame buffer
 /// (48 bytes per frame of [`crate::CameraConfig::max_frames`], 14 kB with the default
 /// camera), and all of them together may hold at most [`MAX_TOTAL_FRAMES`] frames.
 pub const MAX_NUM_ENVS: usize = 4096;
-/// Most camera frames of all buffers of a [`VecThrowEnv`] together (about 800 MB) [ours].
+/// Most camera frames of all buffers of a [`VecThrowEnv`] together (about 800 MB) \[ours\].
 pub const MAX_TOTAL_FRAMES: usize = 1 << 24;
 
 impl VecThrowEnv {

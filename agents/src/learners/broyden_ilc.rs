@@ -11,14 +11,14 @@
 //! the step limit and the handling of failed throws and goals are those of `newton-ilc`
 //! ([`super::newton_ilc`]).
 //!
-//! Defaults [ours]: gain 1, `max_step` 0.1, and an update only when ‖Δx‖ ≥ 0.002 (scaled
+//! Defaults \[ours\]: gain 1, `max_step` 0.1, and an update only when ‖Δx‖ ≥ 0.002 (scaled
 //! units): shorter steps move the apex by about the camera and μ noise (~2 mm), and a
 //! secant through noise would wreck J. Deterministic.
 
 use super::newton_ilc::{IlcConfig, IlcLearner, JacobianMode};
 use crate::model::ModelParams;
 
-/// Smallest step that updates the Jacobian (scaled units) [ours].
+/// Smallest step that updates the Jacobian (scaled units) \[ours\].
 pub const BROYDEN_MIN_STEP: f64 = 0.002;
 
 /// The settings of `broyden-ilc`.

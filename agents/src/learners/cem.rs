@@ -7,7 +7,7 @@
 //! with smoothing 0.7: m ← 0.7 m_elite + 0.3 m, σ ← 0.7 σ_elite + 0.3 σ.
 //!
 //! Each sample is one real throw (loss ‖e‖², m²; (0.5 m)² without measurement), projected
-//! onto F. Defaults [ours]: N = 10 per generation (2 elites), m₀ = the `model-inverse`
+//! onto F. Defaults \[ours\]: N = 10 per generation (2 elites), m₀ = the `model-inverse`
 //! command, σ₀ = 0.01 (scaled units), σ kept ≥ 1e-4 (the noise floor injection of the
 //! tutorial, so the search does not freeze on one noisy elite). One state per goal. RNG:
 //! Xoshiro256++ from reset(seed).

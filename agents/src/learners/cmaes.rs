@@ -12,7 +12,7 @@
 //!
 //! In the learner every sample is one real throw (loss ‖e‖², m²; (0.5 m)² without
 //! measurement). Samples outside F are repaired by projection and the repaired point is
-//! what is thrown and what the update sees. Defaults [ours]: mean = the `model-inverse`
+//! what is thrown and what the update sees. Defaults \[ours\]: mean = the `model-inverse`
 //! command, σ₀ = 0.01 (scaled units: 40 rad/s³, 2.4 rad/s², 0.016 rad, about 10–30 mm of
 //! apex), σ kept in [1e-6, 0.2]. One state per goal. RNG: Xoshiro256++ from reset(seed).
 
@@ -197,7 +197,7 @@ impl Cmaes {
     }
 }
 
-/// Initial step size of the learner (scaled units) [ours].
+/// Initial step size of the learner (scaled units) \[ours\].
 pub const SIGMA0: f64 = 0.01;
 
 /// CMA-ES as a one-sample-per-throw ask/tell optimiser.

@@ -1,10 +1,10 @@
-//! Shared machinery of the gradient and policy learners (SPEC §10) [ours]:
+//! Shared machinery of the gradient and policy learners (SPEC §10) \[ours\]:
 //!
 //! * **Scaled command** `z = (α/4000, β/(τmax/I), θs/(π/2))`, the first three entries of
 //!   the scale s of SPEC §9. Every learner but the virtual-goal family works on z.
 //! * **Feasible set** F: the command domain with the margins of
 //!   [`crate::model::ActuatorMargins`] (α ≤ −1, β ≥ 1, −π/2 + 10⁻³ ≤ θs ≤ −10⁻³), a floor
-//!   α ≥ −40 000 rad/s³ [ours], and the actuator rows of h_M: β ≤ τmax/I [eq. 12] and
+//!   α ≥ −40 000 rad/s³ \[ours\], and the actuator rows of h_M: β ≤ τmax/I [eq. 12] and
 //!   α + τmax β/(2 θ̇max I) ≤ 0 [eq. 14]. Every command a learner throws is the Euclidean
 //!   projection (on z) of what it asked for onto F ([`Feasible::project`]), so no learner
 //!   commands a non-finite or out-of-domain action, and none violates h_M: the actuator
@@ -36,7 +36,7 @@ pub fn rng_from_seed(seed: u64, salt: u64) -> Rng {
     Rng::seed_from_u64(seed ^ salt.wrapping_mul(0x9E37_79B9_7F4A_7C15))
 }
 
-/// Loss of a throw without measurement, m² [ours]: (0.5 m)², far above any measured
+/// Loss of a throw without measurement, m² \[ours\]: (0.5 m)², far above any measured
 /// error in the goal region.
 pub const FAILED_LOSS: f64 = 0.25;
 
@@ -50,7 +50,7 @@ pub fn loss_of(outcome: &ThrowOutcome) -> f64 {
     }
 }
 
-/// Lowest α a learner commands, rad/s³ [ours].
+/// Lowest α a learner commands, rad/s³ \[ours\].
 pub const ALPHA_FLOOR: f64 = -40_000.0;
 
 /// The scale of z: (4000 rad/s³, τmax/I, π/2 rad).

@@ -11,7 +11,7 @@
 //!
 //! Loss L = ‖e‖² (m²); a throw without measurement counts as (0.5 m)².
 //!
-//! Defaults [ours]: c = 0.003 and a first step a₀ = 0.15 (a = 0.3 with A = 1, about 10 % of
+//! Defaults \[ours\]: c = 0.003 and a first step a₀ = 0.15 (a = 0.3 with A = 1, about 10 % of
 //! the ~5 gradients of a 32-throw episode), steps clipped to ‖·‖ ≤ 0.05, as for `spsa`.
 //! Start: the `model-inverse` command; one state per goal. Deterministic (no randomness).
 

@@ -19,7 +19,7 @@
 //! 3. ‖Δz‖ ≤ `max_step`; the step is halved (up to 6 times) while the model predicts no
 //!    release for z + Δz.
 //!
-//! Defaults [ours]: step gain k = 1 (a full Newton step), `max_step` = 0.1 (scaled units,
+//! Defaults \[ours\]: step gain k = 1 (a full Newton step), `max_step` = 0.1 (scaled units,
 //! about 400 rad/s³, 24 rad/s², 0.16 rad). A throw without measurement returns to the last
 //! command that was measured (or the prior). Start: the `model-inverse` command of the
 //! goal (the same prior as the model-free learners). Goals: one state per goal, resumed
@@ -40,7 +40,7 @@ pub enum JacobianMode {
     /// The model Jacobian at the prior, refined by Broyden's good update after every
     /// measured throw whose step is at least `min_step` long (`broyden-ilc`).
     Broyden {
-        /// Smallest ‖Δz‖ that updates J (scaled units) [ours].
+        /// Smallest ‖Δz‖ that updates J (scaled units) \[ours\].
         min_step: f64,
     },
 }

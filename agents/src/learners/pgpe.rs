@@ -13,7 +13,7 @@
 //!
 //! with Sehnke's learning rates α_μ = 0.2, α_σ = 0.1.
 //!
-//! Reward r = −‖e‖ (m), −0.5 without measurement. Defaults [ours]: μ₀ = the
+//! Reward r = −‖e‖ (m), −0.5 without measurement. Defaults \[ours\]: μ₀ = the
 //! `model-inverse` command, σ₀ = 0.01 (scaled units), σ kept in [1e-4, 0.2], μ kept in F (projected after each update), baseline
 //! b ← 0.9 b + 0.1 (r₊ + r₋)/2 (starting at the first pair's mean). One state per goal.
 //! RNG: Xoshiro256++ from reset(seed).
@@ -26,9 +26,9 @@ use crate::model::ModelParams;
 /// PGPE settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PgpeConfig {
-    /// Learning rate of μ. Default 0.2 [Sehnke].
+    /// Learning rate of μ. Default 0.2 \[Sehnke\].
     pub lr_mu: f64,
-    /// Learning rate of σ. Default 0.1 [Sehnke].
+    /// Learning rate of σ. Default 0.1 \[Sehnke\].
     pub lr_sigma: f64,
     /// Initial σ. Default 0.01.
     pub sigma0: f64,

@@ -5,14 +5,14 @@
 //! generalised advantage estimation (Schulman et al. 2016). Defaults [paper-of-reference
 //! unless marked ours]: clipped ratio ε = 0.2, GAE λ = 0.95, γ = 0.9 [ours: a throw's
 //! consequences reach only a few throws], Adam lr 3e-4, 4 epochs of minibatches of 256,
-//! value-loss coefficient 0.5, entropy bonus 0 [ours], gradient norm clipped at 0.5,
-//! 64 environments × 16 throws per rollout, 320 updates (327,680 training throws) [ours].
+//! value-loss coefficient 0.5, entropy bonus 0 \[ours\], gradient norm clipped at 0.5,
+//! 64 environments × 16 throws per rollout, 320 updates (327,680 training throws) \[ours\].
 //!
 //! Policy: observation (8, layout of `throwlab_env::env`) → 64 → 64 (tanh) → mean of the
 //! normalised action a ∈ [−1, 1]³, with a state-independent learnable log σ; separate
 //! value MLP of the same shape. Sampled actions are clipped to [−1, 1] for the env; the
 //! stored log-probability is that of the unclipped sample, computed once at rollout time
-//! (the "old" log-probabilities of the ratio). Rewards are scaled by 10 [ours] (‖e‖ is a
+//! (the "old" log-probabilities of the ratio). Rewards are scaled by 10 \[ours\] (‖e‖ is a
 //! few centimetres).
 //!
 //! Truncation is handled as in Gymnasium's NEXT_STEP autoreset: the transition that ends
@@ -41,7 +41,7 @@ pub struct PpoConfig {
     pub clip: f64,
     /// GAE λ. Default 0.95 [Schulman].
     pub gae_lambda: f64,
-    /// Discount γ. Default 0.9 [ours].
+    /// Discount γ. Default 0.9 \[ours\].
     pub gamma: f64,
     /// Adam learning rate. Default 3e-4.
     pub learning_rate: f64,
@@ -51,21 +51,21 @@ pub struct PpoConfig {
     pub minibatch: usize,
     /// Value-loss coefficient. Default 0.5.
     pub value_coef: f64,
-    /// Entropy bonus coefficient. Default 0 [ours].
+    /// Entropy bonus coefficient. Default 0 \[ours\].
     pub entropy_coef: f64,
     /// Gradient norm clip. Default 0.5.
     pub max_grad_norm: f64,
-    /// Parallel environments. Default 64 [ours].
+    /// Parallel environments. Default 64 \[ours\].
     pub num_envs: usize,
-    /// Throws per environment per rollout. Default 16 [ours].
+    /// Throws per environment per rollout. Default 16 \[ours\].
     pub horizon: usize,
-    /// Number of updates. Default 320 [ours].
+    /// Number of updates. Default 320 \[ours\].
     pub updates: usize,
-    /// Throws per training episode. Default 16 [ours].
+    /// Throws per training episode. Default 16 \[ours\].
     pub episode_throws: u32,
     /// Hidden layer width. Default 64.
     pub hidden: i64,
-    /// Reward scale. Default 10 [ours].
+    /// Reward scale. Default 10 \[ours\].
     pub reward_scale: f64,
     /// Noise preset of the training environment. Default `paper`.
     pub preset: NoisePreset,

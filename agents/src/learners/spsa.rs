@@ -33,9 +33,9 @@ pub struct SpsaConfig {
     pub big_a: f64,
     /// Perturbation size c. Default 0.003.
     pub c: f64,
-    /// Exponent of a_k. Default 0.602 [Spall].
+    /// Exponent of a_k. Default 0.602 \[Spall\].
     pub alpha: f64,
-    /// Exponent of c_k. Default 0.101 [Spall].
+    /// Exponent of c_k. Default 0.101 \[Spall\].
     pub gamma: f64,
     /// Largest step. Default 0.05.
     pub max_step: f64,

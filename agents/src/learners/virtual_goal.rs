@@ -10,7 +10,7 @@
 //! * `model-inverse`: k = 0, i.e. it solves eq. 19 for the real goal every throw and never
 //!   learns: the floor set by the model's error.
 //!
-//! Revisited goals [ours]: the learner keeps (x̂, u) per goal it has seen, and restores
+//! Revisited goals \[ours\]: the learner keeps (x̂, u) per goal it has seen, and restores
 //! them when a goal comes back (the paper's storage and juggling tasks throw to goals
 //! "learned in advance"); a goal never seen starts from x̂ = goal.
 //!
@@ -29,7 +29,7 @@ use crate::model::ModelParams;
 pub struct VirtualGoalConfig {
     /// Name reported by the learner.
     pub name: String,
-    /// Learning gain k of eq. 18, 0 ≤ k ≤ 1 (0: never learn). Default 0.7 [paper].
+    /// Learning gain k of eq. 18, 0 ≤ k ≤ 1 (0: never learn). Default 0.7 \[paper\].
     pub gain: f64,
     /// The inverse problem: model, weights (paper defaults), actuator rows on or off.
     pub inverse: InverseSettings,

@@ -1,8 +1,8 @@
 //! Simulator configuration: every physical parameter of SPEC §2 with its unit and default.
 //!
 //! `Default` is the `paper` noise preset, i.e. the parameter table of SPEC §2. Values the
-//! paper gives are tagged **[paper]**; values the paper is silent on, which we chose, are
-//! tagged **[ours]**. Every struct deserialises from TOML with `#[serde(default)]`, so a
+//! paper gives are tagged **\[paper\]**; values the paper is silent on, which we chose, are
+//! tagged **\[ours\]**. Every struct deserialises from TOML with `#[serde(default)]`, so a
 //! file only needs the fields it changes, and unknown fields are rejected (a typo is an
 //! error, not a silently ignored setting). [`SimConfig::validate`] rejects values that
 //! would make the physics meaningless and names the offending field.
@@ -31,7 +31,7 @@ pub enum NoisePreset {
     /// `paper` plus a horizontal wind per throw, N(0, (2 m/s)²).
     Windy,
     /// `paper` with the friction coefficient's mean drifting as a slow random walk across
-    /// the throws of an episode (step σ = 0.01 per throw [ours]).
+    /// the throws of an episode (step σ = 0.01 per throw \[ours\]).
     Drift,
     /// `paper` with a worse camera: σ = 3 mm, 2 % frame drop-outs, 1 % outliers of 5 cm,
     /// and the robust (re-weighted) apex fit.
@@ -81,42 +81,42 @@ impl FromStr for NoisePreset {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ArmConfig {
-    /// Arm radius l, joint axis to the wall, m. Default 0.3 [paper].
+    /// Arm radius l, joint axis to the wall, m. Default 0.3 \[paper\].
     ///
-    /// Bounds [ours]: [0.01, 10] m (a finger to a crane).
+    /// Bounds \[ours\]: [0.01, 10] m (a finger to a crane).
     pub radius: f64,
-    /// Total inertia I of arm and rotor about the joint, kg m². Default 0.074 [paper].
+    /// Total inertia I of arm and rotor about the joint, kg m². Default 0.074 \[paper\].
     ///
-    /// Bounds [ours]: [1e-4, 100] kg m².
+    /// Bounds \[ours\]: [1e-4, 100] kg m².
     pub inertia: f64,
-    /// Height of the wall at the arm's tip, m. Default 0.03 [paper].
+    /// Height of the wall at the arm's tip, m. Default 0.03 \[paper\].
     ///
-    /// Bounds [ours]: [0, 1] m.
+    /// Bounds \[ours\]: [0, 1] m.
     pub wall_height: f64,
     /// Arm mass m_a (for the gravity torque only; its inertia is in `inertia`), kg.
-    /// Default 0.3 [ours].
+    /// Default 0.3 \[ours\].
     ///
-    /// Bounds [ours]: [0, 100] kg.
+    /// Bounds \[ours\]: [0, 100] kg.
     pub link_mass: f64,
-    /// Distance l_a of the arm's centre of mass from the axis, m. Default 0.15 [ours].
+    /// Distance l_a of the arm's centre of mass from the axis, m. Default 0.15 \[ours\].
     ///
-    /// Bounds [ours]: [0, 10] m.
+    /// Bounds \[ours\]: [0, 10] m.
     pub link_center_of_mass: f64,
-    /// Viscous joint friction b, N m s/rad. Default 0.02 [ours].
+    /// Viscous joint friction b, N m s/rad. Default 0.02 \[ours\].
     ///
-    /// Bounds [ours]: [0, 100] N m s/rad.
+    /// Bounds \[ours\]: [0, 100] N m s/rad.
     pub viscous_friction: f64,
-    /// Coulomb joint friction τ_c, N m. Default 0.2 [ours].
+    /// Coulomb joint friction τ_c, N m. Default 0.2 \[ours\].
     ///
-    /// Bounds [ours]: [0, 1000] N m.
+    /// Bounds \[ours\]: [0, 1000] N m.
     pub coulomb_friction: f64,
-    /// Lower hard stop of the joint, rad. Default −π/2 − 0.2 [ours].
+    /// Lower hard stop of the joint, rad. Default −π/2 − 0.2 \[ours\].
     ///
-    /// Bounds [ours]: [−2π, −π/2) rad (every legal start angle is reachable).
+    /// Bounds \[ours\]: [−2π, −π/2) rad (every legal start angle is reachable).
     pub lower_stop: f64,
-    /// Upper hard stop of the joint, rad. Default π/2 + 0.5 [ours].
+    /// Upper hard stop of the joint, rad. Default π/2 + 0.5 \[ours\].
     ///
-    /// Bounds [ours]: (0, 2π] rad.
+    /// Bounds \[ours\]: (0, 2π] rad.
     pub upper_stop: f64,
 }
 
@@ -140,23 +140,23 @@ impl Default for ArmConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct MotorConfig {
-    /// Maximum torque τmax, N m. Default 18 [paper].
+    /// Maximum torque τmax, N m. Default 18 \[paper\].
     ///
-    /// Bounds [ours]: [1e-3, 1e4] N m.
+    /// Bounds \[ours\]: [1e-3, 1e4] N m.
     pub torque_max: f64,
-    /// Maximum speed θ̇max, rad/s. Default 4π [paper].
+    /// Maximum speed θ̇max, rad/s. Default 4π \[paper\].
     ///
-    /// Bounds [ours]: [1e-2, 1e4] rad/s.
+    /// Bounds \[ours\]: [1e-2, 1e4] rad/s.
     pub speed_max: f64,
     /// While motoring, the available torque is τmax up to θ̇max and falls linearly to zero
-    /// at this multiple of θ̇max (back-EMF), dimensionless, > 1. Default 1.1 [ours].
+    /// at this multiple of θ̇max (back-EMF), dimensionless, > 1. Default 1.1 \[ours\].
     ///
-    /// Bounds [ours]: (1, 100].
+    /// Bounds \[ours\]: (1, 100].
     pub zero_torque_speed_factor: f64,
     /// Time constant T_lag of the motor's current loop, s: the delivered torque follows
     /// the held torque command through a first-order lag (SPEC §4, as amended), so it
     /// never jumps and the release is not pinned to control-tick boundaries. 0 is the pure
-    /// zero-order hold. Bounds [0, 0.01] s [ours]. Default 0.5e-3 [ours]: a small servo motor's electrical
+    /// zero-order hold. Bounds [0, 0.01] s \[ours\]. Default 0.5e-3 \[ours\]: a small servo motor's electrical
     /// time constant L/R and current-loop bandwidth (about 300 Hz) put it at 0.2–1 ms; of
     /// 0.2, 0.3, 0.5 and 0.7 ms, 0.5 ms gave the most points of the noise-floor map
     /// (`throwlab floor`) held, and 0.7 ms already makes the 1-tick-delayed PD loop ring.
@@ -178,30 +178,30 @@ impl Default for MotorConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ServoConfig {
-    /// Control period, s. Default 0.001 [paper].
+    /// Control period, s. Default 0.001 \[paper\].
     ///
-    /// Bounds [ours]: [1e-5, 0.1] s (100 kHz to 10 Hz; with it a throw needs at most 2.1·10⁶ ticks, [`MAX_TICKS_PER_THROW`], which bounds the trace buffers).
+    /// Bounds \[ours\]: [1e-5, 0.1] s (100 kHz to 10 Hz; with it a throw needs at most 2.1·10⁶ ticks, [`MAX_TICKS_PER_THROW`], which bounds the trace buffers).
     pub control_period: f64,
-    /// Proportional gain Kp, N m/rad. Default 2500 [ours].
+    /// Proportional gain Kp, N m/rad. Default 2500 \[ours\].
     ///
-    /// Bounds [ours]: [0, 1e7] N m/rad.
+    /// Bounds \[ours\]: [0, 1e7] N m/rad.
     pub kp: f64,
-    /// Derivative gain Kd, N m s/rad. Default 40 [ours].
+    /// Derivative gain Kd, N m s/rad. Default 40 \[ours\].
     ///
-    /// Bounds [ours]: [0, 1e5] N m s/rad.
+    /// Bounds \[ours\]: [0, 1e5] N m s/rad.
     pub kd: f64,
     /// Control delay in ticks: the torque computed from tick k's measurement acts during
-    /// tick k + delay. 0 to 7. Default 1 [ours].
+    /// tick k + delay. 0 to 7. Default 1 \[ours\].
     ///
-    /// Bounds [ours]: [0, 7] ticks.
+    /// Bounds \[ours\]: [0, 7] ticks.
     pub delay_ticks: u32,
     /// Encoder resolution at the joint, counts per revolution; velocity is the backward
-    /// difference of the quantised angle. Default 2^20 [ours].
+    /// difference of the quantised angle. Default 2^20 \[ours\].
     ///
-    /// Bounds [ours]: [4, 2^40] counts/rev (exact in f64).
+    /// Bounds \[ours\]: [4, 2^40] counts/rev (exact in f64).
     pub encoder_counts_per_rev: u64,
     /// The arm follows the desired trajectory exactly (no servo, no torque limits); only
-    /// the `ideal` preset sets it. Default false [ours].
+    /// the `ideal` preset sets it. Default false \[ours\].
     pub perfect_tracking: bool,
 }
 
@@ -225,27 +225,27 @@ pub const MAX_DELAY_TICKS: u32 = 7;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ObjectConfig {
-    /// Object mass m, kg. Default 0.05 (beanbag) [paper].
+    /// Object mass m, kg. Default 0.05 (beanbag) \[paper\].
     ///
-    /// Bounds [ours]: [1e-4, 100] kg.
+    /// Bounds \[ours\]: [1e-4, 100] kg.
     pub mass: f64,
-    /// Object diameter d, m. Default 0.05 [paper].
+    /// Object diameter d, m. Default 0.05 \[paper\].
     ///
-    /// Bounds [ours]: [1e-3, 1] m.
+    /// Bounds \[ours\]: [1e-3, 1] m.
     pub diameter: f64,
     /// Distance r_c of the object's centre from the axis along the arm, m.
-    /// Default l − d/2 = 0.275 [ours].
+    /// Default l − d/2 = 0.275 \[ours\].
     ///
-    /// Bounds [ours]: [1e-3, arm.radius] m.
+    /// Bounds \[ours\]: [1e-3, arm.radius] m.
     pub center_radius: f64,
-    /// Height h_c of the object's centre above the arm surface, m. Default d/2 = 0.025 [ours].
+    /// Height h_c of the object's centre above the arm surface, m. Default d/2 = 0.025 \[ours\].
     ///
-    /// Bounds [ours]: [0, 1] m.
+    /// Bounds \[ours\]: [0, 1] m.
     pub center_height: f64,
-    /// Per-throw placement jitter of r_c, standard deviation, m. Default 0.0005 [ours],
+    /// Per-throw placement jitter of r_c, standard deviation, m. Default 0.0005 \[ours\],
     /// calibrated together with `friction.mu_std` (see [`FrictionConfig::mu_std`]).
     ///
-    /// Bounds [ours]: [0, 0.1] m.
+    /// Bounds \[ours\]: [0, 0.1] m.
     pub placement_std: f64,
 }
 
@@ -265,11 +265,11 @@ impl Default for ObjectConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct FrictionConfig {
-    /// Nominal friction coefficient μ, dimensionless. Default 0.3 [ours].
+    /// Nominal friction coefficient μ, dimensionless. Default 0.3 \[ours\].
     ///
-    /// Bounds [ours]: [mu_min, mu_max], inside [0, 10].
+    /// Bounds \[ours\]: [mu_min, mu_max], inside [0, 10].
     pub mu_nominal: f64,
-    /// Per-throw spread of μ, standard deviation. Default 0.015 [ours].
+    /// Per-throw spread of μ, standard deviation. Default 0.015 \[ours\].
     ///
     /// Calibrated, with `object.placement_std`, against the one repeatability figure the
     /// paper gives: after converging, its robot kept ‖e‖ ≤ ε = 5 mm on all 10 further
@@ -280,20 +280,20 @@ pub struct FrictionConfig {
     /// 4 % event even for a learner that aimed perfectly (the history is in
     /// CHANGELOG.md). The `drift`, `windy` and `noisy-camera` presets are harder variants.
     ///
-    /// Bounds [ours]: [0, 1].
+    /// Bounds \[ours\]: [0, 1].
     pub mu_std: f64,
-    /// Lower clip of the drawn μ. Default 0.05 [ours].
+    /// Lower clip of the drawn μ. Default 0.05 \[ours\].
     ///
-    /// Bounds [ours]: [0, 10].
+    /// Bounds \[ours\]: [0, 10].
     pub mu_min: f64,
-    /// Upper clip of the drawn μ. Default 1.0 [ours].
+    /// Upper clip of the drawn μ. Default 1.0 \[ours\].
     ///
-    /// Bounds [ours]: [mu_min, 10].
+    /// Bounds \[ours\]: [mu_min, 10].
     pub mu_max: f64,
     /// Standard deviation of the per-throw random-walk step of μ's mean (the `drift`
-    /// preset); 0 disables drift. Default 0 (`drift`: 0.01) [ours].
+    /// preset); 0 disables drift. Default 0 (`drift`: 0.01) \[ours\].
     ///
-    /// Bounds [ours]: [0, 1].
+    /// Bounds \[ours\]: [0, 1].
     pub mu_drift_std: f64,
 }
 
@@ -313,18 +313,18 @@ impl Default for FrictionConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct AirConfig {
-    /// Air density ρ, kg/m³; 0 switches drag off. Default 1.2 [ours].
+    /// Air density ρ, kg/m³; 0 switches drag off. Default 1.2 \[ours\].
     ///
-    /// Bounds [ours]: [0, 100] kg/m³.
+    /// Bounds \[ours\]: [0, 100] kg/m³.
     pub density: f64,
-    /// Drag coefficient C_d of a sphere, dimensionless. Default 0.47 [ours].
+    /// Drag coefficient C_d of a sphere, dimensionless. Default 0.47 \[ours\].
     ///
-    /// Bounds [ours]: [0, 10].
+    /// Bounds \[ours\]: [0, 10].
     pub drag_coefficient: f64,
     /// Standard deviation of a horizontal wind drawn per throw, m/s. Default 0
-    /// (`windy`: 2) [ours].
+    /// (`windy`: 2) \[ours\].
     ///
-    /// Bounds [ours]: [0, 100] m/s.
+    /// Bounds \[ours\]: [0, 100] m/s.
     pub wind_std: f64,
 }
 
@@ -342,13 +342,13 @@ impl Default for AirConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct FlightConfig {
-    /// The flight ends when the object falls below this height, m. Default −0.1 [ours].
+    /// The flight ends when the object falls below this height, m. Default −0.1 \[ours\].
     ///
-    /// Bounds [ours]: [−10, 10] m.
+    /// Bounds \[ours\]: [−10, 10] m.
     pub floor_height: f64,
-    /// The flight ends at the latest this long after release, s. Default 0.8 [ours].
+    /// The flight ends at the latest this long after release, s. Default 0.8 \[ours\].
     ///
-    /// Bounds [ours]: [1e-3, 10] s (at most 10⁶ flight steps with the smallest `integrator.flight_step`).
+    /// Bounds \[ours\]: [1e-3, 10] s (at most 10⁶ flight steps with the smallest `integrator.flight_step`).
     pub max_duration: f64,
 }
 
@@ -365,57 +365,57 @@ impl Default for FlightConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CameraConfig {
-    /// Frame period, s. Default 0.001 (1 kHz) [paper].
+    /// Frame period, s. Default 0.001 (1 kHz) \[paper\].
     ///
-    /// Bounds [ours]: [1e-4, 0.1] s (10 kHz to 10 Hz).
+    /// Bounds \[ours\]: [1e-4, 0.1] s (10 kHz to 10 Hz).
     pub frame_period: f64,
-    /// Frames are kept from this long after release, s. Default 0.010 [ours].
+    /// Frames are kept from this long after release, s. Default 0.010 \[ours\].
     ///
-    /// Bounds [ours]: [0, 10] s.
+    /// Bounds \[ours\]: [0, 10] s.
     pub start_delay: f64,
-    /// ... for this long, s. Default 0.300 [ours].
+    /// ... for this long, s. Default 0.300 \[ours\].
     ///
-    /// Bounds [ours]: [1e-3, 10] s, and at most 100 000 frames (`window / frame_period`, which bounds [`CameraConfig::max_frames`]).
+    /// Bounds \[ours\]: [1e-3, 10] s, and at most 100 000 frames (`window / frame_period`, which bounds [`CameraConfig::max_frames`]).
     pub window: f64,
-    /// Field of view, x range [min, max], m. Default [−0.6, 0.9] [ours].
+    /// Field of view, x range [min, max], m. Default [−0.6, 0.9] \[ours\].
     ///
-    /// Bounds [ours]: a non-empty range inside [−100, 100] m.
+    /// Bounds \[ours\]: a non-empty range inside [−100, 100] m.
     pub fov_x: [f64; 2],
-    /// Field of view, y range [min, max], m. Default [−0.1, 1.0] [ours].
+    /// Field of view, y range [min, max], m. Default [−0.1, 1.0] \[ours\].
     ///
-    /// Bounds [ours]: a non-empty range inside [−100, 100] m.
+    /// Bounds \[ours\]: a non-empty range inside [−100, 100] m.
     pub fov_y: [f64; 2],
-    /// Position noise per frame and axis, standard deviation, m. Default 0.001 [ours].
+    /// Position noise per frame and axis, standard deviation, m. Default 0.001 \[ours\].
     ///
-    /// Bounds [ours]: [0, 1] m.
+    /// Bounds \[ours\]: [0, 1] m.
     pub noise_std: f64,
-    /// Probability that a frame is lost. Default 0 (`noisy-camera`: 0.02) [ours].
+    /// Probability that a frame is lost. Default 0 (`noisy-camera`: 0.02) \[ours\].
     ///
-    /// Bounds [ours]: [0, 1].
+    /// Bounds \[ours\]: [0, 1].
     pub dropout_probability: f64,
-    /// Probability that a frame is an outlier. Default 0 (`noisy-camera`: 0.01) [ours].
+    /// Probability that a frame is an outlier. Default 0 (`noisy-camera`: 0.01) \[ours\].
     ///
-    /// Bounds [ours]: [0, 1].
+    /// Bounds \[ours\]: [0, 1].
     pub outlier_probability: f64,
-    /// Size of an outlier's displacement (random direction), m. Default 0.05 [ours].
+    /// Size of an outlier's displacement (random direction), m. Default 0.05 \[ours\].
     ///
-    /// Bounds [ours]: [0, 10] m.
+    /// Bounds \[ours\]: [0, 10] m.
     pub outlier_distance: f64,
     /// Use the robust (Tukey-biweight re-weighted) fit instead of plain least squares.
-    /// Default false (`noisy-camera`: true) [ours].
+    /// Default false (`noisy-camera`: true) \[ours\].
     pub robust_fit: bool,
-    /// Fewer kept frames than this give no measurement (`OutOfView`). Default 20 [ours].
+    /// Fewer kept frames than this give no measurement (`OutOfView`). Default 20 \[ours\].
     ///
-    /// Bounds [ours]: [3, 100 000] frames.
+    /// Bounds \[ours\]: [3, 100 000] frames.
     pub min_frames: u32,
     /// Frames at exact release-aligned times instead of a random clock phase; only the
-    /// `ideal` preset sets it. Default false [ours].
+    /// `ideal` preset sets it. Default false \[ours\].
     pub release_aligned: bool,
     /// Draw the Gaussian noise of every frame (two normals per frame) instead of the
     /// exactly equivalent noise of the plain fit's sufficient statistics (six normals per
     /// throw; see [`crate::camera`]). The measured apex has the same distribution either
     /// way; only the random numbers differ. Outliers and the robust fit always use
-    /// per-frame noise. Default false [ours].
+    /// per-frame noise. Default false \[ours\].
     pub per_frame_noise: bool,
 }
 
@@ -457,21 +457,21 @@ impl CameraConfig {
 pub struct IntegratorConfig {
     /// RK4 substeps of the arm per control tick. Default 1 (one 1 ms step per tick, during
     /// which the torque command is held; halving the step moves the measured apex by well
-    /// under 1 µm, see `env/tests/integration_step.rs`) [ours].
+    /// under 1 µm, see `env/tests/integration_step.rs`) \[ours\].
     ///
-    /// Bounds [ours]: [1, 64], and the arm step `servo.control_period / arm_substeps` at least 1 µs.
+    /// Bounds \[ours\]: [1, 64], and the arm step `servo.control_period / arm_substeps` at least 1 µs.
     pub arm_substeps: u32,
     /// RK4 step of the flight, s, at most 0.05. Camera frames between steps are placed by
     /// cubic Hermite interpolation of the step's end states. Measured against a 1.25 ms
     /// step (`env/examples/flight_step_study.rs`, with and without 4 m/s wind): the
     /// measured apex moves by 2e-11 m at 10 ms, 3e-10 m at 20 ms, 8e-9 m at 40 ms and
-    /// 2e-8 m at 50 ms (it scales as h⁴). Default 0.04 [ours].
+    /// 2e-8 m at 50 ms (it scales as h⁴). Default 0.04 \[ours\].
     ///
-    /// Bounds [ours]: [1e-5, 0.05] s (at most 10⁶ steps per flight).
+    /// Bounds \[ours\]: [1e-5, 0.05] s (at most 10⁶ steps per flight).
     pub flight_step: f64,
-    /// Release instant tolerance of the root finder, s. Default 1e-10 [ours].
+    /// Release instant tolerance of the root finder, s. Default 1e-10 \[ours\].
     ///
-    /// Bounds [ours]: [1e-15, 1e-3] s.
+    /// Bounds \[ours\]: [1e-15, 1e-3] s.
     pub release_time_tolerance: f64,
 }
 
@@ -489,9 +489,9 @@ impl Default for IntegratorConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SimConfig {
-    /// Gravitational acceleration g, m/s². Default 9.81 [ours].
+    /// Gravitational acceleration g, m/s². Default 9.81 \[ours\].
     ///
-    /// Bounds [ours]: [0.1, 100] m/s² (the Moon to beyond Jupiter).
+    /// Bounds \[ours\]: [0.1, 100] m/s² (the Moon to beyond Jupiter).
     pub gravity: f64,
     /// The arm.
     pub arm: ArmConfig,

@@ -1,7 +1,7 @@
 //! Validation of the simulator's configuration (SPEC §2): every field is checked against
 //! its documented range and the error names the field.
 //!
-//! Every number has a lower and an upper bound [ours], given in its field's doc. The bounds
+//! Every number has a lower and an upper bound \[ours\], given in its field's doc. The bounds
 //! are wide around anything physical (the paper's robot sits far inside them); their job is
 //! to keep a throw's work and memory bounded (steps, periods, counts, and the tick and
 //! frame counts derived from them) and its arithmetic finite.
@@ -12,21 +12,21 @@ use super::{MAX_DELAY_TICKS, SimConfig};
 use crate::error::ConfigError;
 use crate::trajectory::MAX_STOP_TIME;
 
-/// Smallest control period, s [ours]: 100 kHz, 100× the paper's servo rate.
+/// Smallest control period, s \[ours\]: 100 kHz, 100× the paper's servo rate.
 pub const MIN_CONTROL_PERIOD: f64 = 1e-5;
-/// Largest control period, s [ours]: 10 Hz, below which no throw of ≤ 20 s is resolved.
+/// Largest control period, s \[ours\]: 10 Hz, below which no throw of ≤ 20 s is resolved.
 pub const MAX_CONTROL_PERIOD: f64 = 0.1;
-/// Most RK4 substeps of the arm per second of simulated time [ours]: the arm step
+/// Most RK4 substeps of the arm per second of simulated time \[ours\]: the arm step
 /// `control_period / arm_substeps` is at least 1 µs, so the longest command
 /// (2 × [`MAX_STOP_TIME`] = 20 s) takes at most 2·10⁷ arm steps.
 pub const MAX_ARM_STEPS_PER_SECOND: f64 = 1e6;
-/// Most control ticks one throw can need, the trace's per-tick buffers included [ours]:
+/// Most control ticks one throw can need, the trace's per-tick buffers included \[ours\]:
 /// the longest command (20 s) plus the trace's settle time (0.1 s) at the shortest
 /// control period is 2.01·10⁶ (a full trace then holds about 80 MB).
 pub const MAX_TICKS_PER_THROW: f64 = 2.1e6;
-/// Most camera frames of one window [ours] (the frame buffer's capacity).
+/// Most camera frames of one window \[ours\] (the frame buffer's capacity).
 pub const MAX_FRAMES_PER_WINDOW: f64 = 100_000.0;
-/// Largest |coordinate| of the field of view, m [ours].
+/// Largest |coordinate| of the field of view, m \[ours\].
 pub const MAX_FOV_COORDINATE: f64 = 100.0;
 
 impl SimConfig {
@@ -264,7 +264,7 @@ impl SimConfig {
     }
 }
 
-/// Largest accepted encoder resolution, counts/rev [ours]: 2^40, far finer than any
+/// Largest accepted encoder resolution, counts/rev \[ours\]: 2^40, far finer than any
 /// encoder, and exact in f64 arithmetic.
 pub const MAX_ENCODER_COUNTS: u64 = 1 << 40;
 
