@@ -81,6 +81,7 @@
 mod active_set;
 mod error;
 mod hessian;
+mod iterate;
 mod multistart;
 mod problem;
 mod qp;

@@ -2,6 +2,7 @@
 
 use super::active_set::ActiveSetWorkspace;
 use super::hessian::{damped_bfgs_update, is_positive_definite, make_positive_definite};
+use super::iterate::{Eval, fill_linearised_constraints, fill_p, second_order_correction};
 use super::qp::{QpStatus, QpWorkspace};
 use super::{HessianMode, NlpProblem, SqpError, SqpSettings};
 use nalgebra::{DMatrix, DVector};
@@ -92,100 +93,6 @@ impl SqpSolution {
         Multipliers {
             eq: self.multipliers_eq.clone(),
             ineq: self.multipliers_ineq.clone(),
-        }
-    }
-}
-
-/// Problem values and first derivatives at one point.
-#[derive(Clone)]
-struct Eval {
-    f: f64,
-    g: DVector<f64>,
-    ceq: DVector<f64>,
-    cin: DVector<f64>,
-    jeq: DMatrix<f64>,
-    jin: DMatrix<f64>,
-}
-
-impl Eval {
-    fn new(n: usize, me: usize, mi: usize) -> Self {
-        Self {
-            f: 0.0,
-            g: DVector::zeros(n),
-            ceq: DVector::zeros(me),
-            cin: DVector::zeros(mi),
-            jeq: DMatrix::zeros(me, n),
-            jin: DMatrix::zeros(mi, n),
-        }
-    }
-
-    /// Values only; returns `false` if any is non-finite.
-    fn values<P: NlpProblem + ?Sized>(&mut self, p: &P, x: &[f64]) -> bool {
-        self.f = p.objective(x);
-        self.ceq.fill(0.0);
-        self.cin.fill(0.0);
-        p.eq_constraints(x, self.ceq.as_mut_slice());
-        p.ineq_constraints(x, self.cin.as_mut_slice());
-        self.f.is_finite()
-            && self
-                .ceq
-                .iter()
-                .chain(self.cin.iter())
-                .all(|v| v.is_finite())
-    }
-
-    /// Derivatives; returns the name of the first non-finite one.
-    fn derivatives<P: NlpProblem + ?Sized>(
-        &mut self,
-        p: &P,
-        x: &[f64],
-    ) -> Result<(), &'static str> {
-        self.g.fill(0.0);
-        self.jeq.fill(0.0);
-        self.jin.fill(0.0);
-        p.gradient(x, self.g.as_mut_slice());
-        p.eq_jacobian(x, &mut self.jeq);
-        p.ineq_jacobian(x, &mut self.jin);
-        if !self.g.iter().all(|v| v.is_finite()) {
-            return Err("gradient");
-        }
-        if !self
-            .jeq
-            .iter()
-            .chain(self.jin.iter())
-            .all(|v| v.is_finite())
-        {
-            return Err("constraint Jacobian");
-        }
-        Ok(())
-    }
-
-    fn viol1(&self) -> f64 {
-        self.ceq.iter().map(|c| c.abs()).sum::<f64>()
-            + self.cin.iter().map(|c| c.max(0.0)).sum::<f64>()
-    }
-
-    fn grad_lagrangian(&self, y: &DVector<f64>, z: &DVector<f64>) -> DVector<f64> {
-        &self.g + self.jeq.tr_mul(y) + self.jin.tr_mul(z)
-    }
-
-    fn kkt(&self, y: &DVector<f64>, z: &DVector<f64>) -> KktResidual {
-        let stationarity = self.grad_lagrangian(y, z).amax();
-        let feasibility = self
-            .ceq
-            .iter()
-            .map(|c| c.abs())
-            .chain(self.cin.iter().map(|c| c.max(0.0)))
-            .fold(0.0, f64::max);
-        let complementarity = z
-            .iter()
-            .zip(self.cin.iter())
-            .map(|(zi, ci)| (zi * ci).abs().max(-zi))
-            .fold(0.0, f64::max);
-        KktResidual {
-            stationarity,
-            feasibility,
-            complementarity,
         }
     }
 }
@@ -779,63 +686,4 @@ impl SqpSolver {
             nu,
         ))
     }
-}
-
-/// The linearised constraints J d ≤/= −c in the QP's first n columns and first
-/// me + mi rows: equality rows, then inequality rows (the elastic QP adds its slack
-/// columns after them).
-fn fill_linearised_constraints(ws: &mut QpWorkspace, e: &Eval) {
-    let (me, mi) = (e.ceq.len(), e.cin.len());
-    for c in 0..e.g.len() {
-        for r in 0..me {
-            ws.set_a(r, c, e.jeq[(r, c)]);
-        }
-        for r in 0..mi {
-            ws.set_a(me + r, c, e.jin[(r, c)]);
-        }
-    }
-    for r in 0..me {
-        ws.b[r] = -e.ceq[r];
-    }
-    for r in 0..mi {
-        ws.b[me + r] = -e.cin[r];
-    }
-}
-
-fn fill_p(ws: &mut QpWorkspace, h: &DMatrix<f64>) {
-    let n = h.nrows();
-    for j in 0..n {
-        for i in 0..=j {
-            ws.set_p(i, j, h[(i, j)]);
-        }
-    }
-}
-
-/// Least-norm second-order correction `d̂ = −Aᵀ(AAᵀ)⁻¹ c_A(x + d)` over the equality
-/// rows and the inequality rows active in the QP.
-fn second_order_correction(e: &Eval, trial: &Eval, lin_in: &DVector<f64>) -> Option<DVector<f64>> {
-    let n = e.g.len();
-    let me = e.ceq.len();
-    let active: Vec<usize> = (0..e.cin.len())
-        .filter(|&i| lin_in[i] > -1e-8 * (1.0 + e.cin[i].abs()))
-        .collect();
-    let ma = me + active.len();
-    if ma == 0 || ma > n {
-        return None;
-    }
-    let mut a = DMatrix::zeros(ma, n);
-    let mut c = DVector::zeros(ma);
-    for r in 0..me {
-        a.set_row(r, &e.jeq.row(r));
-        c[r] = trial.ceq[r];
-    }
-    for (k, &i) in active.iter().enumerate() {
-        a.set_row(me + k, &e.jin.row(i));
-        c[me + k] = trial.cin[i];
-    }
-    let m = &a * a.transpose();
-    let ch = m.cholesky()?;
-    let w = ch.solve(&c);
-    let d = -a.tr_mul(&w);
-    d.iter().all(|v| v.is_finite()).then_some(d)
 }
