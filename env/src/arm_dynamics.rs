@@ -60,17 +60,19 @@ pub fn smoothed_sign(v: f64) -> f64 {
 
 /// The motor's current loop \[ours\]: the delivered torque lags the held command by a
 /// first-order lag of time constant T_lag (`MotorConfig::torque_lag`). The lag is linear,
-/// so it is integrated exactly: over a substep of length h the decay factors e^(−h/(2T))
-/// and e^(−h/T) at the RK4 stage times are computed once, when the simulator is built.
+/// so it is integrated exactly: over a substep of length h the decay e^(−h/T) and the
+/// arm's exact response to the decaying torque at h/2 and h (see `lag_response`) are
+/// computed once, when the simulator is built.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CurrentLoop {
+    /// T_lag, s (0: instant).
     lag: f64,
-    inverse_lag: f64,
+    /// Substep length h, s.
     substep: f64,
-    decay_half: f64,
+    /// e^(−h/T); 0 for an instant loop.
     decay_full: f64,
-    response_half: [f64; 2],
-    response_full: [f64; 2],
+    /// `lag_response` at h/2 and h.
+    response: [[f64; 2]; 2],
 }
 
 impl CurrentLoop {
@@ -80,22 +82,16 @@ impl CurrentLoop {
         if lag > 0.0 {
             CurrentLoop {
                 lag,
-                inverse_lag: 1.0 / lag,
                 substep,
-                decay_half: (-0.5 * substep / lag).exp(),
                 decay_full: (-substep / lag).exp(),
-                response_half: lag_response(lag, 0.5 * substep),
-                response_full: lag_response(lag, substep),
+                response: [lag_response(lag, 0.5 * substep), lag_response(lag, substep)],
             }
         } else {
             CurrentLoop {
                 lag: 0.0,
-                inverse_lag: f64::INFINITY,
                 substep,
-                decay_half: 0.0,
                 decay_full: 0.0,
-                response_half: [0.0; 2],
-                response_full: [0.0; 2],
+                response: [[0.0; 2]; 2],
             }
         }
     }
@@ -103,7 +99,7 @@ impl CurrentLoop {
     /// Whether the delivered torque jumps to the command at once (T_lag = 0).
     #[inline]
     pub fn is_instant(&self) -> bool {
-        self.decay_full == 0.0
+        self.lag == 0.0
     }
 
     /// The delivered torque over a substep that starts delivering `start` under the held
@@ -117,13 +113,7 @@ impl CurrentLoop {
             } else {
                 start - command
             },
-            lag: self.lag,
-            inverse_lag: self.inverse_lag,
-            substep: self.substep,
-            decay_half: self.decay_half,
-            decay_full: self.decay_full,
-            response_half: self.response_half,
-            response_full: self.response_full,
+            current_loop: *self,
         }
     }
 }
@@ -143,13 +133,7 @@ pub struct TorqueProfile {
     command: f64,
     /// τ₀ − τ_cmd; exactly 0 for a held torque.
     gap: f64,
-    lag: f64,
-    inverse_lag: f64,
-    substep: f64,
-    decay_half: f64,
-    decay_full: f64,
-    response_half: [f64; 2],
-    response_full: [f64; 2],
+    current_loop: CurrentLoop,
 }
 
 impl TorqueProfile {
@@ -159,10 +143,16 @@ impl TorqueProfile {
         CurrentLoop::new(0.0, 1.0).profile(torque, torque)
     }
 
+    /// Whether the torque is constant over the substep (the gap is 0).
+    #[inline]
+    pub fn is_held(&self) -> bool {
+        self.gap == 0.0
+    }
+
     /// τ once the gap to the command has decayed by `decay` (= e^(−s/T_lag)), N m.
     #[inline]
     fn decayed(&self, decay: f64) -> f64 {
-        if self.gap == 0.0 {
+        if self.is_held() {
             self.command
         } else {
             self.command + self.gap * decay
@@ -175,42 +165,31 @@ impl TorqueProfile {
         self.decayed(1.0)
     }
 
-    /// τ at the middle of a full substep, N m.
-    #[inline]
-    pub fn middle(&self) -> f64 {
-        self.decayed(self.decay_half)
-    }
-
     /// τ at the end of a full substep, N m.
     #[inline]
     pub fn end(&self) -> f64 {
-        self.decayed(self.decay_full)
-    }
-
-    /// Whether the torque is constant over the substep (the gap is 0).
-    #[inline]
-    pub fn is_held(&self) -> bool {
-        self.gap == 0.0
-    }
-
-    /// [`lag_response`] at s = h/2 and s = h, from the constants of a full substep when
-    /// `h` is one.
-    #[inline]
-    fn responses(&self, h: f64) -> [[f64; 2]; 2] {
-        if h == self.substep {
-            [self.response_half, self.response_full]
-        } else {
-            [lag_response(self.lag, 0.5 * h), lag_response(self.lag, h)]
-        }
+        self.decayed(self.current_loop.decay_full)
     }
 
     /// τ at `s` (s) after the substep's start, N m.
     #[inline]
     pub fn at(&self, s: f64) -> f64 {
-        if self.gap == 0.0 {
+        if self.is_held() {
             self.command
         } else {
-            self.decayed((-s * self.inverse_lag).exp())
+            self.decayed((-s * (1.0 / self.current_loop.lag)).exp())
+        }
+    }
+
+    /// `lag_response` at s = h/2 and s = h, from the constants of a full substep when
+    /// `h` is one.
+    #[inline]
+    fn responses(&self, h: f64) -> [[f64; 2]; 2] {
+        let c = &self.current_loop;
+        if h == c.substep {
+            c.response
+        } else {
+            [lag_response(c.lag, 0.5 * h), lag_response(c.lag, h)]
         }
     }
 }
