@@ -3,8 +3,9 @@
 //! measured apex, under a pure zero-order hold (`--lag 0`) and under the default current
 //! loop. With the hold the release falls on a control-tick boundary, and which of two
 //! ticks does not follow r_c monotonically; one tick moves the apex by about 4 mm. With the
-//! current loop the torque never jumps: releases spread over 0.1 ms–0.8 ms of the tick and
-//! the apexes form one cluster (measured: x within ±1.6 mm). What is still not monotone in
+//! current loop the torque never jumps: releases spread continuously (measured, 40 throws:
+//! 99.4–100.6 ms) and the apexes no longer fall into clusters one tick apart (x 150.8 to
+//! 156.4 mm). What is still not monotone in
 //! r_c is the servo's: the encoder-quantised velocity estimate (Kd × one count per tick,
 //! about 0.24 N m) makes the torque sequence, and so the release, depend on r_c in steps.
 //! `cargo run --release -p throwlab-env --example release_tick_lottery [-- --lag SECONDS]`
