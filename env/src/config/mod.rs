@@ -274,7 +274,7 @@ pub struct FrictionConfig {
     /// Calibrated, with `object.placement_std`, against the one repeatability figure the
     /// paper gives: after converging, its robot kept ‖e‖ ≤ ε = 5 mm on all 10 further
     /// throws at each goal (Fig. 9). Identical commands must therefore land within 5 mm of
-    /// their own mean nearly always at both goals: with these spreads 100 % and 99 % of
+    /// their own mean nearly always at both goals: with these spreads 100 % and 100 % of
     /// them do (`env/examples/repeatability.rs`, the README's noise-floor table). Twice
     /// these spreads give 73 % at the second goal, which would make the paper's 10 of 10 a
     /// 4 % event even for a learner that aimed perfectly (the history is in
