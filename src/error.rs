@@ -3,13 +3,15 @@
 
 use std::path::PathBuf;
 
-use throwlab::agents::learners::UnknownLearner;
+use throwlab::agents::learners::{BuildError, UnknownLearner};
 use throwlab::env::{ConfigError, EnvError, RenderError};
 use throwlab::eval::figures::FigureError;
 use throwlab::eval::floor::FloorError;
 use throwlab::eval::leaderboard::{LeaderboardError, ThresholdsError};
 use throwlab::eval::runner::RunError;
 use throwlab::eval::scenario::UnknownScenario;
+use throwlab::eval::tune::TuneError;
+use throwlab::eval::tuned::SettingsFileError;
 
 /// Why a `throwlab` command failed.
 #[derive(Debug, thiserror::Error)]
@@ -30,6 +32,9 @@ pub enum CliError {
     /// An unknown learner name.
     #[error(transparent)]
     Learner(#[from] UnknownLearner),
+    /// A learner that cannot be built with its settings.
+    #[error(transparent)]
+    Build(#[from] BuildError),
     /// An episode or its observers failed.
     #[error(transparent)]
     Run(#[from] RunError),
@@ -48,6 +53,20 @@ pub enum CliError {
         /// The text given.
         given: String,
     },
+    /// `--seeds` of `tune` is not a range.
+    #[error(
+        "--seeds `{given}` is not a range A..B; give the first and last seed, e.g. `1000..1031`"
+    )]
+    SeedRange {
+        /// The text given.
+        given: String,
+    },
+    /// A tuning failed.
+    #[error(transparent)]
+    Tune(#[from] TuneError),
+    /// A learner settings file is malformed.
+    #[error(transparent)]
+    SettingsFile(#[from] SettingsFileError),
     /// The thresholds file could not be read.
     #[error(transparent)]
     Thresholds(#[from] ThresholdsError),

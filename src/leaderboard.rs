@@ -21,7 +21,8 @@ pub struct LeaderboardArgs {
     /// Seeds per (learner, scenario, preset): seeds 0..N, N in 1..=100000 (MAX_SEEDS).
     #[arg(long, default_value_t = 32)]
     pub seeds: u64,
-    /// Scenarios (comma-separated): paper, random-goal, juggle, storage. Default: all.
+    /// Scenarios (comma-separated): paper, random-goal, juggle, storage, budget. Default:
+    /// all.
     #[arg(long, value_delimiter = ',')]
     pub scenarios: Vec<String>,
     /// Noise presets (comma-separated). Default: paper, windy, noisy-camera.
@@ -42,6 +43,15 @@ pub struct LeaderboardArgs {
     /// their scenario and preset (which must be part of the run). Repeatable.
     #[arg(long)]
     pub external: Vec<PathBuf>,
+    /// A learner settings file (TOML: one table named after the learner, e.g. `[spsa]`,
+    /// see `throwlab::agents::learners::settings`); used for that learner on every
+    /// scenario instead of its tuned or reference settings. Repeatable, one per learner.
+    #[arg(long = "learner-config")]
+    pub learner_config: Vec<PathBuf>,
+    /// Run every learner with its reference settings, ignoring the committed tuned
+    /// settings in eval/tuned/.
+    #[arg(long)]
+    pub reference_settings: bool,
     /// Hide the progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -88,6 +98,11 @@ pub fn run(args: LeaderboardArgs) -> Result<(), CliError> {
             &path.display().to_string(),
         )?);
     }
+    let settings = args
+        .learner_config
+        .iter()
+        .map(|p| crate::read_settings(p))
+        .collect::<Result<Vec<_>, _>>()?;
     let config = LeaderboardConfig {
         learners,
         scenarios,
@@ -97,6 +112,8 @@ pub fn run(args: LeaderboardArgs) -> Result<(), CliError> {
         progress: !args.quiet,
         external,
         statistics: !args.no_statistics,
+        settings,
+        tuned: !args.reference_settings,
     };
     let board = leaderboard::run(&config)?;
     board.write(&args.out)?;

@@ -9,6 +9,7 @@ mod error;
 mod floor;
 mod leaderboard;
 mod reproduce;
+mod tune;
 use error::CliError;
 use throwlab::env::{ArmCommand, EnvConfig, GoalSchedule, NoisePreset, ThrowEnv, ThrowTrace};
 
@@ -40,6 +41,9 @@ enum Command {
     /// and map the noise floor: the share of throws within 5 mm of their own mean and the
     /// sd in x and y (floor.svg, floor.csv, floor.json).
     Floor(floor::FloorArgs),
+    /// Tune a learner's settings on held-out seeds (random search with successive
+    /// halving) and write them to eval/tuned/<scenario>/<learner>.toml.
+    Tune(tune::TuneArgs),
 }
 
 /// The most instances `throwlab nlp-instances --count` writes.
@@ -62,7 +66,7 @@ struct NlpInstancesArgs {
 #[derive(clap::Args)]
 #[command(allow_negative_numbers = true)]
 struct ReproduceArgs {
-    /// Scenario: paper, random-goal, juggle, storage.
+    /// Scenario: paper, random-goal, juggle, storage, budget.
     #[arg(long, default_value = "paper")]
     scenario: String,
     /// Learner, e.g. virtual-goal, virtual-goal-nolimits, model-inverse.
@@ -71,6 +75,13 @@ struct ReproduceArgs {
     /// Noise preset: ideal, paper, windy, drift, noisy-camera.
     #[arg(long, default_value = "paper")]
     preset: String,
+    /// A learner settings file (TOML, e.g. `[spsa]` with some of its fields); default: the
+    /// committed tuned settings of the learner on the scenario, else its reference ones.
+    #[arg(long = "learner-config")]
+    learner_config: Option<PathBuf>,
+    /// Ignore the committed tuned settings (eval/tuned/) and run the reference settings.
+    #[arg(long, conflicts_with = "learner_config")]
+    reference_settings: bool,
     /// Seed of the single episode shown in the table and figures.
     #[arg(long, default_value_t = 0, conflicts_with = "seeds")]
     seed: u64,
@@ -125,6 +136,7 @@ fn main() -> ExitCode {
         Command::Leaderboard(args) => leaderboard::run(args),
         Command::NlpInstances(args) => nlp_instances(args),
         Command::Floor(args) => floor::run(args),
+        Command::Tune(args) => tune::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -151,6 +163,14 @@ fn nlp_instances(args: NlpInstancesArgs) -> Result<(), CliError> {
         args.out.display()
     );
     Ok(())
+}
+
+/// Reads and validates a learner settings file (`--learner-config`).
+fn read_settings(
+    path: &std::path::Path,
+) -> Result<throwlab::agents::learners::LearnerSettings, CliError> {
+    let text = std::fs::read_to_string(path).map_err(CliError::io("read", path))?;
+    Ok(throwlab::eval::tuned::parse_settings_file(&text, &path.display().to_string())?.settings)
 }
 
 fn load_config(preset: &str, file: Option<&PathBuf>) -> Result<EnvConfig, CliError> {

@@ -2,7 +2,7 @@
 
 use std::fs;
 
-use throwlab::agents::learners::build_learner;
+use throwlab::agents::learners::build_learner_with;
 use throwlab::agents::model::ModelParams;
 use throwlab::env::{NoisePreset, ThrowEnv, ThrowTrace, render_svg};
 use throwlab::eval::figures;
@@ -20,7 +20,18 @@ pub fn run(args: ReproduceArgs) -> Result<(), CliError> {
     let kind: ScenarioKind = args.scenario.parse()?;
     let preset: NoisePreset = args.preset.parse()?;
     let params = ModelParams::default();
-    build_learner(&args.learner, params)?;
+    let (settings, label) = match (&args.learner_config, args.reference_settings) {
+        (Some(path), _) => (
+            Some(crate::read_settings(path)?),
+            format!("given ({})", path.display()),
+        ),
+        (None, false) => match throwlab::eval::tuned::tuned_settings(&args.learner, kind.name()) {
+            Some(t) => (Some(t.file.settings), format!("tuned ({})", t.path)),
+            None => (None, "reference".to_owned()),
+        },
+        (None, true) => (None, "reference".to_owned()),
+    };
+    build_learner_with(&args.learner, params, settings.as_ref())?;
     let scenario = Scenario::new(kind, preset);
     let seeds: Vec<u64> = match args.seeds {
         Some(n) => {
@@ -33,7 +44,7 @@ pub fn run(args: ReproduceArgs) -> Result<(), CliError> {
     let name = args.learner.clone();
     let logs = runner.run_seeds(
         &scenario,
-        || build_learner(&name, params).expect("checked above"),
+        || build_learner_with(&name, params, settings.as_ref()).expect("checked above"),
         &seeds,
     )?;
     let shown = &logs[0];
@@ -44,6 +55,7 @@ pub fn run(args: ReproduceArgs) -> Result<(), CliError> {
         .collect();
     let summary = summarize(&per_seed);
     println!();
+    println!("settings: {label}");
     println!(
         "summary: {} on {} / {} over {} seed(s), epsilon = {} mm",
         args.learner,
@@ -115,7 +127,7 @@ pub fn run(args: ReproduceArgs) -> Result<(), CliError> {
 /// Replays the shown episode's commands (the env is deterministic for its seed) and draws
 /// its last throw: arm, object path, camera frames, apexes and goal.
 fn draw_last_throw(scenario: &Scenario, log: &EpisodeLog) -> Result<String, CliError> {
-    let mut env = ThrowEnv::new(scenario.env.clone())?;
+    let mut env = ThrowEnv::new(scenario.env_for_seed(log.seed))?;
     env.reset(Some(log.seed));
     let mut trace = ThrowTrace::default();
     for (i, r) in log.throws.iter().enumerate() {

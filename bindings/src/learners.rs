@@ -9,7 +9,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use throwlab_agents::learner::{Learner, ThrowContext, ThrowOutcome};
-use throwlab_agents::learners::{LEARNER_NAMES, build_learner};
+use throwlab_agents::learners::{LEARNER_NAMES, LearnerSettings, build_learner_with};
 use throwlab_agents::model::ModelParams;
 use throwlab_env::{ActionBox, ArmCommand, NoisePreset, OBS_DIM};
 use throwlab_eval::metrics::{EPSILON, episode_metrics};
@@ -22,8 +22,53 @@ fn unknown(py: Python<'_>, message: String) -> PyErr {
     raise(py, &INVALID_CONFIG, message)
 }
 
-fn build(py: Python<'_>, name: &str) -> PyResult<Box<dyn Learner>> {
-    build_learner(name, ModelParams::default()).map_err(|e| unknown(py, e.to_string()))
+fn build(py: Python<'_>, name: &str, settings: Option<&LearnerSettings>) -> PyResult<Box<dyn Learner>> {
+    build_learner_with(name, ModelParams::default(), settings).map_err(|e| unknown(py, e.to_string()))
+}
+
+/// The settings of `name` from the JSON of its fields (`settings_json`, an object; `None`:
+/// none given), else the committed tuned ones for `scenario` (if `tuned`), else none (the
+/// reference settings).
+fn settings_of(
+    py: Python<'_>,
+    name: &str,
+    settings_json: Option<&str>,
+    scenario: Option<&str>,
+    tuned: bool,
+) -> PyResult<Option<LearnerSettings>> {
+    if let Some(text) = settings_json {
+        let fields: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| unknown(py, format!("settings: {e}")))?;
+        if !fields.is_object() {
+            return Err(unknown(py, format!("settings of `{name}` must be a dict of its fields")));
+        }
+        let settings: LearnerSettings = serde_json::from_value(serde_json::json!({ name: fields }))
+            .map_err(|e| unknown(py, format!("settings of `{name}`: {e}")))?;
+        settings.validate().map_err(|e| unknown(py, e.to_string()))?;
+        return Ok(Some(settings));
+    }
+    Ok(match (tuned, scenario) {
+        (true, Some(s)) => throwlab_eval::tuned::tuned_settings(name, s).map(|t| t.file.settings),
+        _ => None,
+    })
+}
+
+/// The settings `name` runs with on `scenario` by default, as JSON `{"settings": {...},
+/// "source": "reference" | "tuned: <file>"}` (`null` settings for a learner without any).
+#[pyfunction]
+#[pyo3(signature = (name, scenario=None))]
+pub fn learner_settings(py: Python<'_>, name: &str, scenario: Option<&str>) -> PyResult<String> {
+    build(py, name, None)?;
+    let tuned = scenario.and_then(|s| throwlab_eval::tuned::tuned_settings(name, s));
+    let (settings, source) = match tuned {
+        Some(t) => (Some(t.file.settings), format!("tuned: {}", t.path)),
+        None => (LearnerSettings::reference(name), "reference".to_owned()),
+    };
+    let fields = settings
+        .and_then(|s| serde_json::to_value(&s).ok())
+        .and_then(|v| v.get(name).cloned())
+        .unwrap_or(serde_json::Value::Null);
+    Ok(serde_json::json!({"settings": fields, "source": source}).to_string())
 }
 
 fn scenario_of(py: Python<'_>, scenario: &str, preset: &str) -> PyResult<Scenario> {
@@ -98,7 +143,8 @@ pub fn scenario_names() -> Vec<&'static str> {
 /// `EpisodeLog` (learner, scenario, preset, seed, training_throws, throws: the per-throw
 /// records) and `metrics`, the per-segment metrics at tolerance `epsilon` (m).
 #[pyfunction]
-#[pyo3(signature = (learner, scenario="paper", preset="paper", seeds=vec![0], epsilon=EPSILON))]
+#[pyo3(signature = (learner, scenario="paper", preset="paper", seeds=vec![0], epsilon=EPSILON, settings_json=None, tuned=true))]
+#[allow(clippy::too_many_arguments)]
 pub fn run_scenario<'py>(
     py: Python<'py>,
     learner: &str,
@@ -106,8 +152,11 @@ pub fn run_scenario<'py>(
     preset: &str,
     seeds: Vec<u64>,
     epsilon: f64,
+    settings_json: Option<&str>,
+    tuned: bool,
 ) -> PyResult<Bound<'py, PyList>> {
-    build(py, learner)?; // the name's error before any work
+    let settings = settings_of(py, learner, settings_json, Some(scenario), tuned)?;
+    build(py, learner, settings.as_ref())?; // the name's error before any work
     let scenario = scenario_of(py, scenario, preset)?;
     let name = learner.to_owned();
     let runner = Runner::new(ModelParams::default());
@@ -115,7 +164,10 @@ pub fn run_scenario<'py>(
         .detach(|| {
             runner.run_seeds(
                 &scenario,
-                || build_learner(&name, ModelParams::default()).expect("checked above"),
+                || {
+                    build_learner_with(&name, ModelParams::default(), settings.as_ref())
+                        .expect("checked above")
+                },
                 &seeds,
             )
         })
@@ -181,9 +233,15 @@ impl PyLearner {
 #[pymethods]
 impl PyLearner {
     #[new]
-    #[pyo3(signature = (name, config_toml=None))]
-    fn new(py: Python<'_>, name: &str, config_toml: Option<&str>) -> PyResult<Self> {
-        let learner = build(py, name)?;
+    #[pyo3(signature = (name, config_toml=None, settings_json=None))]
+    fn new(
+        py: Python<'_>,
+        name: &str,
+        config_toml: Option<&str>,
+        settings_json: Option<&str>,
+    ) -> PyResult<Self> {
+        let settings = settings_of(py, name, settings_json, None, false)?;
+        let learner = build(py, name, settings.as_ref())?;
         let action_box = match config_toml {
             Some(t) => {
                 parse_config(t)

@@ -660,6 +660,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(learners::learner_names, m)?)?;
     m.add_function(wrap_pyfunction!(learners::scenario_names, m)?)?;
     m.add_function(wrap_pyfunction!(learners::run_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(learners::learner_settings, m)?)?;
     m.add_function(wrap_pyfunction!(stats::iqm_interval, m)?)?;
     m.add_function(wrap_pyfunction!(stats::probability_of_improvement, m)?)?;
     m.add_function(wrap_pyfunction!(stats::performance_profile, m)?)?;

@@ -16,6 +16,8 @@
 //! | figures as SVG (SPEC §12) | [`figures`] |
 //! | the noise-floor map over the goal region (issue #10) | [`floor`] |
 //! | the leaderboard: run, rank, report, thresholds (SPEC §11) | [`leaderboard`] |
+//! | learner settings files and the committed tuned settings | [`tuned`] |
+//! | tuning a learner's settings on held-out seeds (`throwlab tune`) | [`tune`] |
 //!
 //! ```
 //! use throwlab_agents::learners::build_learner;
@@ -43,5 +45,7 @@ pub mod record;
 pub mod runner;
 pub mod scenario;
 pub mod stats;
+pub mod tune;
+pub mod tuned;
 
 pub use leaderboard::CHECK_COMMAND;

@@ -9,11 +9,16 @@
 //! interval of throws to ε and final error ([`crate::stats`], rliable's method). A
 //! segment that never reaches ε counts as `len + 1` throws in the median, p90 and IQM of
 //! throws to ε, and held fraction 0.
+//!
+//! The `budget` scenario adds, per budget B of [`BUDGETS`], the error at B (median ‖e‖
+//! of the measured throws B − 4 … B, 1-based, mm) and over seeds its median, IQM with
+//! interval, and the share of seeds that reached ε within B throws
+//! ([`BudgetSummary`]).
 
 use serde::{Deserialize, Serialize};
 
 use crate::record::{EpisodeLog, within};
-use crate::scenario::Scenario;
+use crate::scenario::{BUDGETS, Scenario, ScenarioKind};
 use crate::stats::{iqm, iqm_ci, seed_of};
 
 /// The paper's goal tolerance ε, m: [`throwlab_env::GOAL_TOLERANCE`], the env's default
@@ -42,6 +47,28 @@ pub struct SegmentMetrics {
     pub failed_throws: usize,
     /// Median learner update time, µs.
     pub median_update_micros: f64,
+    /// Error at each budget B of [`BUDGETS`] that fits the segment: median ‖e‖ over the
+    /// measured throws B − 4 … B (1-based), mm (`None` if none of them was measured).
+    /// Only for the `budget` scenario; empty (and absent from JSON) elsewhere.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub error_at_budget_mm: Vec<(usize, Option<f64>)>,
+}
+
+/// Error at a budget aggregated over seeds (the `budget` scenario).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BudgetSummary {
+    /// The budget B, throws.
+    pub budget: usize,
+    /// Median over seeds of the error at B, mm.
+    pub error_mm_median: f64,
+    /// Interquartile mean over seeds of the error at B, mm.
+    #[serde(default = "nan", deserialize_with = "f64_or_null")]
+    pub error_mm_iqm: f64,
+    /// 95 % stratified-bootstrap interval of that IQM, mm.
+    #[serde(default = "nan2", deserialize_with = "pair_or_null")]
+    pub error_mm_ci95: [f64; 2],
+    /// Share of seeds with a throw within ε among their first B throws.
+    pub reached_share: f64,
 }
 
 /// Median of a slice (NaN-free input; empty gives NaN).
@@ -80,6 +107,15 @@ pub fn episode_metrics(scenario: &Scenario, log: &EpisodeLog, epsilon: f64) -> V
             let measured: Vec<f64> = throws.iter().filter_map(|r| r.error_norm).collect();
             let tail = &measured[measured.len().saturating_sub(10)..];
             let updates: Vec<f64> = throws.iter().map(|r| r.update_micros).collect();
+            let error_at_budget_mm = if scenario.kind == ScenarioKind::Budget {
+                BUDGETS
+                    .iter()
+                    .filter(|&&b| b <= throws.len())
+                    .map(|&b| (b, error_at_budget(throws, b)))
+                    .collect()
+            } else {
+                Vec::new()
+            };
             SegmentMetrics {
                 segment: seg.name.clone(),
                 throws: throws.len(),
@@ -90,9 +126,19 @@ pub fn episode_metrics(scenario: &Scenario, log: &EpisodeLog, epsilon: f64) -> V
                 saturated_ticks: throws.iter().map(|r| u64::from(r.saturated_ticks)).sum(),
                 failed_throws: throws.iter().filter(|r| r.error_norm.is_none()).count(),
                 median_update_micros: median(&updates),
+                error_at_budget_mm,
             }
         })
         .collect()
+}
+
+/// Median ‖e‖ (mm) of the measured throws B − 4 … B (1-based) of `throws`.
+fn error_at_budget(throws: &[crate::record::ThrowRecord], budget: usize) -> Option<f64> {
+    let window: Vec<f64> = throws[budget.saturating_sub(5)..budget.min(throws.len())]
+        .iter()
+        .filter_map(|r| r.error_norm)
+        .collect();
+    (!window.is_empty()).then(|| median(&window) * 1e3)
 }
 
 /// A segment's metrics aggregated over seeds.
@@ -135,6 +181,9 @@ pub struct SegmentSummary {
     pub failed_throws: usize,
     /// Median over seeds of the median update time, µs.
     pub update_micros_median: f64,
+    /// The error at each budget over seeds (the `budget` scenario; empty elsewhere).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub budgets: Vec<BudgetSummary>,
     /// Throws to ε per seed (unreached: len + 1), for statistics over cells; not
     /// serialised.
     #[serde(skip)]
@@ -225,8 +274,38 @@ pub fn summarize_with(per_seed: &[Vec<SegmentMetrics>], intervals: bool) -> Vec<
                 update_micros_median: median(
                     &m.iter().map(|s| s.median_update_micros).collect::<Vec<_>>(),
                 ),
+                budgets: budget_summaries(&m, &tte, &ci),
                 throws_to_epsilon_per_seed: tte,
                 final_error_mm_per_seed: fin,
+            }
+        })
+        .collect()
+}
+
+fn budget_summaries(
+    m: &[&SegmentMetrics],
+    tte: &[f64],
+    ci: &dyn Fn(&str, &[f64]) -> [f64; 2],
+) -> Vec<BudgetSummary> {
+    let Some(first) = m.first() else {
+        return Vec::new();
+    };
+    first
+        .error_at_budget_mm
+        .iter()
+        .enumerate()
+        .map(|(j, &(budget, _))| {
+            let errors: Vec<f64> = m
+                .iter()
+                .filter_map(|s| s.error_at_budget_mm.get(j).and_then(|e| e.1))
+                .collect();
+            BudgetSummary {
+                budget,
+                error_mm_median: median(&errors),
+                error_mm_iqm: iqm(&errors),
+                error_mm_ci95: ci(&format!("error_at_{budget}_mm"), &errors),
+                reached_share: tte.iter().filter(|&&t| t <= budget as f64).count() as f64
+                    / tte.len().max(1) as f64,
             }
         })
         .collect()

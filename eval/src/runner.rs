@@ -120,7 +120,7 @@ impl Runner {
         seed: u64,
         mut event: impl FnMut(Event<'_>) -> Result<(), E>,
     ) -> Result<EpisodeLog, E> {
-        let mut env = ThrowEnv::new(scenario.env.clone()).map_err(EnvError::from)?;
+        let mut env = ThrowEnv::new(scenario.env_for_seed(seed)).map_err(EnvError::from)?;
         let mut observation = env.reset(Some(seed));
         learner.reset(seed);
         let scale = u_scale(&self.params);

@@ -18,7 +18,8 @@ use super::common::{BlackBox, Feasible, ModelFreeLearner, Rng};
 use crate::model::ModelParams;
 
 /// CEM settings.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct CemConfig {
     /// Samples per generation. Default 10.
     pub population: usize,
@@ -107,7 +108,10 @@ impl BlackBox for Cem {
 
 /// The `cem` learner with its defaults.
 pub fn cem(params: ModelParams) -> ModelFreeLearner<Cem> {
-    ModelFreeLearner::new("cem", params, 0xce, |z0, f| {
-        Cem::new(CemConfig::default(), *z0, f)
-    })
+    cem_with(params, CemConfig::default())
+}
+
+/// The `cem` learner with `config`.
+pub fn cem_with(params: ModelParams, config: CemConfig) -> ModelFreeLearner<Cem> {
+    ModelFreeLearner::new("cem", params, 0xce, move |z0, f| Cem::new(config, *z0, f))
 }

@@ -50,9 +50,16 @@ pub struct Cmaes {
 impl Cmaes {
     /// CMA-ES from `mean` with step size `sigma` and Hansen's default parameters.
     pub fn new(mean: &[f64], sigma: f64) -> Self {
+        let lambda = 4 + (3.0 * (mean.len() as f64).ln()).floor() as usize;
+        Self::with_population(mean, sigma, lambda)
+    }
+
+    /// CMA-ES with population size `lambda` (≥ 2) and the other parameters Hansen's
+    /// defaults for that λ.
+    pub fn with_population(mean: &[f64], sigma: f64, lambda: usize) -> Self {
         let n = mean.len();
         let nf = n as f64;
-        let lambda = 4 + (3.0 * nf.ln()).floor() as usize;
+        let lambda = lambda.max(2);
         let mu = lambda / 2;
         let raw: Vec<f64> = (1..=mu)
             .map(|i| ((lambda as f64 + 1.0) / 2.0).ln() - (i as f64).ln())
@@ -200,6 +207,28 @@ impl Cmaes {
 /// Initial step size of the learner (scaled units) \[ours\].
 pub const SIGMA0: f64 = 0.01;
 
+/// Settings of the `cmaes` learner.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CmaesConfig {
+    /// Initial step size σ₀, scaled units, in [1e-5, 0.5]. Default 0.01 ([`SIGMA0`]).
+    pub sigma0: f64,
+    /// Population size λ, in [2, 256]. Default 7 (4 + ⌊3 ln 3⌋, Hansen).
+    pub population: usize,
+    /// Largest σ, in [1e-5, 1]. Default 0.2.
+    pub sigma_max: f64,
+}
+
+impl Default for CmaesConfig {
+    fn default() -> Self {
+        CmaesConfig {
+            sigma0: SIGMA0,
+            population: 7,
+            sigma_max: 0.2,
+        }
+    }
+}
+
 /// CMA-ES as a one-sample-per-throw ask/tell optimiser.
 #[derive(Debug, Clone)]
 pub struct CmaesBlackBox {
@@ -208,10 +237,23 @@ pub struct CmaesBlackBox {
 }
 
 impl CmaesBlackBox {
-    /// From `z0` with step `sigma0`.
-    pub fn new(z0: &[f64; 3], sigma0: f64, _feasible: &Feasible) -> Self {
+    /// From `z0` with step `sigma0` and the other defaults.
+    pub fn new(z0: &[f64; 3], sigma0: f64, feasible: &Feasible) -> Self {
+        Self::with_config(
+            z0,
+            CmaesConfig {
+                sigma0,
+                ..CmaesConfig::default()
+            },
+            feasible,
+        )
+    }
+
+    /// From `z0` with `config`.
+    pub fn with_config(z0: &[f64; 3], config: CmaesConfig, _feasible: &Feasible) -> Self {
         CmaesBlackBox {
-            core: Cmaes::new(z0, sigma0).with_sigma_bounds(1e-6, 0.2),
+            core: Cmaes::with_population(z0, config.sigma0, config.population)
+                .with_sigma_bounds(1e-6, config.sigma_max),
             batch: Vec::new(),
         }
     }
@@ -234,8 +276,13 @@ impl BlackBox for CmaesBlackBox {
 
 /// The `cmaes` learner with its defaults.
 pub fn cmaes(params: ModelParams) -> ModelFreeLearner<CmaesBlackBox> {
-    ModelFreeLearner::new("cmaes", params, 0xc3a5, |z0, f| {
-        CmaesBlackBox::new(z0, SIGMA0, f)
+    cmaes_with(params, CmaesConfig::default())
+}
+
+/// The `cmaes` learner with `config`.
+pub fn cmaes_with(params: ModelParams, config: CmaesConfig) -> ModelFreeLearner<CmaesBlackBox> {
+    ModelFreeLearner::new("cmaes", params, 0xc3a5, move |z0, f| {
+        CmaesBlackBox::with_config(z0, config, f)
     })
 }
 

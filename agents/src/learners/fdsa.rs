@@ -19,7 +19,8 @@ use super::common::{BlackBox, Feasible, ModelFreeLearner, Rng};
 use crate::model::ModelParams;
 
 /// FDSA settings (scaled command units).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct FdsaConfig {
     /// Gain numerator a. Default 0.3.
     pub a: f64,
@@ -110,7 +111,12 @@ impl BlackBox for Fdsa {
 
 /// The `fdsa` learner with its defaults.
 pub fn fdsa(params: ModelParams) -> ModelFreeLearner<Fdsa> {
-    ModelFreeLearner::new("fdsa", params, 0xfd5a, |z0, f| {
-        Fdsa::new(FdsaConfig::default(), *z0, *f)
+    fdsa_with(params, FdsaConfig::default())
+}
+
+/// The `fdsa` learner with `config`.
+pub fn fdsa_with(params: ModelParams, config: FdsaConfig) -> ModelFreeLearner<Fdsa> {
+    ModelFreeLearner::new("fdsa", params, 0xfd5a, move |z0, f| {
+        Fdsa::new(config, *z0, *f)
     })
 }

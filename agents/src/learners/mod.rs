@@ -12,7 +12,9 @@
 //! | `pgpe` | [`pgpe`] | PGPE with symmetric sampling (Sehnke) |
 //!
 //! Shared pieces (scaled command, feasible set, prior, per-goal state, loss) are in
-//! [`common`]. `ppo` (SPEC §10) is built only with the cargo feature `torch`.
+//! [`common`]. `ppo` (SPEC §10) is built only with the cargo feature `torch`. Every
+//! learner's knobs are data ([`settings::LearnerSettings`], serde + validation):
+//! [`build_learner_with`] builds a learner from them.
 
 pub mod broyden_ilc;
 pub mod cem;
@@ -23,11 +25,13 @@ pub mod newton_ilc;
 pub mod pgpe;
 #[cfg(feature = "torch")]
 pub mod ppo;
+pub mod settings;
 pub mod spsa;
 pub mod virtual_goal;
 
 use crate::learner::Learner;
 use crate::model::ModelParams;
+pub use settings::{LearnerSettings, SettingsError};
 pub use virtual_goal::{VirtualGoalConfig, VirtualGoalLearner};
 
 /// Names of all learners the registry builds.
@@ -53,6 +57,79 @@ pub const TORCH_LEARNER_NAMES: &[&str] = &["ppo", "ppo-finetune"];
 pub struct UnknownLearner {
     /// The name given.
     pub name: String,
+}
+
+/// Error of [`build_learner_with`].
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum BuildError {
+    /// No learner of that name.
+    #[error(transparent)]
+    Unknown(#[from] UnknownLearner),
+    /// Settings that do not fit the learner or are out of range.
+    #[error(transparent)]
+    Settings(#[from] SettingsError),
+}
+
+/// Builds the learner `name` on the nominal model `params` with `settings` (validated;
+/// they must be for `name`), or with its reference settings when `None`.
+pub fn build_learner_with(
+    name: &str,
+    params: ModelParams,
+    settings: Option<&LearnerSettings>,
+) -> Result<Box<dyn Learner>, BuildError> {
+    let Some(settings) = settings else {
+        return Ok(build_learner(name, params)?);
+    };
+    if !LEARNER_NAMES.contains(&name) {
+        return Err(if TORCH_LEARNER_NAMES.contains(&name) {
+            SettingsError::NoSettingsFor(name.to_owned()).into()
+        } else {
+            UnknownLearner {
+                name: name.to_owned(),
+            }
+            .into()
+        });
+    }
+    if settings.learner() != name {
+        return Err(SettingsError::WrongLearner {
+            settings: settings.learner(),
+            learner: name.to_owned(),
+        }
+        .into());
+    }
+    settings.validate()?;
+    let vg = |mut config: VirtualGoalConfig, gain: f64| -> Box<dyn Learner> {
+        config.gain = gain;
+        Box::new(VirtualGoalLearner::new(config).expect("reference inverse settings are valid"))
+    };
+    let ilc = |mut config: newton_ilc::IlcConfig, gain: f64, max_step: f64| {
+        config.gain = gain;
+        config.max_step = max_step;
+        Box::new(newton_ilc::IlcLearner::new(config)) as Box<dyn Learner>
+    };
+    Ok(match *settings {
+        LearnerSettings::VirtualGoal(s) => vg(VirtualGoalConfig::paper(params), s.gain),
+        LearnerSettings::VirtualGoalNolimits(s) => {
+            vg(VirtualGoalConfig::without_actuator_limits(params), s.gain)
+        }
+        LearnerSettings::ModelInverse(_) => build_learner(name, params)?,
+        LearnerSettings::NewtonIlc(s) => {
+            ilc(newton_ilc::IlcConfig::newton(params), s.gain, s.max_step)
+        }
+        LearnerSettings::BroydenIlc(s) => {
+            let mut config = broyden_ilc::broyden_config(params);
+            config.jacobian = newton_ilc::JacobianMode::Broyden {
+                min_step: s.min_step,
+            };
+            ilc(config, s.gain, s.max_step)
+        }
+        LearnerSettings::Spsa(c) => Box::new(spsa::spsa_with(params, c)),
+        LearnerSettings::Fdsa(c) => Box::new(fdsa::fdsa_with(params, c)),
+        LearnerSettings::Cmaes(c) => Box::new(cmaes::cmaes_with(params, c)),
+        LearnerSettings::Cem(c) => Box::new(cem::cem_with(params, c)),
+        LearnerSettings::Pgpe(c) => Box::new(pgpe::pgpe_with(params, c)),
+    })
 }
 
 /// Builds the learner `name` with its reference defaults on the nominal model `params`.

@@ -24,7 +24,8 @@ use super::common::{BlackBox, Feasible, ModelFreeLearner, Rng};
 use crate::model::ModelParams;
 
 /// PGPE settings.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct PgpeConfig {
     /// Learning rate of μ. Default 0.2 \[Sehnke\].
     pub lr_mu: f64,
@@ -137,7 +138,12 @@ impl BlackBox for Pgpe {
 
 /// The `pgpe` learner with its defaults.
 pub fn pgpe(params: ModelParams) -> ModelFreeLearner<Pgpe> {
-    ModelFreeLearner::new("pgpe", params, 0x9e9e, |z0, f| {
-        Pgpe::new(PgpeConfig::default(), *z0, f)
+    pgpe_with(params, PgpeConfig::default())
+}
+
+/// The `pgpe` learner with `config`.
+pub fn pgpe_with(params: ModelParams, config: PgpeConfig) -> ModelFreeLearner<Pgpe> {
+    ModelFreeLearner::new("pgpe", params, 0x9e9e, move |z0, f| {
+        Pgpe::new(config, *z0, f)
     })
 }

@@ -25,7 +25,8 @@ use super::common::{BlackBox, Feasible, ModelFreeLearner, Rng};
 use crate::model::ModelParams;
 
 /// SPSA settings (scaled command units).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct SpsaConfig {
     /// Gain numerator a. Default 0.3.
     pub a: f64,
@@ -131,7 +132,12 @@ impl BlackBox for Spsa {
 
 /// The `spsa` learner with its defaults.
 pub fn spsa(params: ModelParams) -> ModelFreeLearner<Spsa> {
-    ModelFreeLearner::new("spsa", params, 0x5b5a, |z0, f| {
-        Spsa::new(SpsaConfig::default(), *z0, *f)
+    spsa_with(params, SpsaConfig::default())
+}
+
+/// The `spsa` learner with `config`.
+pub fn spsa_with(params: ModelParams, config: SpsaConfig) -> ModelFreeLearner<Spsa> {
+    ModelFreeLearner::new("spsa", params, 0x5b5a, move |z0, f| {
+        Spsa::new(config, *z0, *f)
     })
 }

@@ -46,7 +46,14 @@ from ._native import (
     ThrowlabError,
 )
 from .env import ThrowEnv
-from .learners import EPSILON, Learner, learner_names, run_scenario, scenario_names
+from .learners import (
+    EPSILON,
+    Learner,
+    learner_names,
+    learner_settings,
+    run_scenario,
+    scenario_names,
+)
 from .vector import ThrowVectorEnv
 
 __all__ = [
@@ -65,6 +72,7 @@ __all__ = [
     "ThrowVectorEnv",
     "ThrowlabError",
     "learner_names",
+    "learner_settings",
     "run_scenario",
     "scenario_names",
 ]

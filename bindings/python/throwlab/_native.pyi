@@ -25,6 +25,7 @@ __all__ = [
     "EPSILON",
     "Learner",
     "learner_names",
+    "learner_settings",
     "scenario_names",
     "run_scenario",
     "iqm_interval",
@@ -130,7 +131,10 @@ def run_scenario(
     preset: str = "paper",
     seeds: list[int] = ...,
     epsilon: float = ...,
+    settings_json: str | None = None,
+    tuned: bool = True,
 ) -> list[dict[str, Any]]: ...
+def learner_settings(name: str, scenario: str | None = None) -> str: ...
 def iqm_interval(
     strata: list[list[float]], label: str = "", resamples: int = ...
 ) -> tuple[float, float, float]: ...
@@ -140,7 +144,9 @@ def probability_of_improvement(
 def performance_profile(values: list[float], taus: list[float]) -> list[float]: ...
 @final
 class Learner:
-    def __new__(cls, name: str, config_toml: str | None = None) -> Learner: ...
+    def __new__(
+        cls, name: str, config_toml: str | None = None, settings_json: str | None = None
+    ) -> Learner: ...
     @property
     def name(self) -> str: ...
     @property

@@ -5,6 +5,13 @@
 - :func:`run_scenario`: whole episodes of a learner on a scenario of SPEC §11, run by the
   Rust runner (parallel over seeds, the GIL released), as plain Python values.
 - :func:`learner_names`, :func:`scenario_names`: what the registry knows.
+- :func:`learner_settings`: the settings a learner runs with by default (its reference
+  settings, or the committed tuned ones of ``eval/tuned/<scenario>/<learner>.toml``).
+
+Every learner's knobs are data (``throwlab_agents::learners::settings``): pass
+``settings={"a": 0.5}`` (any subset of the fields; the rest keep their reference values)
+to :class:`Learner` or :func:`run_scenario`. A bad field or value raises
+:class:`throwlab.InvalidConfigError` naming it.
 
 Stepping a learner by hand reproduces ``run_scenario`` exactly when the environment's Rust
 RNG gets the episode seed itself::
@@ -23,8 +30,10 @@ RNG gets the episode seed itself::
 
 from __future__ import annotations
 
+import json
+import math
 import threading
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -34,7 +43,14 @@ from . import _native
 from ._native import InvalidConfigError
 from ._options import U32_MAX, U64_MAX, check_int, exclusive
 
-__all__ = ["EPSILON", "Learner", "learner_names", "run_scenario", "scenario_names"]
+__all__ = [
+    "EPSILON",
+    "Learner",
+    "learner_names",
+    "learner_settings",
+    "run_scenario",
+    "scenario_names",
+]
 
 #: The paper's goal tolerance ε, m (the default of :func:`run_scenario`).
 EPSILON: float = _native.EPSILON
@@ -46,8 +62,39 @@ def learner_names() -> list[str]:
 
 
 def scenario_names() -> list[str]:
-    """Names of the scenarios of SPEC §11: paper, random-goal, juggle, storage."""
+    """Names of the scenarios of SPEC §11: paper, random-goal, juggle, storage, budget."""
     return _native.scenario_names()
+
+
+def learner_settings(name: str, scenario: str | None = None) -> dict[str, Any]:
+    """The settings ``name`` runs with by default: ``{"settings": {field: value, ...},
+    "source": "reference" | "tuned: eval/tuned/<scenario>/<name>.toml"}``. With a
+    ``scenario``, the committed tuned settings of the learner on it where there are
+    some (as :func:`run_scenario` and ``throwlab leaderboard`` use them); otherwise the
+    reference settings. ``settings`` is None for a learner without settings (``ppo``)."""
+    return json.loads(_native.learner_settings(str(name), None if scenario is None else str(scenario)))
+
+
+def _settings_json(settings: Mapping[str, Any] | None) -> str | None:
+    if settings is None:
+        return None
+    if not isinstance(settings, Mapping):
+        raise InvalidConfigError(
+            f"settings must be a dict of the learner's fields, got {type(settings).__name__}"
+        )
+    clean: dict[str, Any] = {}
+    for key, value in settings.items():
+        if not isinstance(key, str):
+            raise InvalidConfigError(f"settings keys must be field names (str), got {key!r}")
+        if isinstance(value, float) and not math.isfinite(value):
+            raise InvalidConfigError(f"settings[{key!r}] = {value!r} is not finite")
+        if isinstance(value, (np.integer, np.floating)):
+            value = value.item()
+        clean[key] = value
+    try:
+        return json.dumps(clean, allow_nan=False)
+    except (TypeError, ValueError) as e:
+        raise InvalidConfigError(f"settings: {e}") from e
 
 
 def _pair(v: Any, what: str) -> tuple[float, float]:
@@ -76,7 +123,11 @@ class Learner:
     """One Rust learner (``throwlab_agents::learners::build_learner(name, ModelParams::default())``).
 
     ``name`` is one of :func:`learner_names` (an unknown name raises
-    :class:`throwlab.InvalidConfigError` listing them). ``env`` (optional) is the
+    :class:`throwlab.InvalidConfigError` listing them). ``settings`` (optional) sets some
+    of its fields (see :func:`learner_settings`); without it the learner has its
+    reference settings (a hand-stepped learner knows no scenario, so no tuned file
+    applies: pass ``settings=learner_settings(name, scenario)["settings"]`` for those).
+    ``env`` (optional) is the
     :class:`throwlab.ThrowEnv` whose action box :meth:`propose_normalized` maps onto (the
     default box otherwise).
 
@@ -101,10 +152,12 @@ class Learner:
     def __reduce_ex__(self, protocol: Any) -> Any:
         raise TypeError("a Learner cannot be pickled (its state is native)")
 
-    def __init__(self, name: str, *, env: Any = None) -> None:
+    def __init__(
+        self, name: str, *, env: Any = None, settings: Mapping[str, Any] | None = None
+    ) -> None:
         self._use_lock = threading.Lock()
         config_toml = None if env is None else env.unwrapped.config_toml
-        self._native = _native.Learner(str(name), config_toml)
+        self._native = _native.Learner(str(name), config_toml, _settings_json(settings))
 
     def __repr__(self) -> str:
         return f"throwlab.Learner({self.name!r})"
@@ -191,6 +244,9 @@ def run_scenario(
     preset: str = "paper",
     seeds: Iterable[int] = (0,),
     epsilon: float = EPSILON,
+    *,
+    settings: Mapping[str, Any] | None = None,
+    tuned: bool = True,
 ) -> list[dict[str, Any]]:
     """Episodes of ``learner`` on ``scenario`` under the noise ``preset``, one per seed, run
     by the Rust runner (``Runner::run_seeds``: in parallel, the GIL released; results in
@@ -206,6 +262,10 @@ def run_scenario(
     ``final_error_mm``, ``violations``, ``saturated_ticks``, ``failed_throws``,
     ``median_update_micros``) at tolerance ``epsilon`` (m).
 
+    ``settings`` sets some of the learner's fields; without it the learner runs with the
+    committed tuned settings of the scenario where there are some and ``tuned`` is true
+    (as ``throwlab leaderboard`` does), else its reference settings.
+
     Unknown learner, scenario or preset names raise :class:`throwlab.InvalidConfigError`
     naming the allowed ones. Episode seed ``s`` seeds the env's Rust RNG with ``s`` itself:
     ``ThrowEnv.reset(options={"rust_seed": s})`` reproduces it.
@@ -220,5 +280,11 @@ def run_scenario(
             raise InvalidConfigError(f"seeds must be integers in [0, 2**64), got {s!r}")
         seed_list.append(int(s))
     return _native.run_scenario(
-        str(learner), str(scenario), str(preset), seed_list, float(epsilon)
+        str(learner),
+        str(scenario),
+        str(preset),
+        seed_list,
+        float(epsilon),
+        _settings_json(settings),
+        bool(tuned),
     )

@@ -14,7 +14,9 @@ use crate::record::EpisodeLog;
 use crate::scenario::Scenario;
 
 mod floor;
+mod learning;
 pub use floor::floor_map;
+pub use learning::{iqm_bands, learning_curves};
 
 /// Error of a figure.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -18,7 +18,7 @@
 //! the bootstrap intervals, whose generators are seeded from their cell and scores.
 
 use serde::{Deserialize, Serialize};
-use throwlab_agents::learners::{LEARNER_NAMES, UnknownLearner};
+use throwlab_agents::learners::{BuildError, LEARNER_NAMES, LearnerSettings, UnknownLearner};
 use throwlab_agents::model::ModelParams;
 use throwlab_env::NoisePreset;
 
@@ -73,6 +73,12 @@ pub struct LeaderboardConfig {
     /// [`crate::stats`]). Off, the intervals are NaN (null in JSON) and the IQMs and the
     /// probability of improvement remain. Default on.
     pub statistics: bool,
+    /// Settings given for some learners (e.g. `--learner-config FILE`), used on every
+    /// scenario; at most one per learner. Default none.
+    pub settings: Vec<LearnerSettings>,
+    /// Use the committed tuned settings ([`crate::tuned::tuned_settings`]) of a learner on
+    /// a scenario where there is a file and no given settings. Default on.
+    pub tuned: bool,
 }
 
 impl Default for LeaderboardConfig {
@@ -92,6 +98,8 @@ impl Default for LeaderboardConfig {
             progress: false,
             external: Vec::new(),
             statistics: true,
+            settings: Vec::new(),
+            tuned: true,
         }
     }
 }
@@ -114,6 +122,32 @@ pub enum LeaderboardError {
     /// A learner name the registry does not know.
     #[error(transparent)]
     UnknownLearner(#[from] UnknownLearner),
+    /// A learner that cannot be built with its settings.
+    #[error(transparent)]
+    Build(#[from] BuildError),
+    /// Two settings for one learner.
+    #[error("two settings were given for learner `{0}`; give one per learner")]
+    DuplicateSettings(String),
+    /// Settings given for a learner that is not part of the run.
+    #[error(
+        "settings were given for learner `{0}`, which this run does not include; add it with --learners"
+    )]
+    SettingsOutsideRun(String),
+    /// The evaluation seeds include the seeds a tuned settings file was tuned on.
+    #[error(
+        "the evaluation seeds 0..{seeds} include the tuning seeds {first}..{last} of {path}; \
+         run fewer seeds, or the reference settings (--reference-settings)"
+    )]
+    SeedsOverlapTuning {
+        /// Seeds of the run.
+        seeds: u64,
+        /// The file.
+        path: String,
+        /// Its first tuning seed.
+        first: u64,
+        /// Its last tuning seed.
+        last: u64,
+    },
     /// A line of an external episodes file is not an [`EpisodeLog`].
     #[error(
         "{input}, line {line}: not an episode log ({error}); write one EpisodeLog as JSON \
@@ -236,6 +270,9 @@ pub struct Cell {
     pub segments: Vec<SegmentSummary>,
     /// Training throws the learner spent before each episode.
     pub training_throws: u64,
+    /// Which settings the learner ran with: `reference`, `given`, or `tuned: <file>`.
+    #[serde(default)]
+    pub settings: String,
     /// Mean wall time of one episode (learner + simulator), ms (timing).
     pub episode_millis: f64,
 }

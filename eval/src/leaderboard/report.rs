@@ -186,8 +186,21 @@ impl Leaderboard {
                 let _ = writeln!(s, "## {sc} / {p}\n");
                 s.push_str(&self.markdown_cell_table(sc, p));
                 let _ = writeln!(s, "\n![{sc} / {p}](figures/{}.svg)\n", figure_stem(sc, p));
+                if self
+                    .cell_group(sc, p)
+                    .iter()
+                    .any(|c| c.segments.iter().any(|g| !g.budgets.is_empty()))
+                {
+                    s.push_str(&self.markdown_budget_table(sc, p));
+                    let _ = writeln!(
+                        s,
+                        "\n![learning curves, {sc} / {p}](figures/{}.svg)\n",
+                        learning_stem(sc, p)
+                    );
+                }
             }
         }
+        self.markdown_settings(&mut s);
         let _ = writeln!(s, "## Cost per learner (timing)\n");
         let _ = writeln!(
             s,
@@ -208,6 +221,84 @@ impl Leaderboard {
             );
         }
         s
+    }
+
+    /// "Throws to ε by budget" for a `budget` cell group: per learner (in rank order), at
+    /// each budget B the share of seeds that reached ε within B throws and the IQM [95 %
+    /// CI] of the error at B.
+    pub fn markdown_budget_table(&self, scenario: &str, preset: &str) -> String {
+        let group = self.cell_group(scenario, preset);
+        let Some(budgets) = group.iter().find_map(|c| {
+            c.segments
+                .first()
+                .map(|g| g.budgets.iter().map(|b| b.budget).collect::<Vec<_>>())
+        }) else {
+            return String::new();
+        };
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "Throws to ε by budget, {scenario} / {preset}: at each budget B, the share of seeds \
+             that reached ε within B throws, and the IQM [95 % CI] of the error at B (median \
+             ‖e‖ of throws B − 4 … B, mm).\n"
+        );
+        let head: Vec<String> = budgets.iter().map(|b| format!("B = {b}")).collect();
+        let _ = writeln!(s, "| learner | settings | {} |", head.join(" | "));
+        let _ = writeln!(s, "|---|---|{}", "---|".repeat(budgets.len()));
+        for c in group {
+            let Some(g) = c.segments.first() else {
+                continue;
+            };
+            let cols: Vec<String> = g
+                .budgets
+                .iter()
+                .map(|b| {
+                    format!(
+                        "{:.2} · {}",
+                        b.reached_share,
+                        iqm_ci(b.error_mm_iqm, b.error_mm_ci95)
+                    )
+                })
+                .collect();
+            let _ = writeln!(
+                s,
+                "| `{}` | {} | {} |",
+                c.learner,
+                settings_label(&c.settings),
+                cols.join(" | ")
+            );
+        }
+        s
+    }
+
+    /// Which settings each learner ran with, where they are not the reference ones.
+    fn markdown_settings(&self, s: &mut String) {
+        let mut rows: Vec<(&str, &str, &str)> = Vec::new();
+        for c in &self.cells {
+            if c.settings != "reference"
+                && !c.settings.is_empty()
+                && !rows.iter().any(|r| r.0 == c.learner && r.1 == c.scenario)
+            {
+                rows.push((&c.learner, &c.scenario, &c.settings));
+            }
+        }
+        let _ = writeln!(s, "## Settings\n");
+        if rows.is_empty() {
+            let _ = writeln!(s, "Every learner ran with its reference settings.\n");
+            return;
+        }
+        let _ = writeln!(
+            s,
+            "Learners ran with their reference settings except these (tuned files were chosen \
+             by `throwlab tune` on seeds 1000…1031, disjoint from the evaluation seeds; each \
+             file records its tuning):\n"
+        );
+        let _ = writeln!(s, "| learner | scenario | settings |");
+        let _ = writeln!(s, "|---|---|---|");
+        for (l, sc, set) in rows {
+            let _ = writeln!(s, "| `{l}` | {sc} | {} |", settings_label(set));
+        }
+        let _ = writeln!(s);
     }
 
     /// The tables over all cells (rliable) and of the probability of improvement, with
@@ -322,6 +413,23 @@ impl Leaderboard {
                 Ok((figure_stem(sc, p), figures::learner_curves(curves, &title)?))
             })
             .collect::<Result<_, figures::FigureError>>()?;
+        for ((sc, p), curves) in &self.curves {
+            if !self
+                .cell_group(sc, p)
+                .iter()
+                .any(|c| c.segments.iter().any(|g| !g.budgets.is_empty()))
+            {
+                continue;
+            }
+            let title = format!(
+                "Learning curves, {sc} / {p}, {} seeds (IQM, 95 % CI)",
+                self.seeds
+            );
+            out.push((
+                learning_stem(sc, p),
+                figures::learning_curves(curves, &title)?,
+            ));
+        }
         let scores: Vec<(String, Vec<f64>)> = self
             .overall
             .iter()
@@ -362,6 +470,20 @@ impl Leaderboard {
 }
 
 /// The error of writing `path`.
+/// `tuned: eval/tuned/x/y.toml` as a Markdown link-free label.
+fn settings_label(settings: &str) -> String {
+    match settings.strip_prefix("tuned: ") {
+        Some(path) => format!("tuned (`{path}`)"),
+        None if settings.is_empty() => "reference".into(),
+        None => settings.to_owned(),
+    }
+}
+
+/// The file stem of the learning-curve figure of a (scenario, preset).
+pub fn learning_stem(scenario: &str, preset: &str) -> String {
+    format!("learning_{}", figure_stem(scenario, preset))
+}
+
 fn io_error(path: &Path, source: std::io::Error) -> LeaderboardError {
     LeaderboardError::Io {
         path: path.display().to_string(),

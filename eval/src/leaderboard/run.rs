@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
-use throwlab_agents::learners::build_learner;
+use throwlab_agents::learners::{LearnerSettings, build_learner_with};
 use throwlab_env::Readable;
 
 use super::rank::{cell_scores, overall_rows, rank_cells};
@@ -21,6 +21,7 @@ use crate::metrics::{EPSILON, episode_metrics, median, summarize_with};
 use crate::record::EpisodeLog;
 use crate::runner::Runner;
 use crate::scenario::Scenario;
+use crate::tuned::tuned_settings;
 
 /// Reads external episodes, one [`EpisodeLog`] as JSON per line (blank lines skipped);
 /// `source` names the input in errors. Each episode must be rankable (see
@@ -157,9 +158,7 @@ pub fn run(config: &LeaderboardConfig) -> Result<Leaderboard, LeaderboardError> 
             max: MAX_SEEDS,
         });
     }
-    for name in &config.learners {
-        build_learner(name, config.params)?;
-    }
+    let settings = settings_table(config)?;
     let t0 = Instant::now();
     let params = config.params;
     let runner = Runner::new(params);
@@ -195,7 +194,8 @@ pub fn run(config: &LeaderboardConfig) -> Result<Leaderboard, LeaderboardError> 
             let (li, si, seed) = job(j);
             let name = &config.learners[li];
             let scenario = &scenarios[si];
-            let mut learner = build_learner(name, params)?;
+            let (given, _) = &settings[li * ns + si];
+            let mut learner = build_learner_with(name, params, given.as_ref())?;
             let t = Instant::now();
             let log = runner
                 .run_episode(scenario, learner.as_mut(), seed, &mut [])
@@ -236,13 +236,15 @@ pub fn run(config: &LeaderboardConfig) -> Result<Leaderboard, LeaderboardError> 
             let (li, si) = (i / ns, i % ns);
             let logs: Vec<&EpisodeLog> = chunk(li, si).iter().map(|(l, _)| l).collect();
             let secs: f64 = chunk(li, si).iter().map(|(_, s)| s).sum();
-            Some(cell_of(
+            let mut cell = cell_of(
                 &config.learners[li],
                 &scenarios[si],
                 &logs,
                 secs,
                 config.statistics,
-            ))
+            );
+            cell.settings.clone_from(&settings[li * ns + si].1);
+            Some(cell)
         })
         .collect();
     for (li, name) in config.learners.iter().enumerate() {
@@ -274,7 +276,9 @@ pub fn run(config: &LeaderboardConfig) -> Result<Leaderboard, LeaderboardError> 
             if logs.is_empty() {
                 continue;
             }
-            cells.push(cell_of(name, scenario, &logs, 0.0, config.statistics));
+            let mut cell = cell_of(name, scenario, &logs, 0.0, config.statistics);
+            cell.settings = "external".into();
+            cells.push(cell);
             curves[si].1.push((name.clone(), error_curves(&logs)));
             episodes.extend(logs);
         }
@@ -312,6 +316,57 @@ pub fn run(config: &LeaderboardConfig) -> Result<Leaderboard, LeaderboardError> 
         threads: rayon::current_num_threads(),
         curves,
     })
+}
+
+/// The settings of every (learner, scenario) job group, learner-major: given settings,
+/// else the committed tuned file (if `config.tuned`), else the reference; with the label
+/// the cell reports.
+fn settings_table(
+    config: &LeaderboardConfig,
+) -> Result<Vec<(Option<LearnerSettings>, String)>, LeaderboardError> {
+    for (i, s) in config.settings.iter().enumerate() {
+        if config.settings[..i]
+            .iter()
+            .any(|o| o.learner() == s.learner())
+        {
+            return Err(LeaderboardError::DuplicateSettings(s.learner().to_owned()));
+        }
+        if !config.learners.iter().any(|l| l == s.learner()) {
+            return Err(LeaderboardError::SettingsOutsideRun(s.learner().to_owned()));
+        }
+    }
+    let mut table = Vec::new();
+    for name in &config.learners {
+        let given = config.settings.iter().find(|s| s.learner() == name);
+        for kind in &config.scenarios {
+            let entry = if let Some(s) = given {
+                (Some(s.clone()), "given".to_owned())
+            } else if let Some(t) = config
+                .tuned
+                .then(|| tuned_settings(name, kind.name()))
+                .flatten()
+            {
+                if let Some(r) = &t.file.tuning
+                    && r.seeds[0] < config.seeds
+                {
+                    return Err(LeaderboardError::SeedsOverlapTuning {
+                        seeds: config.seeds,
+                        path: t.path.to_owned(),
+                        first: r.seeds[0],
+                        last: r.seeds[1],
+                    });
+                }
+                (Some(t.file.settings), format!("tuned: {}", t.path))
+            } else {
+                (None, "reference".to_owned())
+            };
+            build_learner_with(name, config.params, entry.0.as_ref())?;
+            for _ in &config.presets {
+                table.push(entry.clone());
+            }
+        }
+    }
+    Ok(table)
 }
 
 /// Checks the external episodes against the run; returns their learners in order of
@@ -391,6 +446,7 @@ fn cell_of(
         score_final_error_mm,
         segments,
         training_throws: logs.first().map_or(0, |l| l.training_throws),
+        settings: String::new(),
         episode_millis: seconds / logs.len().max(1) as f64 * 1e3,
     }
 }
@@ -420,6 +476,7 @@ fn cost_of(name: &str, episodes: &[&EpisodeLog], seconds: f64) -> LearnerCost {
 
 #[cfg(test)]
 mod tests {
+    use throwlab_agents::learners::build_learner;
     use throwlab_agents::model::ModelParams;
     use throwlab_env::NoisePreset;
 

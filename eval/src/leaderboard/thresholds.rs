@@ -497,6 +497,7 @@ mod tests {
             saturated_ticks_per_throw: 0.0,
             failed_throws: 0,
             update_micros_median: 1.0,
+            budgets: Vec::new(),
             throws_to_epsilon_per_seed: Vec::new(),
             final_error_mm_per_seed: Vec::new(),
         }
@@ -512,6 +513,7 @@ mod tests {
             presets: vec!["paper".into()],
             epsilon: 0.005,
             cells: vec![Cell {
+                settings: "reference".into(),
                 learner: "a".into(),
                 scenario: "paper".into(),
                 preset: "paper".into(),

@@ -1,0 +1,365 @@
+//! The learners' settings as data: one serde struct per learner, validated, read from
+//! TOML by the CLI (`--learner-config FILE`), by Python (`Learner(name, settings=...)`)
+//! and by the tuner (`throwlab tune`), which writes the chosen ones to
+//! `eval/tuned/<scenario>/<learner>.toml`.
+//!
+//! A settings file names its learner as its one top-level table, with any subset of the
+//! fields (the others keep their defaults):
+//!
+//! ```toml
+//! [spsa]
+//! a = 0.5
+//! big_a = 20.0
+//! ```
+//!
+//! | learner | settings | fields (defaults: the learner's reference values, see its file) |
+//! |---|---|---|
+//! | `virtual-goal`, `virtual-goal-nolimits` | [`VirtualGoalSettings`] | `gain` (k of eq. 18) |
+//! | `model-inverse` | none (`[model-inverse]` empty) | — |
+//! | `newton-ilc` | [`IlcSettings`] | `gain`, `max_step` |
+//! | `broyden-ilc` | [`BroydenSettings`] | `gain`, `max_step`, `min_step` |
+//! | `spsa` | [`SpsaConfig`] | `a`, `big_a`, `c`, `alpha`, `gamma`, `max_step` |
+//! | `fdsa` | [`FdsaConfig`] | the same as `spsa` |
+//! | `cmaes` | [`CmaesConfig`] | `sigma0`, `population`, `sigma_max` |
+//! | `cem` | [`CemConfig`] | `population`, `elite_fraction`, `smoothing`, `sigma0`, `sigma_min` |
+//! | `pgpe` | [`PgpeConfig`] | `lr_mu`, `lr_sigma`, `sigma0`, `sigma_bounds`, `baseline_decay` |
+//!
+//! Every field has a documented range \[ours: wide enough for any budget we tune for,
+//! narrow enough that no setting makes a learner divide by zero or loop]; a value outside
+//! it is a [`SettingsError::OutOfRange`] naming the learner and the field. Unknown fields
+//! are refused by serde (`deny_unknown_fields`).
+
+use serde::{Deserialize, Serialize};
+
+pub use super::cem::CemConfig;
+pub use super::cmaes::CmaesConfig;
+pub use super::fdsa::FdsaConfig;
+pub use super::pgpe::PgpeConfig;
+pub use super::spsa::SpsaConfig;
+
+/// Settings of the `virtual-goal` learners.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct VirtualGoalSettings {
+    /// Learning gain k of eq. 18, in [0, 1]. Default 0.7 \[paper\].
+    pub gain: f64,
+}
+
+impl Default for VirtualGoalSettings {
+    fn default() -> Self {
+        VirtualGoalSettings { gain: 0.7 }
+    }
+}
+
+/// Settings of `newton-ilc`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct IlcSettings {
+    /// Step gain k (Δz solves J Δz = k e), in [0.001, 2]. Default 1 (a full Newton step).
+    pub gain: f64,
+    /// Largest step ‖Δz‖, scaled units, in [1e-6, 1]. Default 0.1.
+    pub max_step: f64,
+}
+
+impl Default for IlcSettings {
+    fn default() -> Self {
+        IlcSettings {
+            gain: 1.0,
+            max_step: 0.1,
+        }
+    }
+}
+
+/// Settings of `broyden-ilc`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct BroydenSettings {
+    /// Step gain k, in [0.001, 2]. Default 1.
+    pub gain: f64,
+    /// Largest step ‖Δz‖, scaled units, in [1e-6, 1]. Default 0.1.
+    pub max_step: f64,
+    /// Smallest step that updates the Jacobian, scaled units, in [0, 1]. Default 0.002.
+    pub min_step: f64,
+}
+
+impl Default for BroydenSettings {
+    fn default() -> Self {
+        BroydenSettings {
+            gain: 1.0,
+            max_step: 0.1,
+            min_step: super::broyden_ilc::BROYDEN_MIN_STEP,
+        }
+    }
+}
+
+/// `model-inverse` has no settings.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoSettings {}
+
+/// The settings of one registry learner, keyed by its name (TOML: one table).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case", deny_unknown_fields)]
+#[non_exhaustive]
+pub enum LearnerSettings {
+    /// `virtual-goal`.
+    VirtualGoal(VirtualGoalSettings),
+    /// `virtual-goal-nolimits`.
+    VirtualGoalNolimits(VirtualGoalSettings),
+    /// `model-inverse`.
+    ModelInverse(NoSettings),
+    /// `newton-ilc`.
+    NewtonIlc(IlcSettings),
+    /// `broyden-ilc`.
+    BroydenIlc(BroydenSettings),
+    /// `spsa`.
+    Spsa(SpsaConfig),
+    /// `fdsa`.
+    Fdsa(FdsaConfig),
+    /// `cmaes`.
+    Cmaes(CmaesConfig),
+    /// `cem`.
+    Cem(CemConfig),
+    /// `pgpe`.
+    Pgpe(PgpeConfig),
+}
+
+/// A settings value outside its range, or settings for another learner.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SettingsError {
+    /// A field outside its documented range.
+    #[error(
+        "learner `{learner}`: setting `{field}` = {value} is outside [{min}, {max}]; \
+         give a value in that range"
+    )]
+    OutOfRange {
+        /// Learner name.
+        learner: &'static str,
+        /// Field name.
+        field: &'static str,
+        /// The value given.
+        value: f64,
+        /// Smallest allowed value.
+        min: f64,
+        /// Largest allowed value.
+        max: f64,
+    },
+    /// Two fields that contradict each other.
+    #[error("learner `{learner}`: {reason}")]
+    Inconsistent {
+        /// Learner name.
+        learner: &'static str,
+        /// What is wrong and what to do.
+        reason: String,
+    },
+    /// Settings of one learner given to another.
+    #[error(
+        "the settings are for learner `{settings}`, not `{learner}`: name the learner \
+         `{settings}` or give a `[{learner}]` table"
+    )]
+    WrongLearner {
+        /// The learner the settings are for.
+        settings: &'static str,
+        /// The learner asked for.
+        learner: String,
+    },
+    /// A learner without a settings struct (e.g. `ppo`).
+    #[error("learner `{0}` takes no settings file")]
+    NoSettingsFor(String),
+}
+
+fn check(
+    learner: &'static str,
+    field: &'static str,
+    value: f64,
+    min: f64,
+    max: f64,
+) -> Result<(), SettingsError> {
+    if value.is_finite() && (min..=max).contains(&value) {
+        Ok(())
+    } else {
+        Err(SettingsError::OutOfRange {
+            learner,
+            field,
+            value,
+            min,
+            max,
+        })
+    }
+}
+
+/// The gains of the stochastic-approximation learners (`spsa`, `fdsa`): a, A, c, α, γ and
+/// the step limit.
+fn check_sa(learner: &'static str, gains: [f64; 6]) -> Result<(), SettingsError> {
+    let [a, big_a, c, alpha, gamma, max_step] = gains;
+    check(learner, "a", a, 1e-6, 100.0)?;
+    check(learner, "big_a", big_a, 0.0, 1e4)?;
+    check(learner, "c", c, 1e-6, 0.5)?;
+    check(learner, "alpha", alpha, 0.1, 1.5)?;
+    check(learner, "gamma", gamma, 0.0, 1.0)?;
+    check(learner, "max_step", max_step, 1e-6, 1.0)
+}
+
+impl LearnerSettings {
+    /// The reference settings of the registry learner `name` (`None` for a name without
+    /// settings, e.g. an unknown one or `ppo`).
+    pub fn reference(name: &str) -> Option<LearnerSettings> {
+        Some(match name {
+            "virtual-goal" => LearnerSettings::VirtualGoal(VirtualGoalSettings::default()),
+            "virtual-goal-nolimits" => {
+                LearnerSettings::VirtualGoalNolimits(VirtualGoalSettings::default())
+            }
+            "model-inverse" => LearnerSettings::ModelInverse(NoSettings {}),
+            "newton-ilc" => LearnerSettings::NewtonIlc(IlcSettings::default()),
+            "broyden-ilc" => LearnerSettings::BroydenIlc(BroydenSettings::default()),
+            "spsa" => LearnerSettings::Spsa(SpsaConfig::default()),
+            "fdsa" => LearnerSettings::Fdsa(FdsaConfig::default()),
+            "cmaes" => LearnerSettings::Cmaes(CmaesConfig::default()),
+            "cem" => LearnerSettings::Cem(CemConfig::default()),
+            "pgpe" => LearnerSettings::Pgpe(PgpeConfig::default()),
+            _ => return None,
+        })
+    }
+
+    /// The registry name of the learner these settings are for.
+    pub fn learner(&self) -> &'static str {
+        match self {
+            LearnerSettings::VirtualGoal(_) => "virtual-goal",
+            LearnerSettings::VirtualGoalNolimits(_) => "virtual-goal-nolimits",
+            LearnerSettings::ModelInverse(_) => "model-inverse",
+            LearnerSettings::NewtonIlc(_) => "newton-ilc",
+            LearnerSettings::BroydenIlc(_) => "broyden-ilc",
+            LearnerSettings::Spsa(_) => "spsa",
+            LearnerSettings::Fdsa(_) => "fdsa",
+            LearnerSettings::Cmaes(_) => "cmaes",
+            LearnerSettings::Cem(_) => "cem",
+            LearnerSettings::Pgpe(_) => "pgpe",
+        }
+    }
+
+    /// Checks every field against its range (see the module doc).
+    pub fn validate(&self) -> Result<(), SettingsError> {
+        let l = self.learner();
+        match self {
+            LearnerSettings::VirtualGoal(s) | LearnerSettings::VirtualGoalNolimits(s) => {
+                check(l, "gain", s.gain, 0.0, 1.0)
+            }
+            LearnerSettings::ModelInverse(_) => Ok(()),
+            LearnerSettings::NewtonIlc(s) => {
+                check(l, "gain", s.gain, 1e-3, 2.0)?;
+                check(l, "max_step", s.max_step, 1e-6, 1.0)
+            }
+            LearnerSettings::BroydenIlc(s) => {
+                check(l, "gain", s.gain, 1e-3, 2.0)?;
+                check(l, "max_step", s.max_step, 1e-6, 1.0)?;
+                check(l, "min_step", s.min_step, 0.0, 1.0)
+            }
+            LearnerSettings::Spsa(s) => {
+                check_sa(l, [s.a, s.big_a, s.c, s.alpha, s.gamma, s.max_step])
+            }
+            LearnerSettings::Fdsa(s) => {
+                check_sa(l, [s.a, s.big_a, s.c, s.alpha, s.gamma, s.max_step])
+            }
+            LearnerSettings::Cmaes(s) => {
+                check(l, "sigma0", s.sigma0, 1e-5, 0.5)?;
+                check(l, "population", s.population as f64, 2.0, 256.0)?;
+                check(l, "sigma_max", s.sigma_max, 1e-5, 1.0)?;
+                if s.sigma0 > s.sigma_max {
+                    return Err(SettingsError::Inconsistent {
+                        learner: l,
+                        reason: format!(
+                            "sigma0 = {} is above sigma_max = {}; raise sigma_max or lower sigma0",
+                            s.sigma0, s.sigma_max
+                        ),
+                    });
+                }
+                Ok(())
+            }
+            LearnerSettings::Cem(s) => {
+                check(l, "population", s.population as f64, 2.0, 1000.0)?;
+                check(l, "elite_fraction", s.elite_fraction, 1e-3, 1.0)?;
+                check(l, "smoothing", s.smoothing, 1e-3, 1.0)?;
+                check(l, "sigma0", s.sigma0, 1e-6, 0.5)?;
+                check(l, "sigma_min", s.sigma_min, 0.0, 0.5)
+            }
+            LearnerSettings::Pgpe(s) => {
+                check(l, "lr_mu", s.lr_mu, 1e-6, 10.0)?;
+                check(l, "lr_sigma", s.lr_sigma, 0.0, 10.0)?;
+                check(l, "sigma0", s.sigma0, 1e-6, 0.5)?;
+                check(l, "sigma_bounds[0]", s.sigma_bounds.0, 0.0, 1.0)?;
+                check(l, "sigma_bounds[1]", s.sigma_bounds.1, 1e-6, 1.0)?;
+                check(l, "baseline_decay", s.baseline_decay, 0.0, 1.0)?;
+                if s.sigma_bounds.0 > s.sigma_bounds.1 {
+                    return Err(SettingsError::Inconsistent {
+                        learner: l,
+                        reason: format!(
+                            "sigma_bounds = [{}, {}] is not an interval; give [low, high] with low ≤ high",
+                            s.sigma_bounds.0, s.sigma_bounds.1
+                        ),
+                    });
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::learners::LEARNER_NAMES;
+
+    #[test]
+    fn every_learner_has_valid_reference_settings_named_after_it() {
+        for name in LEARNER_NAMES {
+            let s = LearnerSettings::reference(name).expect("a settings struct per learner");
+            assert_eq!(s.learner(), *name);
+            s.validate().unwrap();
+        }
+        assert!(LearnerSettings::reference("ppo").is_none());
+    }
+
+    #[test]
+    fn out_of_range_fields_are_named() {
+        let s = LearnerSettings::Spsa(SpsaConfig {
+            c: 0.0,
+            ..SpsaConfig::default()
+        });
+        let e = s.validate().unwrap_err().to_string();
+        assert!(e.contains("`spsa`") && e.contains("`c`"), "{e}");
+        let s = LearnerSettings::Cmaes(CmaesConfig {
+            sigma0: 0.3,
+            sigma_max: 0.1,
+            ..CmaesConfig::default()
+        });
+        assert!(matches!(
+            s.validate(),
+            Err(SettingsError::Inconsistent { .. })
+        ));
+        let s = LearnerSettings::Cem(CemConfig {
+            population: 0,
+            ..CemConfig::default()
+        });
+        assert!(s.validate().unwrap_err().to_string().contains("population"));
+        let s = LearnerSettings::VirtualGoal(VirtualGoalSettings { gain: f64::NAN });
+        assert!(s.validate().is_err());
+    }
+
+    #[test]
+    fn json_round_trip_keeps_every_field() {
+        for name in LEARNER_NAMES {
+            let s = LearnerSettings::reference(name).unwrap();
+            let text = serde_json::to_string(&s).unwrap();
+            let back: LearnerSettings = serde_json::from_str(&text).unwrap();
+            assert_eq!(back, s);
+        }
+        let partial: LearnerSettings = serde_json::from_str(r#"{"spsa": {"a": 0.5}}"#).unwrap();
+        let LearnerSettings::Spsa(c) = partial else {
+            panic!("spsa settings")
+        };
+        assert_eq!(c.a, 0.5);
+        assert_eq!(c.c, SpsaConfig::default().c);
+        assert!(serde_json::from_str::<LearnerSettings>(r#"{"spsa": {"b": 0.5}}"#).is_err());
+    }
+}

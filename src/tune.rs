@@ -1,0 +1,115 @@
+//! `throwlab tune`: tune a learner's settings on held-out seeds ([`throwlab::eval::tune`])
+//! and write them to `eval/tuned/<scenario>/<learner>.toml`, with the trials as CSV
+//! beside it (`<learner>.trials.csv`).
+
+use std::path::PathBuf;
+
+use throwlab::env::NoisePreset;
+use throwlab::eval::scenario::ScenarioKind;
+use throwlab::eval::tune::{self, MAX_TRIALS, TuneConfig};
+use throwlab::eval::tuned::settings_file_toml;
+
+use crate::error::CliError;
+
+/// Arguments of `throwlab tune`.
+#[derive(clap::Args)]
+#[command(allow_negative_numbers = true)]
+pub struct TuneArgs {
+    /// Learner: spsa, fdsa, cmaes, cem, pgpe, newton-ilc, broyden-ilc.
+    #[arg(long)]
+    pub learner: String,
+    /// Scenario: paper, random-goal, juggle, storage, budget.
+    #[arg(long, default_value = "budget")]
+    pub scenario: String,
+    /// Noise preset.
+    #[arg(long, default_value = "paper")]
+    pub preset: String,
+    /// Trials (trial 0 is the reference settings), 1..=4096.
+    #[arg(long, default_value_t = 64)]
+    pub trials: usize,
+    /// Tuning seeds `A..B`, both included (1000..1031 is 32 seeds); must be disjoint from
+    /// the evaluation seeds 0..31.
+    #[arg(long, default_value = "1000..1031")]
+    pub seeds: String,
+    /// Seed of the sampler.
+    #[arg(long, default_value_t = 0)]
+    pub sampler_seed: u64,
+    /// Settings file to write; default eval/tuned/<scenario>/<learner>.toml.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+fn parse_seeds(text: &str) -> Result<[u64; 2], CliError> {
+    let bad = || CliError::SeedRange {
+        given: text.to_owned(),
+    };
+    let (a, b) = text.split_once("..").ok_or_else(bad)?;
+    let b = b.strip_prefix('=').unwrap_or(b);
+    Ok([
+        a.trim().parse().map_err(|_| bad())?,
+        b.trim().parse().map_err(|_| bad())?,
+    ])
+}
+
+pub fn run(args: TuneArgs) -> Result<(), CliError> {
+    CliError::check_count("--trials", args.trials as u64, MAX_TRIALS as u64)?;
+    let scenario: ScenarioKind = args.scenario.parse()?;
+    let config = TuneConfig {
+        preset: args.preset.parse::<NoisePreset>()?,
+        trials: args.trials,
+        seeds: parse_seeds(&args.seeds)?,
+        sampler_seed: args.sampler_seed,
+        ..TuneConfig::new(&args.learner, scenario)
+    };
+    let t0 = std::time::Instant::now();
+    let result = tune::tune(&config)?;
+    let out = args.out.unwrap_or_else(|| {
+        PathBuf::from(format!(
+            "eval/tuned/{}/{}.toml",
+            scenario.name(),
+            args.learner
+        ))
+    });
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(CliError::io("create", dir))?;
+    }
+    let header = format!(
+        "Settings of `{}` tuned for the `{}` scenario on seeds {}..{} (both included),\n\
+         disjoint from the evaluation seeds 0..31. Written by `throwlab tune`; see\n\
+         eval/src/tune.rs for the method and `{}` for every trial.",
+        args.learner,
+        scenario.name(),
+        config.seeds[0],
+        config.seeds[1],
+        out.with_extension("trials.csv")
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    );
+    std::fs::write(&out, settings_file_toml(&result.chosen, &header))
+        .map_err(CliError::io("write", &out))?;
+    let csv = out.with_extension("trials.csv");
+    std::fs::write(&csv, tune::trials_csv(&result)).map_err(CliError::io("write", &csv))?;
+    println!(
+        "{} on {} / {}, {} trials, seeds {}..{}: chosen trial {} — score {:.3}, throws to ε \
+         IQM {:.1}, final error IQM {:.2} mm (reference: {:.3}, {:.1}, {:.2} mm); {} throws in \
+         {:.1} s",
+        args.learner,
+        scenario.name(),
+        config.preset.name(),
+        config.trials,
+        config.seeds[0],
+        config.seeds[1],
+        result.best.trial,
+        result.best.score,
+        result.best.throws_to_epsilon_iqm,
+        result.best.final_error_mm_iqm,
+        result.reference.score,
+        result.reference.throws_to_epsilon_iqm,
+        result.reference.final_error_mm_iqm,
+        result.tuning_throws,
+        t0.elapsed().as_secs_f64()
+    );
+    println!("wrote {} and {}", out.display(), csv.display());
+    Ok(())
+}
