@@ -1,5 +1,5 @@
 //! The CI leaderboard (SPEC §11): the run of [`CHECK_COMMAND`] (8 seeds of every learner
-//! on the paper scenario and preset, checked against [`THRESHOLDS_FILE`]), so that
+//! on the paper and budget scenarios, paper preset, checked against [`THRESHOLDS_FILE`]), so that
 //! `cargo test` fails when a learner regresses past its row.
 
 use std::path::Path;
@@ -14,10 +14,15 @@ use throwlab::eval::scenario::ScenarioKind;
 fn short_leaderboard_meets_thresholds() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(THRESHOLDS_FILE);
     let thresholds = Thresholds::load(&path).expect("thresholds file");
-    let scenario: ScenarioKind = thresholds.check.scenario.parse().expect("scenario");
+    let scenarios: Vec<ScenarioKind> = thresholds
+        .check
+        .all_scenarios()
+        .iter()
+        .map(|s| s.parse().expect("scenario"))
+        .collect();
     let preset: NoisePreset = thresholds.check.preset.parse().expect("preset");
     let config = LeaderboardConfig {
-        scenarios: vec![scenario],
+        scenarios,
         presets: vec![preset],
         seeds: thresholds.check.seeds,
         ..LeaderboardConfig::default()

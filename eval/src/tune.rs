@@ -63,6 +63,8 @@ pub enum KnobScale {
     Linear,
     /// Uniform over the integers low…high.
     Integer,
+    /// A boolean, true with probability ½ (low and high are ignored).
+    Flag,
 }
 
 /// One tuned field of a learner's settings.
@@ -87,7 +89,7 @@ const fn knob(field: &'static str, low: f64, high: f64, scale: KnobScale) -> Kno
     }
 }
 
-use KnobScale::{Integer, Linear, Log};
+use KnobScale::{Flag, Integer, Linear, Log};
 
 /// Gains of the stochastic approximation learners \[ours\]: a around the reference 0.3 over
 /// three decades, A up to a quarter of a 400-throw budget's iterations, c from below the
@@ -114,6 +116,7 @@ const CEM_SPACE: &[Knob] = &[
     knob("smoothing", 0.2, 1.0, Linear),
     knob("sigma0", 0.002, 0.05, Log),
     knob("sigma_min", 1e-5, 1e-2, Log),
+    knob("full_covariance", 0.0, 1.0, Flag),
 ];
 
 const PGPE_SPACE: &[Knob] = &[
@@ -273,6 +276,10 @@ fn sample(
                 Log => round3((k.low.ln() + u * (k.high.ln() - k.low.ln())).exp()),
                 Linear => round3(k.low + u * (k.high - k.low)),
                 Integer => (k.low + (u * (k.high - k.low + 1.0)).floor()).min(k.high),
+                Flag => {
+                    fields.insert(k.field.to_owned(), serde_json::Value::from(u < 0.5));
+                    continue;
+                }
             };
             let v = v.clamp(k.low, k.high);
             fields.insert(
@@ -519,7 +526,7 @@ mod tests {
             for _ in 0..200 {
                 let s = sample(learner, space, &mut rng).unwrap();
                 let v = serde_json::to_value(&s).unwrap();
-                for k in space {
+                for k in space.iter().filter(|k| k.scale != KnobScale::Flag) {
                     let x = v[learner][k.field].as_f64().unwrap();
                     assert!((k.low..=k.high).contains(&x), "{learner}.{} = {x}", k.field);
                 }

@@ -21,7 +21,7 @@
 //! | `spsa` | [`SpsaConfig`] | `a`, `big_a`, `c`, `alpha`, `gamma`, `max_step` |
 //! | `fdsa` | [`FdsaConfig`] | the same as `spsa` |
 //! | `cmaes` | [`CmaesConfig`] | `sigma0`, `population`, `sigma_max` |
-//! | `cem` | [`CemConfig`] | `population`, `elite_fraction`, `smoothing`, `sigma0`, `sigma_min` |
+//! | `cem` | [`CemConfig`] | `population`, `elite_fraction`, `smoothing`, `sigma0`, `sigma_min`, `full_covariance` |
 //! | `pgpe` | [`PgpeConfig`] | `lr_mu`, `lr_sigma`, `sigma0`, `sigma_bounds`, `baseline_decay` |
 //!
 //! Every field has a documented range \[ours: wide enough for any budget we tune for,

@@ -22,7 +22,7 @@ pub const THRESHOLDS_FILE: &str = "leaderboard-thresholds.toml";
 
 /// The CI check: the short leaderboard of [`CheckScope::default`] checked against
 /// [`THRESHOLDS_FILE`] (equal to `CheckScope::default().command(THRESHOLDS_FILE)`).
-pub const CHECK_COMMAND: &str = "throwlab leaderboard --seeds 8 --scenarios paper --presets paper --check leaderboard-thresholds.toml";
+pub const CHECK_COMMAND: &str = "throwlab leaderboard --seeds 8 --scenarios paper,budget --presets paper --check leaderboard-thresholds.toml";
 
 /// Which side of its limit a metric must stay on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -163,6 +163,9 @@ pub struct LearnerThresholds {
     pub rows: Vec<ThresholdRow>,
     /// Per-segment overrides by segment name (per-segment metrics only).
     pub segment: BTreeMap<String, Vec<ThresholdRow>>,
+    /// Rows checked on another scenario of the run (`[learners.NAME.scenario.S]`), by
+    /// scenario name.
+    pub scenario: BTreeMap<String, LearnerThresholds>,
 }
 
 impl LearnerThresholds {
@@ -189,8 +192,12 @@ impl LearnerThresholds {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CheckScope {
-    /// Scenario name. Default `paper`.
+    /// Scenario name: the learners' own tables apply to it. Default `paper`.
     pub scenario: String,
+    /// Further scenarios of the run, for the `[learners.NAME.scenario.SCENARIO]` tables
+    /// (a learner guarded where it converges, e.g. the model-free ones on `budget`).
+    /// Default none.
+    pub scenarios: Vec<String>,
     /// Preset name. Default `paper`.
     pub preset: String,
     /// Seeds of the short run the thresholds were set on (the CI run and the test).
@@ -202,6 +209,7 @@ impl Default for CheckScope {
     fn default() -> Self {
         CheckScope {
             scenario: "paper".into(),
+            scenarios: vec!["budget".into()],
             preset: "paper".into(),
             seeds: 8,
         }
@@ -214,8 +222,22 @@ impl CheckScope {
     pub fn command(&self, file: &str) -> String {
         format!(
             "throwlab leaderboard --seeds {} --scenarios {} --presets {} --check {file}",
-            self.seeds, self.scenario, self.preset
+            self.seeds,
+            self.all_scenarios().join(","),
+            self.preset
         )
+    }
+
+    /// [`CheckScope::scenario`], then [`CheckScope::scenarios`].
+    pub fn all_scenarios(&self) -> Vec<String> {
+        std::iter::once(self.scenario.clone())
+            .chain(
+                self.scenarios
+                    .iter()
+                    .filter(|s| **s != self.scenario)
+                    .cloned(),
+            )
+            .collect()
     }
 }
 
@@ -255,6 +277,23 @@ pub enum ThresholdsError {
         table: String,
         /// The key.
         key: String,
+    },
+    /// A per-scenario table for a scenario that `[check]` does not run.
+    #[error(
+        "[{table}] is for scenario `{scenario}`, which [check] does not run; add it to \
+         `scenarios` in [check]"
+    )]
+    ScenarioOutsideCheck {
+        /// The table.
+        table: String,
+        /// Its scenario.
+        scenario: String,
+    },
+    /// A per-scenario table inside a per-scenario table.
+    #[error("[{table}] nests a `scenario` table; per-scenario tables hold rows and segments only")]
+    NestedScenario {
+        /// The table.
+        table: String,
     },
     /// A limit that is not a number, or a value that is not a table.
     #[error("`{key}` in [{table}] must be {expected}, not a {found}")]
@@ -296,11 +335,20 @@ impl Thresholds {
     /// Parses the TOML text.
     pub fn from_toml_str(text: &str) -> Result<Self, ThresholdsError> {
         let raw: RawThresholds = toml::from_str(text)?;
-        let learners = raw
+        let learners: BTreeMap<String, LearnerThresholds> = raw
             .learners
             .iter()
             .map(|(name, table)| Ok((name.clone(), learner_rows(name, table)?)))
             .collect::<Result<_, ThresholdsError>>()?;
+        let run = raw.check.all_scenarios();
+        for (name, l) in &learners {
+            if let Some(s) = l.scenario.keys().find(|s| !run.contains(s)) {
+                return Err(ThresholdsError::ScenarioOutsideCheck {
+                    table: format!("learners.{name}.scenario.{s}"),
+                    scenario: s.clone(),
+                });
+            }
+        }
         Ok(Thresholds {
             check: raw.check,
             learners,
@@ -320,9 +368,32 @@ impl Thresholds {
 /// The rows of `[learners.NAME]`.
 fn learner_rows(name: &str, table: &toml::Table) -> Result<LearnerThresholds, ThresholdsError> {
     let here = format!("learners.{name}");
+    let mut out = table_rows(&here, table)?;
+    if let Some(scenarios) = table.get("scenario") {
+        for (scenario, value) in as_table(&here, "scenario", scenarios)? {
+            let at = format!("{here}.scenario.{scenario}");
+            let sub = as_table(&here, scenario, value)?;
+            if sub.contains_key("scenario") {
+                return Err(ThresholdsError::NestedScenario { table: at });
+            }
+            out.scenario.insert(scenario.clone(), table_rows(&at, sub)?);
+        }
+    }
+    Ok(out)
+}
+
+/// The rows and segment overrides of the table `here` (its `scenario` key aside).
+fn table_rows(here: &str, table: &toml::Table) -> Result<LearnerThresholds, ThresholdsError> {
+    let here = here.to_owned();
     let mut out = LearnerThresholds {
-        rows: rows(&here, table.iter().filter(|(k, _)| *k != "segment"))?,
+        rows: rows(
+            &here,
+            table
+                .iter()
+                .filter(|(k, _)| *k != "segment" && *k != "scenario"),
+        )?,
         segment: BTreeMap::new(),
+        scenario: BTreeMap::new(),
     };
     if let Some(segments) = table.get("segment") {
         for (segment, value) in as_table(&here, "segment", segments)? {
@@ -414,14 +485,6 @@ impl fmt::Display for ThresholdFailure {
 /// when all pass.
 pub fn check(board: &Leaderboard, thresholds: &Thresholds) -> Vec<ThresholdFailure> {
     let (sc, pr) = (&thresholds.check.scenario, &thresholds.check.preset);
-    let unchecked = |learner: &str, message: String| ThresholdFailure {
-        learner: learner.into(),
-        metric: None,
-        segment: None,
-        value: f64::NAN,
-        limit: f64::NAN,
-        message,
-    };
     let mut out = Vec::new();
     for learner in &board.learners {
         let Some(limits) = thresholds.learners.get(learner) else {
@@ -433,45 +496,71 @@ pub fn check(board: &Leaderboard, thresholds: &Thresholds) -> Vec<ThresholdFailu
             ));
             continue;
         };
-        let Some(cell) = board.cell(learner, sc, pr) else {
-            out.push(unchecked(
-                learner,
-                format!("the thresholds are for {sc} / {pr}, which this run did not include"),
-            ));
-            continue;
-        };
-        let mut fail = |row: &ThresholdRow, segment: Option<&str>, value: f64| {
-            if row.admits(value) {
-                return;
-            }
-            let at = segment
-                .map(|s| format!(" in segment {s}"))
-                .unwrap_or_default();
-            out.push(ThresholdFailure {
-                learner: learner.clone(),
-                metric: Some(row.metric),
-                segment: segment.map(Into::into),
-                value,
-                limit: row.limit,
-                message: format!(
-                    "learner `{learner}` fails `{}` on {sc} / {pr}{at}: measured {value:.3}, limit {} {}",
-                    row.metric,
-                    row.bound().relation(),
-                    row.limit
-                ),
-            });
-        };
-        for g in &cell.segments {
-            for row in limits.for_segment(&g.segment) {
-                fail(&row, Some(&g.segment), row.metric.of_segment(g));
-            }
-        }
-        for row in limits.totals() {
-            let total = cell.segments.iter().map(|g| row.metric.of_segment(g)).sum();
-            fail(row, None, total);
+        check_cell(board, learner, limits, sc, pr, &mut out);
+        for (scenario, scenario_limits) in &limits.scenario {
+            check_cell(board, learner, scenario_limits, scenario, pr, &mut out);
         }
     }
     out
+}
+
+fn unchecked(learner: &str, message: String) -> ThresholdFailure {
+    ThresholdFailure {
+        learner: learner.into(),
+        metric: None,
+        segment: None,
+        value: f64::NAN,
+        limit: f64::NAN,
+        message,
+    }
+}
+
+/// Checks `limits` on the cell of `learner` on `sc` / `pr`, pushing the failures.
+fn check_cell(
+    board: &Leaderboard,
+    learner: &str,
+    limits: &LearnerThresholds,
+    sc: &str,
+    pr: &str,
+    out: &mut Vec<ThresholdFailure>,
+) {
+    let Some(cell) = board.cell(learner, sc, pr) else {
+        out.push(unchecked(
+            learner,
+            format!("the thresholds are for {sc} / {pr}, which this run did not include"),
+        ));
+        return;
+    };
+    let mut fail = |row: &ThresholdRow, segment: Option<&str>, value: f64| {
+        if row.admits(value) {
+            return;
+        }
+        let at = segment
+            .map(|s| format!(" in segment {s}"))
+            .unwrap_or_default();
+        out.push(ThresholdFailure {
+            learner: learner.to_owned(),
+            metric: Some(row.metric),
+            segment: segment.map(Into::into),
+            value,
+            limit: row.limit,
+            message: format!(
+                "learner `{learner}` fails `{}` on {sc} / {pr}{at}: measured {value:.3}, limit {} {}",
+                row.metric,
+                row.bound().relation(),
+                row.limit
+            ),
+        });
+    };
+    for g in &cell.segments {
+        for row in limits.for_segment(&g.segment) {
+            fail(&row, Some(&g.segment), row.metric.of_segment(g));
+        }
+    }
+    for row in limits.totals() {
+        let total = cell.segments.iter().map(|g| row.metric.of_segment(g)).sum();
+        fail(row, None, total);
+    }
 }
 
 #[cfg(test)]
@@ -615,6 +704,31 @@ mod tests {
         // A learner without a table fails without a metric.
         let f = check(&board(), &Thresholds::from_toml_str("[check]\n").unwrap());
         assert_eq!((f.len(), f[0].metric), (1, None));
+    }
+
+    #[test]
+    fn per_scenario_tables_check_their_own_cell() {
+        let t = parse(
+            "max_violations = 5\n[learners.a.scenario.budget]\nmax_throws_to_epsilon_median = 3\n",
+        );
+        assert_eq!(t.learners["a"].scenario["budget"].rows.len(), 1);
+        // The board has no budget cell: that table's check fails, naming the cell.
+        let f = check(&board(), &t);
+        assert_eq!(f.len(), 1, "{f:?}");
+        assert!(f[0].message.contains("budget / paper"), "{}", f[0]);
+        let e = Thresholds::from_toml_str(
+            "[check]\nscenarios = []\n[learners.a.scenario.budget]\nmax_violations = 1\n",
+        )
+        .unwrap_err();
+        assert!(
+            matches!(e, ThresholdsError::ScenarioOutsideCheck { .. }),
+            "{e}"
+        );
+        let e = Thresholds::from_toml_str(
+            "[check]\n[learners.a.scenario.budget.scenario.paper]\nmax_violations = 1\n",
+        )
+        .unwrap_err();
+        assert!(matches!(e, ThresholdsError::NestedScenario { .. }), "{e}");
     }
 
     #[test]
