@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 import throwlab
@@ -44,7 +45,7 @@ def test_hand_stepped_learner_takes_settings() -> None:
     # Different σ0: the second sample differs (the first is drawn around the same prior).
     a.learn(goal, a.propose(goal, None, 0), (0.11, 0.31), 0)
     b.learn(goal, b.propose(goal, None, 0), (0.11, 0.31), 0)
-    assert a.propose(goal, None, 1) != b.propose(goal, None, 1)
+    assert not np.array_equal(a.propose(goal, None, 1), b.propose(goal, None, 1))
 
 
 def test_tuned_settings_are_used_by_default_on_their_scenario() -> None:

@@ -72,7 +72,10 @@ def learner_settings(name: str, scenario: str | None = None) -> dict[str, Any]:
     ``scenario``, the committed tuned settings of the learner on it where there are
     some (as :func:`run_scenario` and ``throwlab leaderboard`` use them); otherwise the
     reference settings. ``settings`` is None for a learner without settings (``ppo``)."""
-    return json.loads(_native.learner_settings(str(name), None if scenario is None else str(scenario)))
+    result: dict[str, Any] = json.loads(
+        _native.learner_settings(str(name), None if scenario is None else str(scenario))
+    )
+    return result
 
 
 def _settings_json(settings: Mapping[str, Any] | None) -> str | None:
