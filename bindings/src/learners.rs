@@ -22,8 +22,13 @@ fn unknown(py: Python<'_>, message: String) -> PyErr {
     raise(py, &INVALID_CONFIG, message)
 }
 
-fn build(py: Python<'_>, name: &str, settings: Option<&LearnerSettings>) -> PyResult<Box<dyn Learner>> {
-    build_learner_with(name, ModelParams::default(), settings).map_err(|e| unknown(py, e.to_string()))
+fn build(
+    py: Python<'_>,
+    name: &str,
+    settings: Option<&LearnerSettings>,
+) -> PyResult<Box<dyn Learner>> {
+    build_learner_with(name, ModelParams::default(), settings)
+        .map_err(|e| unknown(py, e.to_string()))
 }
 
 /// The settings of `name` from the JSON of its fields (`settings_json`, an object; `None`:
@@ -40,11 +45,16 @@ fn settings_of(
         let fields: serde_json::Value =
             serde_json::from_str(text).map_err(|e| unknown(py, format!("settings: {e}")))?;
         if !fields.is_object() {
-            return Err(unknown(py, format!("settings of `{name}` must be a dict of its fields")));
+            return Err(unknown(
+                py,
+                format!("settings of `{name}` must be a dict of its fields"),
+            ));
         }
         let settings: LearnerSettings = serde_json::from_value(serde_json::json!({ name: fields }))
             .map_err(|e| unknown(py, format!("settings of `{name}`: {e}")))?;
-        settings.validate().map_err(|e| unknown(py, e.to_string()))?;
+        settings
+            .validate()
+            .map_err(|e| unknown(py, e.to_string()))?;
         return Ok(Some(settings));
     }
     Ok(match (tuned, scenario) {
