@@ -1,37 +1,56 @@
 //! The step API (SPEC §7): one step is one throw.
 //!
+//! The action box, the observation form and the reward are options
+//! ([`EnvConfig::action_box`], [`EnvConfig::observation`], [`EnvConfig::reward`]); their
+//! defaults are the reinforcement-learning ones chosen by measurement in issue 13 (the
+//! [`spaces`](crate::spaces) module doc gives the ablation) \[ours\]. The tables below
+//! give the defaults and, by name, the forms before issue 13.
+//!
 //! ## Action
 //!
-//! The raw command u_cmd = (α, β, θs) ([`ArmCommand`]), or a normalised action a ∈ [−1, 1]³
-//! mapped affinely onto the physical box [`ActionBox`] (for RL):
+//! The raw command u_cmd = (α, β, θs) ([`ArmCommand`]) [paper, eq. 1–6], or a normalised
+//! action a ∈ [−1, 1]³ mapped affinely onto the physical box [`ActionBox`] (for RL):
 //!
-//! | index | field | physical range (default box) \[ours\] | unit |
-//! |---|---|---|---|
-//! | 0 | α, jerk | [−8000, −400] | rad/s³ |
-//! | 1 | β, initial acceleration | [20, 400] | rad/s² |
-//! | 2 | θs, start angle | [−1.5, −0.02] | rad |
+//! | index | field | `"rl"` box (default) \[ours\] | `"wide"` box \[ours\] | unit |
+//! |---|---|---|---|---|
+//! | 0 | α, jerk | [−4200, −1200] | [−8000, −400] | rad/s³ |
+//! | 1 | β, initial acceleration | [120, τmax/I ≈ 243.24] | [20, 400] | rad/s² |
+//! | 2 | θs, start angle | [−1.0, −0.001] | [−1.5, −0.02] | rad |
 //!
-//! The box is wider than the actuator: β reaches 400 > τmax/I ≈ 243 rad/s² and the peak
-//! speed −β²/(2α) reaches far beyond θ̇max = 4π rad/s, so an agent can command what the
-//! motor cannot do and the physics decides (saturation, lag, a bad throw). A non-finite
-//! component, or one outside α < 0, β > 0, −π/2 < θs < 0 (raw) or [−1, 1] (normalised), is
-//! rejected with an [`ActionError`] naming the field, and the environment (state and RNG)
-//! is unchanged.
+//! The `rl` box covers every command the model inverse [paper, eq. 19] gives for the
+//! goals of G = [0.10, 0.35] × [0.30, 0.42] m grown by a 2 cm margin, and its β stays
+//! within τmax/I [paper, eq. 12]; the speed row of h_M [paper, eq. 14] cuts its corner of
+//! small |α| and large β ([`ActionBox::RL`] gives the derivation and why no covering box
+//! avoids that corner). The `wide` box is far wider than the actuator: β reaches 400 > τmax/I and the
+//! peak speed −β²/(2α) reaches far beyond θ̇max = 4π rad/s. Either way an agent can
+//! command what the motor cannot do, and the physics decides (saturation, lag, a bad
+//! throw). A non-finite component, or one outside α < 0, β > 0, −π/2 < θs < 0 (raw) or
+//! [−1, 1] (normalised), is rejected with an [`ActionError`] naming the field, and the
+//! environment (state and RNG) is unchanged.
 //!
 //! ## Observation
 //!
-//! `[f64; 8]` ([`OBS_DIM`]):
+//! `[f64; 8]` ([`OBS_DIM`]), in one of two forms ([`ObservationMode`]):
 //!
-//! | index | content | range |
-//! |---|---|---|
-//! | 0, 1 | goal (x, y) of the next throw, m | as the schedule |
-//! | 2, 3 | last measured error e = goal − apex [paper, eq. 17], m (zero before the first measured throw; a throw without measurement leaves it unchanged) | clipped to [−1, 1] |
-//! | 4, 5, 6 | last command, normalised by the action box (zero before the first throw) | clipped to [−1, 1] |
-//! | 7 | fraction of the episode used, throws / max_throws | [0, 1] |
+//! | index | content | `"scaled"` (default) \[ours\] | `"raw"` |
+//! |---|---|---|---|
+//! | 0, 1 | goal (x, y) of the next throw | mapped affinely to [−1, 1] over G (a goal outside G maps outside) | m, as the schedule |
+//! | 2, 3 | last measured error e = goal − apex [paper, eq. 17] (zero before the first measured throw; a throw without measurement leaves it unchanged) | e/ε, ε = 5 mm [paper], clipped to [−20, 20] | m, clipped to [−1, 1] |
+//! | 4, 5, 6 | last command, normalised by the action box (zero before the first throw) | clipped to [−1, 1] | clipped to [−1, 1] |
+//! | 7 | fraction of the episode used, throws / max_throws | [0, 1] | [0, 1] |
 //!
 //! ## Reward
 //!
-//! −‖e‖ in metres; a throw without measurement gets [`NO_MEASUREMENT_REWARD`] = −1.
+//! In one of two forms ([`RewardMode`]):
+//!
+//! | `reward` | measured throw | throw without measurement |
+//! |---|---|---|
+//! | `"epsilon"` (default) \[ours\] | −min(‖e‖/ε, `reward_clip`), ε = 5 mm [paper] | −`reward_clip` |
+//! | `"metres"` | −‖e‖, m | [`NO_MEASUREMENT_REWARD`] = −1 |
+//!
+//! `reward_clip` defaults to [`REWARD_CLIP`] = 20 (a throw 10 cm off or worse gets −20,
+//! as a failed one does). The metre reward is always at hand: [`Step::reward_metres`]
+//! (and the report's [`ThrowReport::error_norm`]).
 //!
 //! ## Starting state
 //!
@@ -48,9 +67,8 @@
 //! ## Arguments
 //!
 //! [`EnvConfig`]: noise preset and physics ([`SimConfig`]), goal schedule, `max_throws`,
-//! `terminate_on_success`, `success_tolerance`, action box, `record_trace`.
-
-use std::f64::consts::FRAC_PI_2;
+//! `terminate_on_success`, `success_tolerance`, `action_box`, `observation`, `reward`,
+//! `reward_clip`, `record_trace`.
 
 use rand::Rng;
 use rand::SeedableRng;
@@ -58,12 +76,17 @@ use rand_distr::{Distribution, StandardNormal};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
 
-use crate::config::{NoisePreset, SimConfig, bounded, invalid, out_of_bounds, positive, range};
-use crate::error::{ActionError, ConfigError, EnvError};
+use crate::config::{NoisePreset, SimConfig, bounded, out_of_bounds, positive};
+use crate::error::{ConfigError, EnvError};
 use crate::goals::{GOAL_TOLERANCE, GoalSchedule, PAPER_THROWS};
 use crate::report::{ThrowReport, ThrowStatus, ThrowTrace};
 use crate::simulator::Simulator;
 use crate::trajectory::ArmCommand;
+
+pub use crate::spaces::{
+    ACTION_BOX_MAX_ALPHA, ACTION_BOX_MAX_BETA, ActionBox, MAX_REWARD_CLIP, ObservationMode,
+    REWARD_CLIP, RewardMode,
+};
 
 /// Length of the observation vector.
 pub const OBS_DIM: usize = 8;
@@ -71,123 +94,10 @@ pub const OBS_DIM: usize = 8;
 pub const ACTION_DIM: usize = 3;
 /// The observation (layout in the module doc).
 pub type Observation = [f64; OBS_DIM];
-/// Reward of a throw without measurement.
+/// Reward of a throw without measurement under the metre reward ([`RewardMode::Metres`]).
 pub const NO_MEASUREMENT_REWARD: f64 = -1.0;
 /// Most throws of an episode, [`EnvConfig::max_throws`] \[ours\].
 pub const MAX_THROWS: u32 = 1_000_000;
-/// Largest |α| of an [`ActionBox`], rad/s³ \[ours\]: 12× the default box's −8000.
-pub const ACTION_BOX_MAX_ALPHA: f64 = 1e5;
-/// Largest β of an [`ActionBox`], rad/s² \[ours\]: 25× the default box's 400.
-pub const ACTION_BOX_MAX_BETA: f64 = 1e4;
-
-/// The physical box a normalised action maps onto, affinely per component \[ours\].
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct ActionBox {
-    /// α range [min, max], rad/s³, inside α < 0. Default [−8000, −400].
-    /// Bounds \[ours\]: inside [−1e5, 0) ([`ACTION_BOX_MAX_ALPHA`]).
-    pub alpha: [f64; 2],
-    /// β range [min, max], rad/s², inside β > 0. Default [20, 400].
-    /// Bounds \[ours\]: inside (0, 1e4] ([`ACTION_BOX_MAX_BETA`]).
-    pub beta: [f64; 2],
-    /// θs range [min, max], rad, inside (−π/2, 0). Default [−1.5, −0.02].
-    pub theta_s: [f64; 2],
-}
-
-impl Default for ActionBox {
-    fn default() -> Self {
-        ActionBox {
-            alpha: [-8000.0, -400.0],
-            beta: [20.0, 400.0],
-            theta_s: [-1.5, -0.02],
-        }
-    }
-}
-
-impl ActionBox {
-    fn ranges(&self) -> [[f64; 2]; 3] {
-        [self.alpha, self.beta, self.theta_s]
-    }
-
-    /// Checks that the box is non-empty and inside the command domain.
-    pub fn validate(&self) -> Result<(), ConfigError> {
-        range("action_box.alpha", self.alpha)?;
-        range("action_box.beta", self.beta)?;
-        range("action_box.theta_s", self.theta_s)?;
-        for v in self.alpha {
-            bounded("action_box.alpha", v, -ACTION_BOX_MAX_ALPHA, 0.0, "rad/s^3")?;
-        }
-        for v in self.beta {
-            bounded("action_box.beta", v, 0.0, ACTION_BOX_MAX_BETA, "rad/s^2")?;
-        }
-        for v in self.theta_s {
-            bounded("action_box.theta_s", v, -FRAC_PI_2, 0.0, "rad")?;
-        }
-        let corners = [
-            ArmCommand::new(self.alpha[0], self.beta[1], self.theta_s[0]),
-            ArmCommand::new(self.alpha[1], self.beta[0], self.theta_s[1]),
-            ArmCommand::new(self.alpha[1], self.beta[1], self.theta_s[1]),
-        ];
-        for c in corners {
-            if let Err(e) = c.validate() {
-                let field = match &e {
-                    ActionError::OutOfRange { field, .. }
-                    | ActionError::NonFinite { field, .. } => *field,
-                    _ => "alpha",
-                };
-                let (name, value) = match field {
-                    "alpha" => ("action_box.alpha", c.alpha),
-                    "beta" => ("action_box.beta", c.beta),
-                    _ => ("action_box.theta_s", c.theta_s),
-                };
-                return Err(invalid(
-                    name,
-                    value,
-                    "must lie inside the command domain alpha < 0, beta > 0, -pi/2 < theta_s < 0 (stop time at most 10 s)",
-                ));
-            }
-        }
-        Ok(())
-    }
-
-    /// The physical command of a normalised action a ∈ [−1, 1]³.
-    pub fn to_command(&self, a: [f64; 3]) -> Result<ArmCommand, ActionError> {
-        const NAMES: [&str; 3] = [
-            "action[0] (alpha)",
-            "action[1] (beta)",
-            "action[2] (theta_s)",
-        ];
-        let mut u = [0.0; 3];
-        for (i, (&ai, r)) in a.iter().zip(self.ranges()).enumerate() {
-            if !ai.is_finite() {
-                return Err(ActionError::NonFinite {
-                    field: NAMES[i],
-                    value: ai,
-                });
-            }
-            if !(-1.0..=1.0).contains(&ai) {
-                return Err(ActionError::OutOfRange {
-                    field: NAMES[i],
-                    value: ai,
-                    requirement: "a normalised action must lie in [-1, 1]",
-                });
-            }
-            u[i] = r[0] + 0.5 * (ai + 1.0) * (r[1] - r[0]);
-        }
-        Ok(ArmCommand::new(u[0], u[1], u[2]))
-    }
-
-    /// The normalised action of a physical command (may lie outside [−1, 1]).
-    pub fn to_normalized(&self, c: &ArmCommand) -> [f64; 3] {
-        let u = [c.alpha, c.beta, c.theta_s];
-        let mut a = [0.0; 3];
-        for (i, r) in self.ranges().iter().enumerate() {
-            a[i] = 2.0 * (u[i] - r[0]) / (r[1] - r[0]) - 1.0;
-        }
-        a
-    }
-}
-
 /// Everything an environment is built from. `Default` is the paper's experiment: `paper`
 /// preset, the paper's goal switch, 32 throws.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -208,8 +118,18 @@ pub struct EnvConfig {
     /// Goal tolerance ε, m. Default [`GOAL_TOLERANCE`] = 0.005 \[paper\].
     /// Bounds \[ours\]: (0, 1] m.
     pub success_tolerance: f64,
-    /// Box of the normalised action.
+    /// Box of the normalised action: a name (`"rl"`, `"wide"`) or a table. Default
+    /// [`ActionBox::RL`] \[ours, issue 13\].
     pub action_box: ActionBox,
+    /// Form of the observation: `"scaled"` or `"raw"`. Default
+    /// [`ObservationMode::Scaled`] \[ours, issue 13\].
+    pub observation: ObservationMode,
+    /// Form of the reward: `"epsilon"` or `"metres"`. Default [`RewardMode::Epsilon`]
+    /// \[ours, issue 13\].
+    pub reward: RewardMode,
+    /// Clip of the ε reward, in units of ε (only for `reward = "epsilon"`). Default
+    /// [`REWARD_CLIP`] = 20 \[ours\]. Bounds \[ours\]: (0, [`MAX_REWARD_CLIP`] = 10⁶].
+    pub reward_clip: f64,
     /// Keep the full trace of the last throw (for rendering). Default false.
     pub record_trace: bool,
 }
@@ -231,6 +151,9 @@ impl EnvConfig {
             terminate_on_success: false,
             success_tolerance: GOAL_TOLERANCE,
             action_box: ActionBox::default(),
+            observation: ObservationMode::default(),
+            reward: RewardMode::default(),
+            reward_clip: REWARD_CLIP,
             record_trace: false,
         }
     }
@@ -254,6 +177,7 @@ impl EnvConfig {
         let base = toml::Table::try_from(EnvConfig::preset(preset)).map_err(|e| toml_err(&e))?;
         let mut merged = base;
         merge_tables(&mut merged, user, "")?;
+        check_named_options(&merged)?;
         let config: EnvConfig = merged.try_into().map_err(|e| toml_err(&e))?;
         config.validate()?;
         Ok(config)
@@ -274,6 +198,14 @@ impl EnvConfig {
         }
         positive("success_tolerance", self.success_tolerance)?;
         bounded("success_tolerance", self.success_tolerance, 0.0, 1.0, "m")?;
+        positive("reward_clip", self.reward_clip)?;
+        bounded(
+            "reward_clip",
+            self.reward_clip,
+            0.0,
+            MAX_REWARD_CLIP,
+            "epsilon",
+        )?;
         self.action_box.validate()
     }
 }
@@ -304,6 +236,10 @@ fn merge_tables(
         } else {
             format!("{prefix}.{k}")
         };
+        let v = named_action_box(&key, v)?;
+        if let Some(b) = base.get_mut(&k) {
+            *b = named_action_box(&key, b.clone())?;
+        }
         match (base.get_mut(&k), v) {
             (Some(toml::Value::Table(b)), toml::Value::Table(o)) => {
                 // A goal schedule is replaced whole: its `kind` decides its fields.
@@ -327,6 +263,34 @@ fn merge_tables(
     Ok(())
 }
 
+/// The value of key `key` with a named action box (`action_box = "wide"`) replaced by its
+/// table, so that a later partial table overrides the named box's fields; an unknown name
+/// is an error naming `action_box`. Other keys and values are returned unchanged.
+fn named_action_box(key: &str, v: toml::Value) -> Result<toml::Value, ConfigError> {
+    match v {
+        toml::Value::String(name) if key == "action_box" => {
+            let b = ActionBox::named(&name)?;
+            toml::Value::try_from(b).map_err(|e| ConfigError::Toml {
+                message: e.to_string(),
+            })
+        }
+        other => Ok(other),
+    }
+}
+
+/// The named options of a merged config table (`observation`, `reward`): an unknown name
+/// is a [`ConfigError::InvalidField`] naming the field (values of another type are left to
+/// the deserialiser, whose message names the key).
+fn check_named_options(table: &toml::Table) -> Result<(), ConfigError> {
+    if let Some(toml::Value::String(s)) = table.get("observation") {
+        s.parse::<ObservationMode>()?;
+    }
+    if let Some(toml::Value::String(s)) = table.get("reward") {
+        s.parse::<RewardMode>()?;
+    }
+    Ok(())
+}
+
 /// "an array", "a string", ... for [`ConfigError::NotATable`].
 fn value_kind(v: &toml::Value) -> &'static str {
     match v {
@@ -345,7 +309,7 @@ fn value_kind(v: &toml::Value) -> &'static str {
 pub struct Step {
     /// Observation after the throw.
     pub observation: Observation,
-    /// −‖e‖, or −1 without measurement.
+    /// The reward in the configured form ([`EnvConfig::reward`]; the module doc's table).
     pub reward: f64,
     /// The episode ended by success (only with `terminate_on_success`).
     pub terminated: bool,
@@ -353,6 +317,14 @@ pub struct Step {
     pub truncated: bool,
     /// What happened.
     pub report: ThrowReport,
+}
+
+impl Step {
+    /// The metre reward of this throw, whatever the configured form: −‖e‖ in m, or
+    /// [`NO_MEASUREMENT_REWARD`] = −1 without measurement.
+    pub fn reward_metres(&self) -> f64 {
+        RewardMode::Metres.reward(self.report.error_norm(), 0.0)
+    }
 }
 
 /// The throwing environment. See the module doc for its tables.
@@ -472,16 +444,17 @@ impl ThrowEnv {
             .sim
             .throw(&action, &disturbance, &mut self.rng, trace.as_deref_mut());
         report.goal = goal;
-        let mut reward = NO_MEASUREMENT_REWARD;
+        let mut norm = None;
         let mut success = false;
         if let (ThrowStatus::Measured, Some(apex)) = (report.status, report.measured_apex) {
             let e = [goal[0] - apex[0], goal[1] - apex[1]];
             report.error = Some(e);
-            let norm = e[0].hypot(e[1]);
-            reward = -norm;
-            success = norm <= self.config.success_tolerance;
-            self.last_error = [e[0].clamp(-1.0, 1.0), e[1].clamp(-1.0, 1.0)];
+            let n = e[0].hypot(e[1]);
+            norm = Some(n);
+            success = n <= self.config.success_tolerance;
+            self.last_error = self.config.observation.error(e);
         }
+        let reward = self.config.reward.reward(norm, self.config.reward_clip);
         if let Some(tr) = trace {
             tr.report = Some(report);
         }
@@ -507,7 +480,7 @@ impl ThrowEnv {
 
     /// The current observation (layout in the module doc).
     pub fn observation(&self) -> Observation {
-        let g = self.goal();
+        let g = self.config.observation.goal(self.goal());
         [
             g[0],
             g[1],
@@ -549,30 +522,6 @@ impl ThrowEnv {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn action_box_round_trips_and_rejects() {
-        let b = ActionBox::default();
-        let c = b.to_command([0.0, 0.5, -1.0]).unwrap();
-        let a = b.to_normalized(&c);
-        assert!((a[0]).abs() < 1e-12 && (a[1] - 0.5).abs() < 1e-12 && (a[2] + 1.0).abs() < 1e-12);
-        assert!(
-            b.to_command([1.1, 0.0, 0.0])
-                .unwrap_err()
-                .to_string()
-                .contains("action[0]")
-        );
-        assert!(
-            b.to_command([0.0, f64::NAN, 0.0])
-                .unwrap_err()
-                .to_string()
-                .contains("action[1]")
-        );
-        // the box reaches beyond the actuator
-        let top = b.to_command([1.0, 1.0, 0.0]).unwrap();
-        assert!(top.beta > 18.0 / 0.074);
-        assert!(top.peak_speed() > 4.0 * std::f64::consts::PI);
-    }
 
     #[test]
     fn toml_overrides_the_preset_and_names_bad_fields() {

@@ -20,6 +20,7 @@
 //! | camera frames and the apex fit | [`camera`] |
 //! | one throw end to end | [`simulator`] |
 //! | step API, episodes, goals | [`env`](mod@env), [`goals`] |
+//! | action box, observation and reward forms | [`spaces`] |
 //! | parallel vector env | [`vector`] |
 //! | SVG and RGB drawings | [`render`] |
 //!
@@ -32,10 +33,12 @@
 //!
 //! let mut env = ThrowEnv::new(EnvConfig::default())?;
 //! let obs = env.reset(Some(42));
-//! assert_eq!(obs[0..2], [0.10, 0.30]); // the paper's first goal
+//! assert_eq!(env.goal(), [0.10, 0.30]); // the paper's first goal, m
+//! assert_eq!(obs[0..2], [-1.0, -1.0]); // scaled over G (the default observation)
 //! let step = env.step(ArmCommand::new(-2400.0, 184.0, -0.1))?;
 //! if let Some(apex) = step.report.measured_apex {
-//!     println!("apex at ({:.3}, {:.3}) m, reward {:.4}", apex[0], apex[1], step.reward);
+//!     // reward in units of ε = 5 mm (the default); the metre reward is at hand too
+//!     println!("apex at ({:.3}, {:.3}) m, reward {:.2} ε, {:.4} m", apex[0], apex[1], step.reward, step.reward_metres());
 //! }
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
@@ -59,6 +62,7 @@ pub mod render;
 pub mod report;
 pub mod servo;
 pub mod simulator;
+pub mod spaces;
 pub mod trajectory;
 pub mod vector;
 
@@ -79,5 +83,8 @@ pub use release::ReleaseState;
 pub use render::{RenderError, render_rgb, render_svg};
 pub use report::{ThrowReport, ThrowStatus, ThrowTrace};
 pub use simulator::{Simulator, ThrowDisturbance};
+pub use spaces::{
+    MAX_REWARD_CLIP, ObservationMode, RAW_ERROR_CLIP, REWARD_CLIP, RewardMode, SCALED_ERROR_CLIP,
+};
 pub use trajectory::{ActuatorLimits, ArmCommand};
 pub use vector::{VecThrowEnv, derive_seed};

@@ -89,11 +89,29 @@ fn a_hopelessly_noisy_short_window_gives_a_bad_fit() {
 
 #[test]
 fn a_throw_without_measurement_gets_the_documented_reward_and_keeps_the_error() {
+    // The default ε reward: −min(‖e‖/ε, clip), −clip without measurement.
     let mut env = ThrowEnv::new(EnvConfig::default()).unwrap();
     env.reset(Some(3));
     let ok = env.step(ArmCommand::new(-2400.0, 184.0, -0.1)).unwrap();
     let bad = env.step(ArmCommand::new(-50.0, 1.0, -1.0)).unwrap();
-    assert_eq!(bad.reward, throwlab_env::NO_MEASUREMENT_REWARD);
+    assert!(bad.report.error_norm().is_none());
+    assert_eq!(bad.reward, -throwlab_env::REWARD_CLIP);
+    assert_eq!(bad.reward_metres(), throwlab_env::NO_MEASUREMENT_REWARD);
     assert_eq!(bad.observation[2..4], ok.observation[2..4]);
-    assert!((ok.reward + ok.report.error_norm().unwrap()).abs() < 1e-15);
+    let norm = ok.report.error_norm().unwrap();
+    assert_eq!(ok.reward, -(norm / throwlab_env::GOAL_TOLERANCE).min(20.0));
+    assert_eq!(ok.reward_metres(), -norm);
+
+    // The metre reward, by name: −‖e‖, −1 without measurement.
+    let mut c = EnvConfig::default();
+    c.reward = throwlab_env::RewardMode::Metres;
+    let mut env = ThrowEnv::new(c).unwrap();
+    env.reset(Some(3));
+    let ok_m = env.step(ArmCommand::new(-2400.0, 184.0, -0.1)).unwrap();
+    let bad_m = env.step(ArmCommand::new(-50.0, 1.0, -1.0)).unwrap();
+    assert_eq!(bad_m.reward, throwlab_env::NO_MEASUREMENT_REWARD);
+    assert_eq!(ok_m.reward, -ok_m.report.error_norm().unwrap());
+    // The reward form changes nothing else: same throw, same observation.
+    assert_eq!(ok_m.report, ok.report);
+    assert_eq!(ok_m.observation, ok.observation);
 }
