@@ -59,7 +59,6 @@ U_SCALE = (4000.0, 18.0 / 0.074, math.pi / 2)
 def throw_record(throw: int, info: dict[str, Any], reward: float, previous: Any) -> dict[str, Any]:
     """One throw in the Rust runner's `ThrowRecord` form, from the env's info dict."""
     alpha, beta, theta_s = info["command"]
-    e = info["error"]
     release = info["release"]
     delta_u = (
         0.0
@@ -77,8 +76,8 @@ def throw_record(throw: int, info: dict[str, Any], reward: float, previous: Any)
         "delta_u": delta_u,
         "status": info["status"],
         "measured_apex": None if info["measured_apex"] is None else list(info["measured_apex"]),
-        # ‖e‖ as Rust computes it (the reward is −‖e‖ for a measured throw)
-        "error_norm": None if e is None else -float(reward),
+        # ‖e‖ as Rust computes it (f64::hypot), in metres whatever the reward's form
+        "error_norm": info["error_m"],
         "reward": float(reward),
         "saturated_ticks": int(info["saturated_ticks"]),
         "violation": bool(info["outside_actuator_region"]),

@@ -26,9 +26,10 @@ use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyString, PyTuple, PyType};
 
 use throwlab_env::{
-    ACTION_DIM, ActionError, ArmCommand, ConfigError, EnvConfig, EnvError, GoalSchedule,
-    NO_MEASUREMENT_REWARD, OBS_DIM, STANDARD_GOAL_REGION, ThrowEnv, ThrowReport, ThrowStatus,
-    VecThrowEnv, overlay_toml, render_rgb, render_svg,
+    ACTION_DIM, ActionBox, ActionError, ArmCommand, ConfigError, EnvConfig, EnvError,
+    GOAL_TOLERANCE, GoalSchedule, MAX_REWARD_CLIP, NO_MEASUREMENT_REWARD, OBS_DIM, ObservationMode,
+    RAW_ERROR_CLIP, REWARD_CLIP, RewardMode, SCALED_ERROR_CLIP, STANDARD_GOAL_REGION, ThrowEnv,
+    ThrowReport, ThrowStatus, VecThrowEnv, overlay_toml, render_rgb, render_svg,
 };
 
 // ---------------------------------------------------------------------------------------
@@ -156,12 +157,18 @@ fn config_json(py: Python<'_>, config_toml: &str) -> PyResult<String> {
 }
 
 /// Finite float32 bounds `(low, high)` of the observation (layout in `throwlab_env::env`):
-/// [-1, 1] for the goal, widened to hold every goal the schedule can aim at, the error and
-/// the command; [0, 1] for the episode fraction.
+/// for the goal [-1, 1], widened to hold every goal the schedule can aim at (in the
+/// observation's form: m for `raw`, scaled over G for `scaled`); for the error ±its clip
+/// (1 m raw, 20 ε scaled); [-1, 1] for the command; [0, 1] for the episode fraction.
 pub fn observation_bounds_of(config: &EnvConfig) -> ([f32; OBS_DIM], [f32; OBS_DIM]) {
     let mut low = [-1.0_f32; OBS_DIM];
     low[OBS_DIM - 1] = 0.0;
     let mut high = [1.0_f32; OBS_DIM];
+    let clip = config.observation.error_clip() as f32;
+    for i in 2..4 {
+        low[i] = -clip;
+        high[i] = clip;
+    }
     let goals: Vec<[f64; 2]> = match &config.goals {
         GoalSchedule::Fixed { goal } => vec![*goal],
         GoalSchedule::Switch { first, second, .. } => vec![*first, *second],
@@ -173,7 +180,9 @@ pub fn observation_bounds_of(config: &EnvConfig) -> ([f32; OBS_DIM], [f32; OBS_D
         _ => Vec::new(),
     };
     for g in goals {
-        for (i, v) in g.into_iter().enumerate() {
+        // The scaling is affine and increasing per axis, so the corners of a region map
+        // onto the corners of its image.
+        for (i, v) in config.observation.goal(g).into_iter().enumerate() {
             // Rounded to float32 first, as the observation is.
             let v = v as f32;
             low[i] = low[i].min(v);
@@ -244,6 +253,8 @@ const INFO_KEYS: &[&str] = &[
     "outside_actuator_region",
     "camera_frames",
     "command",
+    "error_m",
+    "reward_m",
 ];
 const RELEASE_KEYS: &[&str] = &[
     "time",
@@ -313,6 +324,14 @@ fn report_dict<'py>(py: Python<'py>, r: &ThrowReport) -> PyResult<Bound<'py, PyD
     d.set_item(
         intern!(py, "command"),
         (r.command.alpha, r.command.beta, r.command.theta_s),
+    )?;
+    // Metres whatever the reward's form: ‖e‖ (None without measurement) and the metre
+    // reward −‖e‖ (NO_MEASUREMENT_REWARD without measurement).
+    let norm = r.error_norm();
+    d.set_item(intern!(py, "error_m"), norm)?;
+    d.set_item(
+        intern!(py, "reward_m"),
+        RewardMode::Metres.reward(norm, 0.0),
     )?;
     Ok(d)
 }
@@ -645,6 +664,23 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ACTION_DIM", ACTION_DIM)?;
     m.add("MAX_NUM_ENVS", MAX_NUM_ENVS)?;
     m.add("NO_MEASUREMENT_REWARD", NO_MEASUREMENT_REWARD)?;
+    m.add("GOAL_TOLERANCE", GOAL_TOLERANCE)?;
+    m.add("REWARD_CLIP", REWARD_CLIP)?;
+    m.add("MAX_REWARD_CLIP", MAX_REWARD_CLIP)?;
+    m.add("SCALED_ERROR_CLIP", SCALED_ERROR_CLIP)?;
+    m.add("RAW_ERROR_CLIP", RAW_ERROR_CLIP)?;
+    m.add("ACTION_BOX_NAMES", ActionBox::NAMES.to_vec())?;
+    m.add(
+        "OBSERVATION_MODES",
+        ObservationMode::ALL
+            .iter()
+            .map(|m| m.name())
+            .collect::<Vec<_>>(),
+    )?;
+    m.add(
+        "REWARD_MODES",
+        RewardMode::ALL.iter().map(|m| m.name()).collect::<Vec<_>>(),
+    )?;
     m.add(
         "STANDARD_GOAL_REGION",
         (pair(STANDARD_GOAL_REGION.x), pair(STANDARD_GOAL_REGION.y)),

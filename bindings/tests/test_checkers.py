@@ -72,7 +72,10 @@ def test_info_is_plain_python_values() -> None:
     for key in ("measured_apex", "error", "true_apex", "goal", "command"):
         assert isinstance(info[key], tuple) and all(type(v) is float for v in info[key])
     assert info["goal"] == (0.12, 0.31)
-    assert abs(reward + np.hypot(*info["error"])) < 1e-12
+    assert abs(info["error_m"] - np.hypot(*info["error"])) < 1e-12
+    assert type(info["error_m"]) is float and info["reward_m"] == -info["error_m"]
+    # the default reward is in units of ε, clipped at REWARD_CLIP
+    assert reward == -min(info["error_m"] / throwlab.GOAL_TOLERANCE, throwlab.REWARD_CLIP)
     assert isinstance(info["release"], dict) and set(info["release"]) >= {
         "time", "angle", "angular_velocity", "angular_acceleration", "position", "velocity"
     }
@@ -82,14 +85,22 @@ def test_info_is_plain_python_values() -> None:
     np.testing.assert_allclose(info["command"], (-2400.0, 184.0, -0.1), rtol=1e-6)  # float32 action
 
 
-def test_throw_without_measurement_gets_the_documented_reward() -> None:
-    env = throwlab.ThrowEnv()
+@pytest.mark.parametrize(
+    "reward_kwargs,expected",
+    [({}, -throwlab.REWARD_CLIP), ({"reward_clip": 7.5}, -7.5), ({"reward": "metres"}, -1.0)],
+)
+def test_throw_without_measurement_gets_the_documented_reward(
+    reward_kwargs: dict, expected: float
+) -> None:
+    # the wide box's weakest, flattest throw: the object never reaches the camera's view
+    env = throwlab.ThrowEnv(action_box="wide", **reward_kwargs)
     env.reset(seed=0)
-    # weakest, flattest throw: the object never reaches the camera's view
     _, reward, _, _, info = env.step(np.array([1.0, -1.0, 1.0], dtype=np.float32))
+    np.testing.assert_allclose(info["command"], (-400.0, 20.0, -0.02), rtol=1e-12)
     assert info["status"] != "measured"
-    assert reward == throwlab.NO_MEASUREMENT_REWARD == -1.0
-    assert info["measured_apex"] is None and info["error"] is None
+    assert reward == expected
+    assert info["reward_m"] == throwlab.NO_MEASUREMENT_REWARD == -1.0
+    assert info["measured_apex"] is None and info["error"] is None and info["error_m"] is None
 
 
 def test_docstring_has_the_classic_control_tables() -> None:

@@ -40,7 +40,11 @@ def test_same_seed_same_throws(rng: np.random.Generator) -> None:
         b = rollout(throwlab.ThrowEnv(goals=goals, max_throws=7), 11, actions)
         assert_same(a, b)
         c = rollout(throwlab.ThrowEnv(goals=goals, max_throws=7), 12, actions)
-        assert any(x[1] != y[1] for x, y in zip(a, c) if isinstance(x, tuple))
+        # another seed throws differently: the metre reward (unclipped) differs; the default
+        # ε reward may not, when both throws are clipped misses
+        assert any(
+            x[4]["reward_m"] != y[4]["reward_m"] for x, y in zip(a, c) if isinstance(x, tuple)
+        )
 
 
 def test_reseeding_restarts_the_stream(rng: np.random.Generator) -> None:

@@ -28,10 +28,14 @@ FLOATS: list[Any] = [
     0.0, -0.0, 1.0, -1.0, 1e308, -1e308, 1e-300, -1e-300, float("nan"), float("inf"),
     float("-inf"), "x", None,
 ]
-VALUES: list[Any] = INTS + FLOATS + ["", "paper", "random", {}, (0.1, 0.3)]
+VALUES: list[Any] = INTS + FLOATS + [
+    "", "paper", "random", {}, (0.1, 0.3), "wide", "rl", "raw", "scaled", "metres", "epsilon",
+    {"alpha": [-1e300, 1.0]},
+]
 KEYWORDS = [
     "preset", "goals", "goal", "max_throws", "terminate_on_success", "success_tolerance",
-    "record_trace", "render_width", "render_height", "bogus",
+    "record_trace", "render_width", "render_height", "action_box", "observation", "reward",
+    "reward_clip", "bogus",
 ]
 
 

@@ -37,9 +37,12 @@ def step_by_hand(
         commands.append(info["command"])
         e = info["error"]
         # ‖e‖ as Rust computes it (f64::hypot; Python's math.hypot may differ in the last bit)
-        errors.append(None if e is None else -float(reward))
+        errors.append(info["error_m"])
         if e is not None:
-            assert math.isclose(-reward, math.hypot(*e), rel_tol=1e-12)
+            assert math.isclose(info["error_m"], math.hypot(*e), rel_tol=1e-12)
+            assert info["reward_m"] == -info["error_m"]
+            # the default ε reward, bit for bit
+            assert reward == -min(info["error_m"] / throwlab.GOAL_TOLERANCE, throwlab.REWARD_CLIP)
         statuses.append(info["status"])
         done = terminated or truncated
         i += 1

@@ -75,10 +75,23 @@ def test_observation_bounds_from_rust_are_the_spaces(kwargs: dict) -> None:
 
 
 def test_observation_bounds_hold_every_goal() -> None:
-    env = throwlab.ThrowEnv(goals="cycle", goal=[(0.1, 0.3), (-1.25, 3.5)])
+    goals = [(0.1, 0.3), (-1.25, 3.5)]
+    env = throwlab.ThrowEnv(goals="cycle", goal=goals, observation="raw")
     low, high = env.observation_space.low, env.observation_space.high
     assert (low[0], high[0]) == (np.float32(-1.25), np.float32(1.0))
     assert (low[1], high[1]) == (np.float32(-1.0), np.float32(3.5))
+    # scaled (the default): the goals as scaled over G, (0.1, 0.3) -> (-1, -1)
+    env = throwlab.ThrowEnv(goals="cycle", goal=goals)
+    low, high = env.observation_space.low, env.observation_space.high
+    (x0, x1), (y0, y1) = throwlab.STANDARD_GOAL_REGION
+    far = (2.0 * (-1.25 - x0) / (x1 - x0) - 1.0, 2.0 * (3.5 - y0) / (y1 - y0) - 1.0)
+    assert (low[0], high[0]) == (np.float32(far[0]), np.float32(1.0))
+    assert (low[1], high[1]) == (np.float32(-1.0), np.float32(far[1]))
+    obs, _ = env.reset(seed=0)
+    assert obs in env.observation_space
+    obs = env.step(np.zeros(3))[0]  # the next goal is the far one
+    assert env.goal == goals[1] and obs in env.observation_space
+    assert obs[0] == np.float32(far[0]) and obs[1] == np.float32(far[1])
 
 
 @pytest.mark.parametrize("kwargs", CONFIGS)

@@ -10,7 +10,7 @@ import throwlab
 KEYS = [
     "status", "goal", "measured_apex", "error", "true_apex", "release", "friction",
     "object_center_radius", "wind", "max_tracking_error", "saturated_ticks",
-    "outside_actuator_region", "camera_frames", "command",
+    "outside_actuator_region", "camera_frames", "command", "error_m", "reward_m",
 ]  # fmt: skip
 
 

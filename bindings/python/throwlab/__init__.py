@@ -34,8 +34,13 @@ from __future__ import annotations
 import gymnasium
 
 from ._native import (
+    ACTION_BOX_NAMES,
     ACTION_DIM,
+    GOAL_TOLERANCE,
     NO_MEASUREMENT_REWARD,
+    OBSERVATION_MODES,
+    REWARD_CLIP,
+    REWARD_MODES,
     OBS_DIM,
     MAX_NUM_ENVS,
     STANDARD_GOAL_REGION,
@@ -57,11 +62,16 @@ from .learners import (
 from .vector import ThrowVectorEnv
 
 __all__ = [
+    "ACTION_BOX_NAMES",
     "ACTION_DIM",
     "EPSILON",
+    "GOAL_TOLERANCE",
     "MAX_NUM_ENVS",
     "NO_MEASUREMENT_REWARD",
+    "OBSERVATION_MODES",
     "OBS_DIM",
+    "REWARD_CLIP",
+    "REWARD_MODES",
     "STANDARD_GOAL_REGION",
     "ConcurrentUseError",
     "InvalidActionError",

@@ -84,10 +84,20 @@ def build_config(
     terminate_on_success: bool | None = None,
     success_tolerance: float | None = None,
     record_trace: bool | None = None,
+    action_box: str | Mapping[str, Any] | None = None,
+    observation: str | None = None,
+    reward: str | None = None,
+    reward_clip: float | None = None,
     config: Mapping[str, Any] | None = None,
     config_file: str | os.PathLike[str] | None = None,
 ) -> str:
-    """The complete, validated configuration as TOML text (see the module doc)."""
+    """The complete, validated configuration as TOML text (see the module doc).
+
+    ``action_box`` is a name (``"rl"``, the default, or ``"wide"``) or a mapping of
+    ``alpha``/``beta``/``theta_s`` ranges (a partial one overrides the default box);
+    ``observation`` is ``"scaled"`` (default) or ``"raw"``; ``reward`` is ``"epsilon"``
+    (default) or ``"metres"``; ``reward_clip`` the ε reward's clip (default 20). Rust
+    validates every value and names the field of a bad one."""
     file_text = None
     if config_file is not None:
         try:
@@ -112,6 +122,10 @@ def build_config(
         ("terminate_on_success", terminate_on_success),
         ("success_tolerance", success_tolerance),
         ("record_trace", record_trace),
+        ("action_box", action_box),
+        ("observation", observation),
+        ("reward", reward),
+        ("reward_clip", reward_clip),
     ):
         if value is not None:
             overrides[key] = value

@@ -15,6 +15,14 @@ __all__ = [
     "ACTION_DIM",
     "MAX_NUM_ENVS",
     "NO_MEASUREMENT_REWARD",
+    "GOAL_TOLERANCE",
+    "REWARD_CLIP",
+    "MAX_REWARD_CLIP",
+    "SCALED_ERROR_CLIP",
+    "RAW_ERROR_CLIP",
+    "ACTION_BOX_NAMES",
+    "OBSERVATION_MODES",
+    "REWARD_MODES",
     "STANDARD_GOAL_REGION",
     "resolve_config",
     "preset_config",
@@ -38,6 +46,14 @@ OBS_DIM: int
 ACTION_DIM: int
 MAX_NUM_ENVS: int
 NO_MEASUREMENT_REWARD: float
+GOAL_TOLERANCE: float
+REWARD_CLIP: float
+MAX_REWARD_CLIP: float
+SCALED_ERROR_CLIP: float
+RAW_ERROR_CLIP: float
+ACTION_BOX_NAMES: list[str]
+OBSERVATION_MODES: list[str]
+REWARD_MODES: list[str]
 EPSILON: float
 BOOTSTRAP_RESAMPLES: int
 STANDARD_GOAL_REGION: tuple[tuple[float, float], tuple[float, float]]

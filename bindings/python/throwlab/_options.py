@@ -1,4 +1,4 @@
-"""What ``ThrowEnv``, ``ThrowVectorEnv`` and ``sb3.ThrowVecEnv`` share: the nine
+"""What ``ThrowEnv``, ``ThrowVectorEnv`` and ``sb3.ThrowVecEnv`` share: the thirteen
 configuration keywords (:class:`EnvOptions`), their resolution into a validated Rust
 configuration with its spaces (:func:`resolve`), the native vector env
 (:func:`native_vec`) and the preallocated arrays a batch step writes into
@@ -147,6 +147,10 @@ class EnvOptions(TypedDict, total=False):
     terminate_on_success: bool | None
     success_tolerance: float | None
     record_trace: bool | None
+    action_box: str | Mapping[str, Any] | None
+    observation: str | None
+    reward: str | None
+    reward_clip: float | None
     config: Mapping[str, Any] | None
     config_file: str | os.PathLike[str] | None
 
@@ -203,6 +207,7 @@ class StepBuffers:
         self.thrown = np.zeros(n, dtype=np.bool_)
         self.measured = np.zeros(n, dtype=np.bool_)
         self.error_norm = np.zeros(n, dtype=np.float64)
+        self.reward_m = np.zeros(n, dtype=np.float64)
         self.saturated = np.zeros(n, dtype=np.int64)
         self.outside = np.zeros(n, dtype=np.bool_)
         self.seeded = np.zeros(n, dtype=np.bool_)
@@ -211,3 +216,7 @@ class StepBuffers:
         """Steps ``native`` with ``actions`` and fills every buffer but ``seeded``."""
         native.step_into(actions, self.obs, self.rewards, self.terminated, self.truncated)
         native.info_into(self.thrown, self.measured, self.error_norm, self.saturated, self.outside)
+        # The metre reward, whatever the configured form (as the Rust env's
+        # `Step::reward_metres`): -‖e‖, or NO_MEASUREMENT_REWARD without measurement.
+        np.negative(self.error_norm, out=self.reward_m)
+        self.reward_m[~self.measured] = _native.NO_MEASUREMENT_REWARD

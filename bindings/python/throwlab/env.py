@@ -71,41 +71,64 @@ class ThrowEnv(gym.Env[ObsArray, NDArray[np.float32]], NativeEnv):
 
     ## Action Space
 
-    ``Box(-1, 1, (3,), float32)``: a normalised command mapped affinely onto the physical
-    box (defaults, ``config={"action_box": ...}`` changes them):
+    ``Box(-1, 1, (3,), float32)``: a normalised command mapped affinely onto a physical
+    box, chosen by ``action_box`` (SPEC §7; ``throwlab_env::spaces``):
 
-    | Num | Action | Min | Max | Unit |
-    |-----|--------|-----|-----|------|
-    | 0 | α, jerk of the trajectory | -8000 | -400 | rad/s³ |
-    | 1 | β, initial angular acceleration | 20 | 400 | rad/s² |
-    | 2 | θs, start angle | -1.5 | -0.02 | rad |
+    | Num | Action | ``"rl"`` box (default) | ``"wide"`` box | Unit |
+    |-----|--------|------------------------|----------------|------|
+    | 0 | α, jerk of the trajectory | [-4200, -1200] | [-8000, -400] | rad/s³ |
+    | 1 | β, initial angular acceleration | [120, τmax/I ≈ 243.24] | [20, 400] | rad/s² |
+    | 2 | θs, start angle | [-1.0, -0.001] | [-1.5, -0.02] | rad |
 
-    The box reaches beyond the actuator (β > τmax/I ≈ 243 rad/s², peak speed > 4π rad/s):
-    the physics decides (saturation, lag, a bad throw). A NaN, a component outside
+    ``"rl"`` [ours, issue 13] covers every command the model inverse [paper, eq. 19] gives
+    for the goal region G = [0.10, 0.35] × [0.30, 0.42] m grown by a 2 cm margin; its β
+    stays within τmax/I [paper, eq. 12], and the speed row of the actuator region h_M
+    [paper, eq. 14] cuts its corner of small |α| and large β (~19 % of the α–β rectangle).
+    ``"wide"`` (the default before issue 13) reaches far beyond the actuator (β > τmax/I,
+    peak speed > 4π rad/s). A mapping ``{"alpha": [lo, hi], "beta": ..., "theta_s": ...}``
+    gives any box (missing ranges from ``"rl"``). Either way the physics decides what an
+    infeasible command does (saturation, lag, a bad throw). A NaN, a component outside
     [-1, 1], a wrong shape or dtype raises :class:`throwlab.InvalidActionError` and leaves
     the environment unchanged.
 
     ## Observation Space
 
-    ``Box(low, high, (8,), float32)``:
+    ``Box(low, high, (8,), float32)``, in the form ``observation`` chooses:
 
-    | Num | Observation | Min | Max | Unit |
-    |-----|-------------|-----|-----|------|
-    | 0 | goal x of the next throw | -1 | 1 | m |
-    | 1 | goal y of the next throw | -1 | 1 | m |
-    | 2 | last error x, e = goal − measured apex (0 before the first measured throw) | -1 | 1 | m |
-    | 3 | last error y | -1 | 1 | m |
-    | 4 | last normalised action[0] (0 before the first throw) | -1 | 1 | |
-    | 5 | last normalised action[1] | -1 | 1 | |
-    | 6 | last normalised action[2] | -1 | 1 | |
-    | 7 | fraction of the episode used, throws / max_throws | 0 | 1 | |
+    | Num | Observation | ``"scaled"`` (default) | ``"raw"`` |
+    |-----|-------------|------------------------|-----------|
+    | 0 | goal x of the next throw | [-1, 1] over G | m |
+    | 1 | goal y of the next throw | [-1, 1] over G | m |
+    | 2 | last error x, e = goal − measured apex [paper, eq. 17] (0 before the first measured throw) | e/ε (ε = 5 mm), in [-20, 20] | m, in [-1, 1] |
+    | 3 | last error y | e/ε, in [-20, 20] | m, in [-1, 1] |
+    | 4 | last normalised action[0] (0 before the first throw) | [-1, 1] | [-1, 1] |
+    | 5 | last normalised action[1] | [-1, 1] | [-1, 1] |
+    | 6 | last normalised action[2] | [-1, 1] | [-1, 1] |
+    | 7 | fraction of the episode used, throws / max_throws | [0, 1] | [0, 1] |
 
-    (The goal bounds widen to hold every goal of a schedule outside [-1, 1] m.)
+    The goal's bounds are [-1, 1], widened to hold every goal of the schedule (a goal
+    outside G scales outside [-1, 1]; a raw goal outside [-1, 1] m widens them too).
+    ``"scaled"`` [ours] always scales by the standard G, whatever the schedule, so a goal
+    has one observation under every schedule.
 
     ## Rewards
 
-    −‖e‖ in metres for a measured throw; a throw without measurement (slipped, no release,
-    out of view, ...) gets ``throwlab.NO_MEASUREMENT_REWARD`` = −1.
+    In the form ``reward`` chooses:
+
+    | ``reward`` | measured throw | throw without measurement |
+    |------------|----------------|---------------------------|
+    | ``"epsilon"`` (default) [ours] | −min(‖e‖/ε, ``reward_clip``), ε = 5 mm [paper] | −``reward_clip`` |
+    | ``"metres"`` | −‖e‖, m | ``throwlab.NO_MEASUREMENT_REWARD`` = −1 |
+
+    ``reward_clip`` defaults to ``throwlab.REWARD_CLIP`` = 20: a throw 10 cm off or worse
+    gets −20, as a failed one (slipped, no release, out of view, ...) does. Whatever the
+    form, ``info["error_m"]`` is ‖e‖ in m (None without measurement) and
+    ``info["reward_m"]`` the metre reward.
+
+    Why these defaults (issue 13; SB3 PPO on random goals, γ = 0, ``log_std_init=-1``,
+    200k throws, median error of 512 deterministic throws): wide box, raw observations,
+    metre reward 50 mm; scaled observations and ε reward 12.5 mm; and a box around the
+    actuator region 7.2–7.5 mm.
 
     ## Starting State
 
@@ -132,8 +155,9 @@ class ThrowEnv(gym.Env[ObsArray, NDArray[np.float32]], NativeEnv):
     ``"numerical-fault"``), ``measured_apex``, ``error``, ``true_apex`` ((x, y) tuples or
     None), ``release`` (dict of time, angle, angular_velocity, angular_acceleration,
     position, velocity; empty when the object was not released), ``friction``, ``saturated_ticks``,
-    ``outside_actuator_region``, ``camera_frames``, ``goal``, ``command`` (α, β, θs) and
-    more analysis values (``wind``, ``max_tracking_error``, ``object_center_radius``).
+    ``outside_actuator_region``, ``camera_frames``, ``goal``, ``command`` (α, β, θs),
+    ``error_m`` (‖e‖ in m, or None) and ``reward_m`` (−‖e‖, or −1 without measurement:
+    the metre reward whatever the ``reward`` option) and more analysis values (``wind``, ``max_tracking_error``, ``object_center_radius``).
     A learner that plays fair reads only ``measured_apex`` and ``error``.
 
     ## Arguments
@@ -145,6 +169,7 @@ class ThrowEnv(gym.Env[ObsArray, NDArray[np.float32]], NativeEnv):
     env = throwlab.ThrowEnv(preset="windy", goals="fixed", goal=(0.2, 0.35), max_throws=10)
     env = throwlab.ThrowEnv(config={"sim": {"object": {"mass": 0.06}}})
     env = throwlab.ThrowEnv(config_file="my-env.toml")
+    env = throwlab.ThrowEnv(action_box="wide", observation="raw", reward="metres")  # pre-13
     ```
 
     | Argument | Default | Meaning |
@@ -157,6 +182,10 @@ class ThrowEnv(gym.Env[ObsArray, NDArray[np.float32]], NativeEnv):
     | ``terminate_on_success`` | False | terminate on ‖e‖ ≤ ``success_tolerance`` |
     | ``success_tolerance`` | 0.005 | ε, m |
     | ``record_trace`` | False | keep the last throw's trace (on for rendering) |
+    | ``action_box`` | ``"rl"`` | ``"rl"``, ``"wide"`` or a mapping of ranges (see Action Space) |
+    | ``observation`` | ``"scaled"`` | ``"scaled"`` or ``"raw"`` (see Observation Space) |
+    | ``reward`` | ``"epsilon"`` | ``"epsilon"`` or ``"metres"`` (see Rewards) |
+    | ``reward_clip`` | 20 | clip of the ε reward, in ε (0 < clip ≤ 1e6) |
     | ``config`` | None | any field of the Rust ``EnvConfig`` as nested dicts |
     | ``config_file`` | None | a TOML file with the same fields |
     | ``render_width``, ``render_height`` | 600, 400 | frame size in pixels |
@@ -171,7 +200,9 @@ class ThrowEnv(gym.Env[ObsArray, NDArray[np.float32]], NativeEnv):
 
     ## Version History
 
-    * v0: initial version.
+    * v0: initial version. Issue 13 changed the defaults to the ``"rl"`` action box, scaled
+      observations and the ε reward; ``action_box="wide", observation="raw",
+      reward="metres"`` gives the earlier environment.
     """
 
     metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 4}

@@ -12,9 +12,11 @@ SB3's semantics: an environment whose episode ended is reset within the same ste
 last observation is in ``infos[i]["terminal_observation"]``, ``infos[i]["TimeLimit.truncated"]``
 tells a truncation from a termination, and ``infos[i]["episode"]`` holds the episode's
 return ``r``, length ``l`` and time ``t`` (as SB3's Monitor writes it, so ``ep_rew_mean``
-is logged without a VecMonitor). Every info also holds ``error_norm`` (m, or None) and
-``status``-free facts cheap to collect; the full report of env i's last throw is
-:meth:`ThrowVecEnv.report`.
+is logged without a VecMonitor; ``r`` sums the configured reward, by default in units of
+ε). Every info also holds ``error_m`` (‖e‖ in m, or None; also as ``error_norm``) and
+``reward_m`` (the metre reward −‖e‖, −1 without measurement); the full report of env i's
+last throw is :meth:`ThrowVecEnv.report`. The defaults (the ``rl`` action box, scaled
+observations, the ε reward) are the RL-ready ones of :class:`throwlab.ThrowEnv`.
 """
 
 from __future__ import annotations
@@ -109,8 +111,9 @@ class ThrowVecEnv(VecEnv, NativeEnv):
         self._episode_length += 1
         dones = b.terminated | b.truncated
         infos: list[dict[str, Any]] = [
-            {"error_norm": float(e) if m else None}
-            for e, m in zip(b.error_norm.tolist(), b.measured.tolist())
+            {"error_norm": float(e) if m else None, "error_m": float(e) if m else None,
+             "reward_m": r}
+            for e, m, r in zip(b.error_norm.tolist(), b.measured.tolist(), b.reward_m.tolist())
         ]
         obs = b.obs.copy()
         done_idx = np.flatnonzero(dones)

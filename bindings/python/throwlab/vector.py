@@ -73,9 +73,12 @@ class ThrowVectorEnv(
     ``copy=True`` (the default, as in Gymnasium) a copy.
 
     ``info`` holds per-environment arrays, each with its ``_key`` mask (true for the
-    environments that threw in this step): ``measured`` (bool), ``error_norm`` (m, NaN when
-    not measured), ``saturated_ticks`` (int64), ``outside_actuator_region`` (bool). The
-    full report of env i's last throw is :meth:`report`.
+    environments that threw in this step): ``measured`` (bool), ``error_m`` (‖e‖ in m, NaN
+    when not measured; also as ``error_norm``), ``reward_m`` (the metre reward −‖e‖, −1
+    without measurement, whatever the ``reward`` option), ``saturated_ticks`` (int64),
+    ``outside_actuator_region`` (bool). The full report of env i's last throw is
+    :meth:`report`. Spaces, action box, observation and reward are those of
+    :class:`throwlab.ThrowEnv` (its docstring's tables).
 
     ``num_envs`` is 1..=:data:`throwlab.MAX_NUM_ENVS` (65536). Threads and copies: one environment must not be stepped from two threads at once; a
     call while another thread is inside one raises :class:`throwlab.ConcurrentUseError`.
@@ -164,6 +167,10 @@ class ThrowVectorEnv(
             "_measured": mask,
             "error_norm": b.error_norm.copy(),
             "_error_norm": mask,
+            "error_m": b.error_norm.copy(),
+            "_error_m": mask,
+            "reward_m": b.reward_m.copy(),
+            "_reward_m": mask,
             "saturated_ticks": b.saturated.copy(),
             "_saturated_ticks": mask,
             "outside_actuator_region": b.outside.copy(),
