@@ -103,8 +103,10 @@ fn a_throw_without_measurement_gets_the_documented_reward_and_keeps_the_error() 
     assert_eq!(ok.reward_metres(), -norm);
 
     // The metre reward, by name: −‖e‖, −1 without measurement.
-    let mut c = EnvConfig::default();
-    c.reward = throwlab_env::RewardMode::Metres;
+    let c = EnvConfig {
+        reward: throwlab_env::RewardMode::Metres,
+        ..EnvConfig::default()
+    };
     let mut env = ThrowEnv::new(c).unwrap();
     env.reset(Some(3));
     let ok_m = env.step(ArmCommand::new(-2400.0, 184.0, -0.1)).unwrap();

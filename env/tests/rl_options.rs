@@ -59,11 +59,13 @@ fn toml_round_trips_every_option() {
             1e6,
         ),
     ] {
-        let mut c = EnvConfig::default();
-        c.action_box = boxed;
-        c.observation = obs;
-        c.reward = rew;
-        c.reward_clip = clip;
+        let c = EnvConfig {
+            action_box: boxed,
+            observation: obs,
+            reward: rew,
+            reward_clip: clip,
+            ..EnvConfig::default()
+        };
         let text = toml::to_string(&c).unwrap();
         let back = EnvConfig::from_toml_str(&text).unwrap();
         assert_eq!(back, c, "{text}");
@@ -124,8 +126,10 @@ fn bad_option_values_are_errors_naming_the_field() {
         assert!(e.to_string().contains(name), "{text}: {e}");
     }
     // ThrowEnv::new validates a config built in code the same way.
-    let mut c = EnvConfig::default();
-    c.reward_clip = f64::NAN;
+    let c = EnvConfig {
+        reward_clip: f64::NAN,
+        ..EnvConfig::default()
+    };
     assert_eq!(field(&ThrowEnv::new(c).unwrap_err()), "reward_clip");
 }
 
@@ -138,14 +142,18 @@ fn throws(config: EnvConfig, seed: u64, commands: &[ArmCommand]) -> Vec<throwlab
 
 #[test]
 fn the_forms_change_the_observation_and_reward_only() {
-    let mut raw = EnvConfig::default();
-    raw.goals = GoalSchedule::random_standard();
-    raw.observation = ObservationMode::Raw;
-    raw.reward = RewardMode::Metres;
-    let mut scaled = raw.clone();
-    scaled.observation = ObservationMode::Scaled;
-    scaled.reward = RewardMode::Epsilon;
-    scaled.reward_clip = 4.0;
+    let raw = EnvConfig {
+        goals: GoalSchedule::random_standard(),
+        observation: ObservationMode::Raw,
+        reward: RewardMode::Metres,
+        ..EnvConfig::default()
+    };
+    let scaled = EnvConfig {
+        observation: ObservationMode::Scaled,
+        reward: RewardMode::Epsilon,
+        reward_clip: 4.0,
+        ..raw.clone()
+    };
     let commands = [
         ArmCommand::new(-2400.0, 184.0, -0.1),
         ArmCommand::new(-50.0, 1.0, -1.0), // no release: no measurement
@@ -198,8 +206,10 @@ fn the_forms_change_the_observation_and_reward_only() {
 #[test]
 fn the_epsilon_reward_is_clipped_for_a_far_miss() {
     // A fixed goal far from where the command throws: the error is beyond 20 ε.
-    let mut c = EnvConfig::default();
-    c.goals = GoalSchedule::Fixed { goal: [0.9, 0.9] };
+    let c = EnvConfig {
+        goals: GoalSchedule::Fixed { goal: [0.9, 0.9] },
+        ..EnvConfig::default()
+    };
     let s = &throws(c, 5, &[ArmCommand::new(-2400.0, 184.0, -0.1)])[0];
     let n = s.report.error_norm().unwrap();
     assert!(n / GOAL_TOLERANCE > REWARD_CLIP, "{n}");
