@@ -21,12 +21,12 @@
 //! goals of G = [0.10, 0.35] × [0.30, 0.42] m grown by a 2 cm margin, and its β stays
 //! within τmax/I [paper, eq. 12]; the speed row of h_M [paper, eq. 14] cuts its corner of
 //! small |α| and large β ([`ActionBox::RL`] gives the derivation and why no covering box
-//! avoids that corner). The `wide` box is far wider than the actuator: β reaches 400 > τmax/I and the
-//! peak speed −β²/(2α) reaches far beyond θ̇max = 4π rad/s. Either way an agent can
-//! command what the motor cannot do, and the physics decides (saturation, lag, a bad
-//! throw). A non-finite component, or one outside α < 0, β > 0, −π/2 < θs < 0 (raw) or
-//! [−1, 1] (normalised), is rejected with an [`ActionError`] naming the field, and the
-//! environment (state and RNG) is unchanged.
+//! avoids that corner). The `wide` box is far wider than the actuator: β reaches
+//! 400 > τmax/I and the peak speed −β²/(2α) reaches far beyond θ̇max = 4π rad/s. Either way
+//! an agent can command what the motor cannot do, and the physics decides (saturation,
+//! lag, a bad throw). A non-finite component, or one outside α < 0, β > 0, −π/2 < θs < 0
+//! (raw) or [−1, 1] (normalised), is rejected with an [`ActionError`](crate::ActionError)
+//! naming the field, and the environment (state and RNG) is unchanged.
 //!
 //! ## Observation
 //!
