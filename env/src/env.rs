@@ -35,7 +35,7 @@
 //! | index | content | `"scaled"` (default) \[ours\] | `"raw"` |
 //! |---|---|---|---|
 //! | 0, 1 | goal (x, y) of the next throw | mapped affinely to [−1, 1] over G (a goal outside G maps outside) | m, as the schedule |
-//! | 2, 3 | last measured error e = goal − apex [paper, eq. 17] (zero before the first measured throw; a throw without measurement leaves it unchanged) | e/ε, ε = 5 mm [paper], clipped to [−20, 20] | m, clipped to [−1, 1] |
+//! | 2, 3 | last measured error e = goal − apex [paper, eq. 17] (zero before the first measured throw; a throw without measurement leaves it unchanged) | e/ε, ε = 5 mm \[paper\], clipped to [−20, 20] | m, clipped to [−1, 1] |
 //! | 4, 5, 6 | last command, normalised by the action box (zero before the first throw) | clipped to [−1, 1] | clipped to [−1, 1] |
 //! | 7 | fraction of the episode used, throws / max_throws | [0, 1] | [0, 1] |
 //!
@@ -45,7 +45,7 @@
 //!
 //! | `reward` | measured throw | throw without measurement |
 //! |---|---|---|
-//! | `"epsilon"` (default) \[ours\] | −min(‖e‖/ε, `reward_clip`), ε = 5 mm [paper] | −`reward_clip` |
+//! | `"epsilon"` (default) \[ours\] | −min(‖e‖/ε, `reward_clip`), ε = 5 mm \[paper\] | −`reward_clip` |
 //! | `"metres"` | −‖e‖, m | [`NO_MEASUREMENT_REWARD`] = −1 |
 //!
 //! `reward_clip` defaults to [`REWARD_CLIP`] = 20 (a throw 10 cm off or worse gets −20,

@@ -340,7 +340,7 @@ pub enum ObservationMode {
     /// The default: goal mapped affinely to [−1, 1] over G = [0.10, 0.35] × [0.30, 0.42] m
     /// ([`STANDARD_GOAL_REGION`], for every goal schedule, so that a goal has one
     /// observation whatever the schedule), error in units of ε = 5 mm
-    /// ([`GOAL_TOLERANCE`], [paper]) clipped to ±[`SCALED_ERROR_CLIP`] = ±20.
+    /// ([`GOAL_TOLERANCE`], \[paper\]) clipped to ±[`SCALED_ERROR_CLIP`] = ±20.
     #[default]
     Scaled,
 }
@@ -392,7 +392,7 @@ pub enum RewardMode {
     /// [`NO_MEASUREMENT_REWARD`](crate::NO_MEASUREMENT_REWARD) = −1.
     Metres,
     /// The default: −min(‖e‖/ε, `reward_clip`) with ε = 5 mm ([`GOAL_TOLERANCE`],
-    /// [paper]); a throw without measurement gets −`reward_clip`.
+    /// \[paper\]); a throw without measurement gets −`reward_clip`.
     #[default]
     Epsilon,
 }
