@@ -37,9 +37,11 @@ pub const ACTION_BOX_MAX_ALPHA: f64 = 1e5;
 /// Largest β of an [`ActionBox`], rad/s² \[ours\]: 25× the wide box's 400.
 pub const ACTION_BOX_MAX_BETA: f64 = 1e4;
 /// Default clip of the ε reward, in units of ε \[ours\]: r = −min(‖e‖/ε, 20), so a
-/// throw 10 cm or more off, and a throw without measurement, gets −20. 10 cm is three
-/// times the model-alone floor (~36 mm over G): every throw a learner starting from the
-/// model makes is inside the clip, and a failed throw is never better than a poor one.
+/// throw 10 cm or more off, and a throw without measurement, gets −20. 10 cm is about
+/// three times the model-alone floor over G (the `model-inverse` learner on the
+/// random-goal scenario: median 36 mm, p90 56 mm), so the throws a learner makes from the
+/// model's command are inside the clip and still ranked, while a failed throw is never
+/// better than a poor one.
 pub const REWARD_CLIP: f64 = 20.0;
 /// Largest `reward_clip` \[ours\]: keeps every reward finite and far from overflow.
 pub const MAX_REWARD_CLIP: f64 = 1e6;
