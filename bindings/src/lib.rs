@@ -9,9 +9,12 @@
 //! Batch steps release the GIL and run on rayon; their outputs are written into numpy
 //! arrays that the caller allocated once.
 
+mod config;
 mod learners;
 mod stats;
 mod vector;
+pub use config::observation_bounds_of;
+use config::{config_json, observation_bounds, parse_config, preset_config, resolve_config};
 use vector::PyVecThrowEnv;
 
 use numpy::ndarray::Array3;
@@ -26,9 +29,10 @@ use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyString, PyTuple, PyType};
 
 use throwlab_env::{
-    ACTION_DIM, ActionError, ArmCommand, ConfigError, EnvConfig, EnvError, GoalSchedule,
-    NO_MEASUREMENT_REWARD, OBS_DIM, STANDARD_GOAL_REGION, ThrowEnv, ThrowReport, ThrowStatus,
-    VecThrowEnv, overlay_toml, render_rgb, render_svg,
+    ACTION_DIM, ActionBox, ActionError, ArmCommand, ConfigError, EnvConfig, EnvError,
+    GOAL_TOLERANCE, GoalSchedule, MAX_REWARD_CLIP, NO_MEASUREMENT_REWARD, OBS_DIM, ObservationMode,
+    RAW_ERROR_CLIP, REWARD_CLIP, RewardMode, SCALED_ERROR_CLIP, STANDARD_GOAL_REGION, ThrowEnv,
+    ThrowReport, ThrowStatus, VecThrowEnv, overlay_toml, render_rgb, render_svg,
 };
 
 // ---------------------------------------------------------------------------------------
@@ -100,113 +104,6 @@ fn invalid_action(py: Python<'_>, message: String) -> PyErr {
 }
 
 // ---------------------------------------------------------------------------------------
-// Configuration
-
-fn toml_config_error(message: String) -> ConfigError {
-    ConfigError::Toml { message }
-}
-
-pub(crate) fn parse_config(text: &str) -> Result<EnvConfig, ConfigError> {
-    EnvConfig::from_toml_str(text)
-}
-
-fn resolve(file_text: Option<&str>, overrides_json: Option<&str>) -> Result<String, ConfigError> {
-    let mut table: toml::Table = match file_text {
-        Some(t) => t
-            .parse()
-            .map_err(|e: toml::de::Error| toml_config_error(e.to_string()))?,
-        None => toml::Table::new(),
-    };
-    if let Some(j) = overrides_json {
-        let value: serde_json::Value = serde_json::from_str(j)
-            .map_err(|e| toml_config_error(format!("config overrides are not valid JSON: {e}")))?;
-        if !value.is_object() {
-            return Err(toml_config_error(
-                "config overrides must be a mapping of field names to values".into(),
-            ));
-        }
-        let over = toml::Table::try_from(value).map_err(|e| {
-            toml_config_error(format!("config overrides: {e} (None/null is not a value)"))
-        })?;
-        overlay_toml(&mut table, over)?;
-    }
-    let config = parse_config(&table.to_string())?;
-    toml::to_string(&config).map_err(|e| toml_config_error(e.to_string()))
-}
-
-/// Resolves a configuration: the TOML text of a config file (or nothing), overlaid with a
-/// JSON object of overrides, on top of the preset it names (default `paper`). Returns the
-/// complete, validated configuration as TOML text.
-#[pyfunction]
-#[pyo3(signature = (file_text=None, overrides_json=None))]
-fn resolve_config(
-    py: Python<'_>,
-    file_text: Option<&str>,
-    overrides_json: Option<&str>,
-) -> PyResult<String> {
-    resolve(file_text, overrides_json).map_err(|e| config_error(py, &e))
-}
-
-/// The complete configuration as JSON (the fields of `EnvConfig`, as its TOML text holds
-/// them), so that Python reads it without a TOML parser. Validates `config_toml`.
-#[pyfunction]
-fn config_json(py: Python<'_>, config_toml: &str) -> PyResult<String> {
-    let config = parse_config(config_toml).map_err(|e| config_error(py, &e))?;
-    serde_json::to_string(&config).map_err(|e| config_error(py, &toml_config_error(e.to_string())))
-}
-
-/// Finite float32 bounds `(low, high)` of the observation (layout in `throwlab_env::env`):
-/// [-1, 1] for the goal, widened to hold every goal the schedule can aim at, the error and
-/// the command; [0, 1] for the episode fraction.
-pub fn observation_bounds_of(config: &EnvConfig) -> ([f32; OBS_DIM], [f32; OBS_DIM]) {
-    let mut low = [-1.0_f32; OBS_DIM];
-    low[OBS_DIM - 1] = 0.0;
-    let mut high = [1.0_f32; OBS_DIM];
-    let goals: Vec<[f64; 2]> = match &config.goals {
-        GoalSchedule::Fixed { goal } => vec![*goal],
-        GoalSchedule::Switch { first, second, .. } => vec![*first, *second],
-        GoalSchedule::Cycle { goals, .. } | GoalSchedule::Sequence { goals } => goals.clone(),
-        GoalSchedule::Random { region } => {
-            vec![[region.x[0], region.y[0]], [region.x[1], region.y[1]]]
-        }
-        // `GoalSchedule` is non-exhaustive: a schedule without listed goals keeps [-1, 1].
-        _ => Vec::new(),
-    };
-    for g in goals {
-        for (i, v) in g.into_iter().enumerate() {
-            // Rounded to float32 first, as the observation is.
-            let v = v as f32;
-            low[i] = low[i].min(v);
-            high[i] = high[i].max(v);
-        }
-    }
-    (low, high)
-}
-
-/// Observation bounds `(low, high)` as numpy float32 arrays.
-type Bounds<'py> = (Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<f32>>);
-
-/// The observation bounds of a configuration (TOML text) as two float32 arrays of length
-/// `OBS_DIM`: `throwlab.ThrowEnv.observation_space` is `Box(low, high)`.
-#[pyfunction]
-fn observation_bounds<'py>(py: Python<'py>, config_toml: &str) -> PyResult<Bounds<'py>> {
-    let config = parse_config(config_toml).map_err(|e| config_error(py, &e))?;
-    let (low, high) = observation_bounds_of(&config);
-    Ok((
-        PyArray1::from_slice(py, &low),
-        PyArray1::from_slice(py, &high),
-    ))
-}
-
-/// The complete default configuration of a noise preset, as TOML text.
-#[pyfunction]
-fn preset_config(py: Python<'_>, preset: &str) -> PyResult<String> {
-    let p = preset.parse().map_err(|e| config_error(py, &e))?;
-    toml::to_string(&EnvConfig::preset(p))
-        .map_err(|e| config_error(py, &toml_config_error(e.to_string())))
-}
-
-// ---------------------------------------------------------------------------------------
 // Reports as plain Python values
 
 fn pair(v: [f64; 2]) -> (f64, f64) {
@@ -244,6 +141,8 @@ const INFO_KEYS: &[&str] = &[
     "outside_actuator_region",
     "camera_frames",
     "command",
+    "error_m",
+    "reward_m",
 ];
 const RELEASE_KEYS: &[&str] = &[
     "time",
@@ -313,6 +212,14 @@ fn report_dict<'py>(py: Python<'py>, r: &ThrowReport) -> PyResult<Bound<'py, PyD
     d.set_item(
         intern!(py, "command"),
         (r.command.alpha, r.command.beta, r.command.theta_s),
+    )?;
+    // Metres whatever the reward's form: ‖e‖ (None without measurement) and the metre
+    // reward −‖e‖ (NO_MEASUREMENT_REWARD without measurement).
+    let norm = r.error_norm();
+    d.set_item(intern!(py, "error_m"), norm)?;
+    d.set_item(
+        intern!(py, "reward_m"),
+        RewardMode::Metres.reward(norm, 0.0),
     )?;
     Ok(d)
 }
@@ -645,6 +552,23 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ACTION_DIM", ACTION_DIM)?;
     m.add("MAX_NUM_ENVS", MAX_NUM_ENVS)?;
     m.add("NO_MEASUREMENT_REWARD", NO_MEASUREMENT_REWARD)?;
+    m.add("GOAL_TOLERANCE", GOAL_TOLERANCE)?;
+    m.add("REWARD_CLIP", REWARD_CLIP)?;
+    m.add("MAX_REWARD_CLIP", MAX_REWARD_CLIP)?;
+    m.add("SCALED_ERROR_CLIP", SCALED_ERROR_CLIP)?;
+    m.add("RAW_ERROR_CLIP", RAW_ERROR_CLIP)?;
+    m.add("ACTION_BOX_NAMES", ActionBox::NAMES.to_vec())?;
+    m.add(
+        "OBSERVATION_MODES",
+        ObservationMode::ALL
+            .iter()
+            .map(|m| m.name())
+            .collect::<Vec<_>>(),
+    )?;
+    m.add(
+        "REWARD_MODES",
+        RewardMode::ALL.iter().map(|m| m.name()).collect::<Vec<_>>(),
+    )?;
     m.add(
         "STANDARD_GOAL_REGION",
         (pair(STANDARD_GOAL_REGION.x), pair(STANDARD_GOAL_REGION.y)),
