@@ -65,7 +65,8 @@ pub struct PpoConfig {
     pub episode_throws: u32,
     /// Hidden layer width. Default 64.
     pub hidden: i64,
-    /// Reward scale. Default 10 \[ours\].
+    /// Reward scale on the env reward (in units of ε since the RL-ready defaults, issue
+    /// #13). Default 1 \[ours\].
     pub reward_scale: f64,
     /// Noise preset of the training environment. Default `paper`.
     pub preset: NoisePreset,
@@ -90,7 +91,7 @@ impl Default for PpoConfig {
             updates: 320,
             episode_throws: 16,
             hidden: 64,
-            reward_scale: 10.0,
+            reward_scale: 1.0,
             preset: NoisePreset::Paper,
             seed: 0,
         }
@@ -560,10 +561,14 @@ impl Learner for PpoLearner {
         if !self.fine_tune {
             return;
         }
-        let reward = match outcome.error {
-            Some(e) => -(e[0].hypot(e[1])),
-            None => throwlab_env::NO_MEASUREMENT_REWARD,
-        } * self.config.reward_scale;
+        // The training environment's reward form (the env default: −‖e‖/ε, clipped),
+        // so that fine-tuning optimises what training did.
+        let env = EnvConfig::preset(self.config.preset);
+        let norm = outcome
+            .error
+            .map(|e| e[0].hypot(e[1]))
+            .filter(|n| n.is_finite());
+        let reward = env.reward.reward(norm, env.reward_clip) * self.config.reward_scale;
         if let Some(mut sample) = self.pending.take() {
             sample.reward = reward;
             self.episode.push(sample);
