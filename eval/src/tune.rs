@@ -104,17 +104,20 @@ const SA_SPACE: &[Knob] = &[
     knob("max_step", 0.005, 0.2, Log),
 ];
 
+/// Step sizes of the evolution strategies \[ours\]: σ₀ from 0.002 (about the throw noise,
+/// ~2 mm of apex) to 0.2 (far beyond the prior's 30–60 mm error, so the range cannot be
+/// what stops the search), populations from the smallest useful to ~2× Hansen's 7.
 const CMAES_SPACE: &[Knob] = &[
-    knob("sigma0", 0.002, 0.05, Log),
+    knob("sigma0", 0.002, 0.2, Log),
     knob("population", 4.0, 16.0, Integer),
-    knob("sigma_max", 0.05, 0.5, Log),
+    knob("sigma_max", 0.05, 1.0, Log),
 ];
 
 const CEM_SPACE: &[Knob] = &[
     knob("population", 4.0, 40.0, Integer),
     knob("elite_fraction", 0.1, 0.5, Linear),
     knob("smoothing", 0.2, 1.0, Linear),
-    knob("sigma0", 0.002, 0.05, Log),
+    knob("sigma0", 0.002, 0.2, Log),
     knob("sigma_min", 1e-5, 1e-2, Log),
     knob("full_covariance", 0.0, 1.0, Flag),
 ];
@@ -122,7 +125,7 @@ const CEM_SPACE: &[Knob] = &[
 const PGPE_SPACE: &[Knob] = &[
     knob("lr_mu", 0.02, 1.0, Log),
     knob("lr_sigma", 0.005, 0.5, Log),
-    knob("sigma0", 0.002, 0.05, Log),
+    knob("sigma0", 0.002, 0.2, Log),
     knob("baseline_decay", 0.5, 0.99, Linear),
 ];
 
@@ -302,6 +305,27 @@ fn sample(
     Ok(settings)
 }
 
+/// A draw of [`sample`] that passes validation: draws that break a rule between fields
+/// (e.g. CMA-ES's σ₀ ≤ σ_max) are redrawn, up to 1000 times.
+fn sample_valid(
+    learner: &str,
+    space: &[Knob],
+    rng: &mut Xoshiro256PlusPlus,
+) -> Result<LearnerSettings, BuildError> {
+    let mut last = None;
+    for _ in 0..1000 {
+        match sample(learner, space, rng) {
+            Ok(s) => return Ok(s),
+            Err(e) => last = Some(e),
+        }
+    }
+    Err(last.unwrap_or_else(|| {
+        BuildError::Unknown(throwlab_agents::learners::UnknownLearner {
+            name: learner.to_owned(),
+        })
+    }))
+}
+
 /// `settings` on `seeds`: (mean IQM throws to ε, mean IQM final error mm, score).
 fn evaluate(
     config: &TuneConfig,
@@ -375,7 +399,7 @@ pub fn tune(config: &TuneConfig) -> Result<TuneResult, TuneError> {
             .ok_or_else(|| TuneError::NoSearchSpace(config.learner.clone()))?,
     );
     for _ in 1..config.trials {
-        candidates.push(sample(&config.learner, space, &mut rng)?);
+        candidates.push(sample_valid(&config.learner, space, &mut rng)?);
     }
     let n = seeds.len();
     let rung_seeds: Vec<usize> = {
@@ -524,7 +548,7 @@ mod tests {
         ] {
             let space = search_space(learner).unwrap();
             for _ in 0..200 {
-                let s = sample(learner, space, &mut rng).unwrap();
+                let s = sample_valid(learner, space, &mut rng).unwrap();
                 let v = serde_json::to_value(&s).unwrap();
                 for k in space.iter().filter(|k| k.scale != KnobScale::Flag) {
                     let x = v[learner][k.field].as_f64().unwrap();

@@ -81,7 +81,10 @@ impl Feasible {
     pub fn new(p: &ModelParams) -> Self {
         let m = ActuatorMargins::default();
         let scale = command_scale(p);
-        let k = p.actuator_limits().speed_row_slope() * scale[1] / scale[0];
+        // The eq. 14 row moved inwards by a relative 1e-9 [ours]: a command projected onto
+        // it must not land outside by the rounding of z → command (the env's check is
+        // exact, boundary included).
+        let k = p.actuator_limits().speed_row_slope() * scale[1] / scale[0] * (1.0 + 1e-9);
         Feasible {
             scale,
             a_min: ALPHA_FLOOR / scale[0],
@@ -469,6 +472,26 @@ impl<B: BlackBox> Learner for ModelFreeLearner<B> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Regression (cem on `budget` threw 2 commands outside h_M): a command projected onto
+    /// the eq. 14 row must be admitted by the env's exact check after z → command.
+    #[test]
+    fn projected_commands_are_inside_the_actuator_region_after_rounding() {
+        use rand::Rng as _;
+        let p = ModelParams::default();
+        let f = Feasible::new(&p);
+        let limits = p.actuator_limits();
+        let mut rng = rng_from_seed(7, 1);
+        for _ in 0..20_000 {
+            let z = [
+                rng.random_range(-3.0..0.5),
+                rng.random_range(0.0..1.5),
+                rng.random_range(-1.2..0.2),
+            ];
+            let c = f.to_command(&f.project(&z));
+            assert!(limits.admits(&c), "{z:?} -> {c:?}");
+        }
+    }
 
     #[test]
     fn projection_lands_in_domain() {

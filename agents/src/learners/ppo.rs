@@ -29,7 +29,8 @@ use std::sync::{Arc, Mutex};
 use tch::nn::{self, Module, OptimizerConfig};
 use tch::{Device, Kind, Tensor};
 use throwlab_env::{
-    ACTION_DIM, ActionBox, ArmCommand, EnvConfig, GoalSchedule, NoisePreset, OBS_DIM, VecThrowEnv,
+    ACTION_DIM, ActionBox, ArmCommand, EnvConfig, GoalSchedule, NoisePreset, OBS_DIM, REWARD_CLIP,
+    RewardMode, VecThrowEnv,
 };
 
 use crate::learner::{Learner, ThrowContext, ThrowOutcome};
@@ -65,8 +66,7 @@ pub struct PpoConfig {
     pub episode_throws: u32,
     /// Hidden layer width. Default 64.
     pub hidden: i64,
-    /// Reward scale on the env reward (in units of ε since the RL-ready defaults, issue
-    /// #13). Default 1 \[ours\].
+    /// Reward scale on the metre reward. Default 10 \[ours\].
     pub reward_scale: f64,
     /// Noise preset of the training environment. Default `paper`.
     pub preset: NoisePreset,
@@ -91,7 +91,7 @@ impl Default for PpoConfig {
             updates: 320,
             episode_throws: 16,
             hidden: 64,
-            reward_scale: 1.0,
+            reward_scale: 10.0,
             preset: NoisePreset::Paper,
             seed: 0,
         }
@@ -295,6 +295,11 @@ pub fn train(config: PpoConfig) -> TrainedPolicy {
         .build(&net.vs, config.learning_rate)
         .expect("Adam on a CPU var store");
     let mut env_config = EnvConfig::preset(config.preset);
+    // Trained on the metre reward [ours, until issue #13 part 3 re-tunes it]: with the
+    // ε reward's clip at 20, the untrained policy's throws (mostly > 100 mm off) all get
+    // the clip value and the short training has no gradient to follow. The action box and
+    // the observation are the env defaults, as the runner's env at inference.
+    env_config.reward = RewardMode::Metres;
     env_config.goals = GoalSchedule::random_standard();
     env_config.max_throws = config.episode_throws;
     let action_box = env_config.action_box;
@@ -561,14 +566,13 @@ impl Learner for PpoLearner {
         if !self.fine_tune {
             return;
         }
-        // The training environment's reward form (the env default: −‖e‖/ε, clipped),
-        // so that fine-tuning optimises what training did.
-        let env = EnvConfig::preset(self.config.preset);
+        // The training environment's reward form (metres, see `train`), so that
+        // fine-tuning optimises what training did.
         let norm = outcome
             .error
             .map(|e| e[0].hypot(e[1]))
             .filter(|n| n.is_finite());
-        let reward = env.reward.reward(norm, env.reward_clip) * self.config.reward_scale;
+        let reward = RewardMode::Metres.reward(norm, REWARD_CLIP) * self.config.reward_scale;
         if let Some(mut sample) = self.pending.take() {
             sample.reward = reward;
             self.episode.push(sample);
