@@ -43,7 +43,11 @@ fn short_leaderboard_meets_thresholds() {
             .map(|f| f.to_string())
             .collect::<Vec<_>>()
             .join("\n"),
-        board.markdown_cell_table(scenario.name(), preset.name())
+        board
+            .scenarios
+            .iter()
+            .map(|s| board.markdown_cell_table(s, preset.name()))
+            .collect::<String>()
     );
 }
 
