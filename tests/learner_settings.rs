@@ -93,9 +93,10 @@ fn given_settings_change_the_learner_and_wrong_ones_are_refused() {
 #[test]
 fn the_leaderboard_applies_tuned_settings_and_says_so() {
     let files = committed_tuned_files();
-    let Some(&(scenario, learner, path)) = files.first() else {
-        return; // nothing tuned yet: nothing to apply
-    };
+    let &(scenario, learner, path) = files
+        .iter()
+        .find(|f| f.1 == "cmaes")
+        .expect("cmaes is tuned on budget (eval/tuned/budget/cmaes.toml)");
     let kind: ScenarioKind = scenario.parse().unwrap();
     let config = |tuned: bool| LeaderboardConfig {
         learners: vec![learner.to_owned(), "model-inverse".into()],
@@ -117,14 +118,14 @@ fn the_leaderboard_applies_tuned_settings_and_says_so() {
         "reference"
     );
     assert!(board.to_markdown().contains(path));
-    // The cell's episodes are those of the tuned learner.
+    // The tuned learner is not the reference one, episode by episode and cell by cell.
     let tuned = tuned_settings(learner, scenario).unwrap().file.settings;
     let direct = episode(learner, Some(&tuned), kind, 1);
+    assert_ne!(bits(&direct), bits(&episode(learner, None, kind, 1)));
     let reference = run(&config(false)).unwrap();
-    assert_eq!(
-        reference.cell(learner, scenario, "paper").unwrap().settings,
-        "reference"
-    );
+    let reference_cell = reference.cell(learner, scenario, "paper").unwrap();
+    assert_eq!(reference_cell.settings, "reference");
+    assert_ne!(reference_cell.segments, cell.segments);
     let err = run(&LeaderboardConfig {
         seeds: 1010,
         ..config(true)
@@ -134,7 +135,6 @@ fn the_leaderboard_applies_tuned_settings_and_says_so() {
         matches!(err, LeaderboardError::SeedsOverlapTuning { .. }),
         "{err}"
     );
-    assert!(!direct.throws.is_empty());
 }
 
 #[test]

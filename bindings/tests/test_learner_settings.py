@@ -50,8 +50,6 @@ def test_hand_stepped_learner_takes_settings() -> None:
 
 def test_tuned_settings_are_used_by_default_on_their_scenario() -> None:
     tuned = throwlab.learner_settings("cmaes", "budget")
-    if not tuned["source"].startswith("tuned"):
-        pytest.skip("no committed tuned settings for cmaes on budget")
     assert tuned["source"] == "tuned: eval/tuned/budget/cmaes.toml"
     with_tuned = throwlab.run_scenario("cmaes", "budget", seeds=[0])
     explicit = throwlab.run_scenario("cmaes", "budget", seeds=[0], settings=tuned["settings"])
