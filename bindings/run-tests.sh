@@ -21,8 +21,8 @@
 # only what changed. Environment: PYTHON (interpreter of the full run's venv), VENV (its
 # path), MIN_PYTHON (interpreter of the minimal run, found by version otherwise),
 # MIN_VENV (its path), THROWLAB_MIN_RUN=0 (skip the minimal run), CARGO_TARGET_DIR (cargo
-# build folder; the minimal run builds in its subfolder python-min, so that the two
-# interpreters' builds do not invalidate each other).
+# build folder, shared by both runs: switching interpreters rebuilds only pyo3 and the
+# native module, not the simulator, the learners or the other dependencies).
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -112,7 +112,7 @@ if [ "${THROWLAB_MIN_RUN:-1}" != 0 ]; then
     echo "run-tests: minimal run on Python $min ($min_python)"
     set +e
     THROWLAB_MINIMAL_DEPS=1 run_suite "${MIN_VENV:-$repo/.venv-py${min//./}}" "$min_python" \
-        "$here/requirements-min.txt" "$target/python-min" "$@"
+        "$here/requirements-min.txt" "$target" "$@"
     min_status=$?
     set -e
     [ "$min_status" = 0 ] || status=$min_status

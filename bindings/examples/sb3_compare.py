@@ -1,34 +1,50 @@
-"""PPO and SAC from stable-baselines3 on throwlab: trained on random goals from G, evaluated
-on the paper scenario (32 throws, goal switch at throw 18).
+"""stable-baselines3's PPO, SAC and TD3 on throwlab, each with its recipe from
+``bindings/hyperparams/<algo>.yml`` (rl-baselines3-zoo format, tuned with Optuna by
+``tune_sb3.py``): trained on random goals in G, evaluated on 512 deterministic throws at
+random goals never used in training or tuning, and on the paper scenario (32 throws, goal
+switch at throw 18).
 
-    python bindings/examples/sb3_compare.py --out sb3.jsonl [--seeds 0 1 2] \
-        [--ppo-throws 200000] [--sac-throws 20000] [--preset paper] \
+    python bindings/examples/sb3_compare.py [--algo ppo sac td3] [--timesteps N] \
+        [--eval-throws 512] [--seeds 0 1 2] [--json] [--out rows.jsonl] \
+        [--episodes episodes.jsonl] [--preset paper] [--hyperparams DIR] \
         [--rust-learners virtual-goal model-inverse ...] [--no-sb3]
 
-Writes one JSON row per (learner, seed), one per line:
+``--timesteps`` overrides the recipe's ``n_timesteps`` (its documented budget).
+``--json``: the last output line is one JSON object, the pooled result of the first
+``--algo`` over its seeds: ``median_error_mm``, ``p90_error_mm``, ``miss_share``,
+``outside_actuator_share`` (commands outside h_M, eq. 14), ``training_throws`` (per
+seed), ``wall_seconds`` (training, summed over seeds), ``paper_goal_errors_mm`` (zero-shot,
+median of the first 10 throws at each paper goal, per seed), ``per_seed`` and, with several
+``--algo``, ``algos`` (the same object for each). The evaluation goals are those of seed
+30000 (``sb3_zoo.EVAL_SEED``); tuning uses seed 20000.
+
+``--out FILE`` writes one JSON row per (learner, seed) and paper episode, one per line:
 
     {"learner": "sb3-ppo", "scenario": "paper", "preset": "paper", "seed": 0,
      "training_throws": 200000, "errors_mm": [...per throw, null if not measured...],
      "throws_to_eps": [...per goal segment, 1-based, null if never within eps...],
-     "final_error_mm": [...per goal segment: median error of its last 10 throws...]}
+     "final_error_mm": [...per goal segment: median error of its last 10 throws...],
+     "random_goals": {...the evaluation above, for SB3 rows...}}
 
 ``--rust-learners`` adds rows of the Rust learners (``throwlab.learner_names()``) in the
 same schema, run by the Rust runner (``throwlab.run_scenario``; ``training_throws`` is what
-the learner spent before the episode, 0 for the model-based ones). Every evaluation episode,
+the learner spent before the episode, 0 for the model-based ones). Every paper episode,
 SB3 or Rust, seeds the env's Rust RNG with 10000 + seed (``reset(options={"rust_seed":
 ...})``, the runner's seeding), and the metrics are computed by the same function here.
 ``--no-sb3`` skips the SB3 training (Rust rows only).
 
-``--episodes FILE`` also writes every evaluation episode, SB3 or Rust, as the Rust runner's
+``--episodes FILE`` also writes every paper episode, SB3 or Rust, as the Rust runner's
 ``EpisodeLog`` (one JSON object per line, per-throw records as ``run_scenario`` returns
 them), which ``throwlab leaderboard --external FILE`` ranks beside the Rust learners with
-the leaderboard's own metrics. The Rust learners' episodes are renamed ``py-<name>`` there
-(the leaderboard runs its own ``<name>``); for SB3 episodes the record's ``u`` is the
-command with the simulated release time (there is no model), and ``delta_u`` the change
-of the scaled command.
+the leaderboard's own metrics (``training_throws`` counted). The Rust learners' episodes
+are renamed ``py-<name>`` there (the leaderboard runs its own ``<name>``); for SB3 episodes
+the record's ``u`` is the command with the simulated release time (there is no model), and
+``delta_u`` the change of the scaled command.
 
-The policies are goal-conditioned: the observation holds the goal and the last error, so a
-policy can correct itself within an episode, but it does not learn during the evaluation.
+The policies are goal-conditioned and do not learn during an evaluation. A recipe trained
+on one-throw episodes (``max_throws: 1``) never saw an observation after a throw, so in the
+paper episode each throw is shown the observation of a first throw at its goal (the last
+error, last action and progress set to their reset values): zero-shot.
 """
 
 from __future__ import annotations
@@ -37,15 +53,18 @@ import argparse
 import json
 import math
 import statistics
-import time
 from typing import Any
+
+import sys
+from pathlib import Path
 
 import numpy as np
 import torch
-from stable_baselines3 import PPO, SAC
 
 import throwlab
-from throwlab.sb3 import ThrowVecEnv
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import sb3_zoo  # noqa: E402
 
 EPS_MM = 5.0
 PAPER_SWITCH = 18  # 1-based throw of the second goal
@@ -85,15 +104,21 @@ def throw_record(throw: int, info: dict[str, Any], reward: float, previous: Any)
     }
 
 
-def evaluate(model: Any, preset: str, seed: int) -> tuple[list[float | None], list[dict[str, Any]]]:
-    """Errors (mm) and throw records of one evaluation episode on the paper scenario."""
+def evaluate(
+    model: Any, preset: str, seed: int, zero_shot: bool
+) -> tuple[list[float | None], list[dict[str, Any]]]:
+    """Errors (mm) and throw records of one evaluation episode on the paper scenario;
+    ``zero_shot``: every throw sees the observation of a first throw at its goal."""
     env = throwlab.ThrowEnv(preset=preset, goals="paper", max_throws=32)
     obs, _ = env.reset(options={"rust_seed": EVAL_SEED_OFFSET + seed})
+    first = obs.copy()
     errors: list[float | None] = []
     records: list[dict[str, Any]] = []
     done = False
     previous = None
     while not done:
+        if zero_shot:
+            obs = np.concatenate([obs[:2], first[2:]])
         action, _ = model.predict(obs, deterministic=True)
         obs, reward, terminated, truncated, info = env.step(action)
         e = info["error"]
@@ -164,30 +189,37 @@ def rust_rows(
     return rows, logs
 
 
-def train(learner: str, preset: str, seed: int, throws: int) -> Any:
-    torch.manual_seed(seed)
-    if learner == "sb3-ppo":
-        venv = ThrowVecEnv(8, preset=preset, goals="random", max_throws=16)
-        venv.seed(seed)
-        model = PPO("MlpPolicy", venv, n_steps=256, batch_size=256, seed=seed, device="cpu")
-    else:
-        venv = ThrowVecEnv(4, preset=preset, goals="random", max_throws=16)
-        venv.seed(seed)
-        model = SAC(
-            "MlpPolicy", venv, learning_starts=min(1000, throws // 4), seed=seed, device="cpu"
-        )
-    model.learn(total_timesteps=throws)
-    return model
+def pooled(results: list[dict[str, Any]], errors: list[np.ndarray]) -> dict[str, Any]:
+    """The result over seeds: metrics of the pooled evaluation throws."""
+    e = np.concatenate(errors)
+    median = float(np.median(e))
+    return {
+        "algo": results[0]["algo"],
+        "median_error_mm": median if math.isfinite(median) else None,
+        "p90_error_mm": float(np.percentile(e, 90)),
+        "miss_share": float(np.mean(~np.isfinite(e))),
+        "outside_actuator_share": float(np.mean([r["outside_actuator_share"] for r in results])),
+        "training_throws": results[0]["training_throws"],
+        "wall_seconds": round(sum(r["wall_seconds"] for r in results), 1),
+        "eval_throws": int(e.size),
+        "seeds": [r["seed"] for r in results],
+        "paper_goal_errors_mm": [r["paper_goal_errors_mm"] for r in results],
+        "per_seed": results,
+    }
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    ap.add_argument("--out", required=True, help="JSON-lines file to write")
+    ap.add_argument("--algo", nargs="+", choices=sb3_zoo.ALGOS, default=list(sb3_zoo.ALGOS))
+    ap.add_argument("--timesteps", type=int, help="training throws (default: the recipe's)")
+    ap.add_argument("--eval-throws", type=int, default=512)
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
-    ap.add_argument("--ppo-throws", type=int, default=200_000)
-    ap.add_argument("--sac-throws", type=int, default=20_000)
+    ap.add_argument("--json", action="store_true", help="last line: the result as JSON")
+    ap.add_argument("--out", help="JSON-lines file of rows to write")
+    ap.add_argument("--hyperparams", type=Path, default=sb3_zoo.HYPERPARAMS_DIR,
+                    help="folder of <algo>.yml recipes")
     ap.add_argument("--preset", default="paper")
     ap.add_argument("--threads", type=int, default=1, help="torch threads")
     ap.add_argument(
@@ -198,13 +230,19 @@ def main() -> None:
         metavar="NAME",
         help=f"also rows of these Rust learners (of {', '.join(throwlab.learner_names())})",
     )
-    ap.add_argument("--no-sb3", action="store_true", help="skip PPO and SAC")
+    ap.add_argument("--no-sb3", action="store_true", help="skip the SB3 algorithms")
     ap.add_argument(
         "--episodes",
-        help="also write every evaluation episode as an EpisodeLog JSON line "
+        help="also write every paper episode as an EpisodeLog JSON line "
         "(for `throwlab leaderboard --external`)",
     )
     args = ap.parse_args()
+    if args.timesteps is not None and not 1 <= args.timesteps <= 100_000_000:
+        ap.error("--timesteps must be in 1..=100000000")
+    if not 1 <= args.eval_throws <= 65_536:
+        ap.error("--eval-throws must be in 1..=65536")
+    if any(not 0 <= s < 10_000 for s in args.seeds):
+        ap.error("--seeds must be in 0..10000 (the evaluation goals use seed 30000)")
     torch.set_num_threads(args.threads)
     rows = []
     logs: list[dict[str, Any]] = []
@@ -218,40 +256,69 @@ def main() -> None:
                 f"final_error_mm {[None if f is None else round(f, 1) for f in row['final_error_mm']]}",
                 flush=True,
             )
-    sb3 = () if args.no_sb3 else (("sb3-ppo", args.ppo_throws), ("sb3-sac", args.sac_throws))
-    for learner, budget in sb3:
+    summaries = []
+    for algo in [] if args.no_sb3 else args.algo:
+        recipe = sb3_zoo.load_recipe(algo, args.hyperparams / f"{algo}.yml")
+        zero_shot = int(recipe.get("max_throws", 1)) == 1
+        results, errors = [], []
         for seed in args.seeds:
-            t0 = time.perf_counter()
-            model = train(learner, args.preset, seed, budget)
-            errors, records = evaluate(model, args.preset, seed)
-            logs.append(episode_log(learner, args.preset, seed, int(model.num_timesteps), records))
-            to_eps, final = segment_metrics(errors)
-            row = {
-                "learner": learner,
-                "scenario": "paper",
-                "preset": args.preset,
-                "seed": seed,
-                "training_throws": int(model.num_timesteps),
-                "errors_mm": errors,
-                "throws_to_eps": to_eps,
-                "final_error_mm": final,
-            }
-            rows.append(row)
+            model, result = sb3_zoo.train_and_evaluate(
+                algo, recipe, seed, args.timesteps, args.eval_throws, sb3_zoo.EVAL_SEED
+            )
+            errors.append(result.pop("errors_mm"))
+            result["paper_goal_errors_mm"] = sb3_zoo.evaluate_paper(model, args.preset)
+            results.append(result)
+            learner = f"sb3-{algo}"
+            paper_errors, records = evaluate(model, args.preset, seed, zero_shot)
+            logs.append(
+                episode_log(learner, args.preset, seed, int(model.num_timesteps), records)
+            )
+            to_eps, final = segment_metrics(paper_errors)
+            rows.append(
+                {
+                    "learner": learner,
+                    "scenario": "paper",
+                    "preset": args.preset,
+                    "seed": seed,
+                    "training_throws": int(model.num_timesteps),
+                    "errors_mm": paper_errors,
+                    "throws_to_eps": to_eps,
+                    "final_error_mm": final,
+                    "random_goals": result,
+                }
+            )
             print(
-                f"{learner} seed {seed}: {row['training_throws']} throws in "
-                f"{time.perf_counter() - t0:.1f} s, throws_to_eps {to_eps}, "
+                f"{learner} seed {seed}: {result['training_throws']} throws in "
+                f"{result['wall_seconds']:.1f} s; random goals: median "
+                f"{result['median_error_mm']} mm, p90 {result['p90_error_mm']:.1f} mm, "
+                f"misses {result['miss_share']:.3f}, outside h_M "
+                f"{result['outside_actuator_share']:.3f}; paper: throws_to_eps {to_eps}, "
                 f"final_error_mm {[None if f is None else round(f, 1) for f in final]}",
                 flush=True,
             )
-    with open(args.out, "w", encoding="utf-8") as f:
-        for row in rows:
-            f.write(json.dumps(row) + "\n")
-    print(f"wrote {len(rows)} rows to {args.out}")
+        summaries.append(pooled(results, errors))
+    if args.out:
+        with open(args.out, "w", encoding="utf-8") as f:
+            for row in rows:
+                f.write(json.dumps(row) + "\n")
+        print(f"wrote {len(rows)} rows to {args.out}")
     if args.episodes:
         with open(args.episodes, "w", encoding="utf-8") as f:
             for log in logs:
                 f.write(json.dumps(log) + "\n")
         print(f"wrote {len(logs)} episodes to {args.episodes}")
+    for summary in summaries:
+        print(
+            f"{summary['algo']}: median {summary['median_error_mm']} mm, p90 "
+            f"{summary['p90_error_mm']:.1f} mm over {summary['eval_throws']} throws "
+            f"({len(summary['seeds'])} seeds), misses {summary['miss_share']:.3f}",
+            flush=True,
+        )
+    if args.json and summaries:
+        head = dict(summaries[0])
+        if len(summaries) > 1:
+            head["algos"] = {s["algo"]: s for s in summaries}
+        print(json.dumps(head))
 
 
 if __name__ == "__main__":

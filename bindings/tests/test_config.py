@@ -95,3 +95,28 @@ def test_terminate_on_success() -> None:
     action = np.array(env.normalize_command(-2400.0, 184.0, -0.1))
     _, _, terminated, truncated, info = env.step(action)
     assert info["status"] == "measured" and terminated and not truncated
+
+
+def test_installed_gymnasium_is_inside_the_declared_range() -> None:
+    """pyproject.toml declares gymnasium >= 1.2, < 1.5; the two test runs pin its ends
+    (requirements-test.txt: 1.4.0, requirements-min.txt: 1.2.2)."""
+    import pathlib
+    import re
+
+    import gymnasium
+
+    here = pathlib.Path(__file__).resolve().parents[1]
+    declared = re.search(r'"gymnasium>=([0-9.]+),<([0-9.]+)"', (here / "pyproject.toml").read_text())
+    assert declared is not None, "pyproject.toml must declare gymnasium>=LOW,<HIGH"
+
+    def version(v: str) -> tuple[int, ...]:
+        return tuple(int(x) for x in v.split(".")[:2])
+
+    low, high = version(declared.group(1)), version(declared.group(2))
+    assert low <= version(gymnasium.__version__) < high
+    pins = {
+        f: re.search(r"^gymnasium==([0-9.]+)", (here / f).read_text(), re.M)
+        for f in ("requirements-test.txt", "requirements-min.txt")
+    }
+    ends = sorted(version(m.group(1)) for m in pins.values() if m is not None)
+    assert ends[0] == low and ends[-1][0] == high[0] and ends[-1][1] == high[1] - 1, ends

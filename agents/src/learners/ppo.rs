@@ -2,25 +2,32 @@
 //! over random goals in G, on the vector env (cargo feature `torch`, libtorch via tch).
 //!
 //! Reference: Schulman et al., *Proximal Policy Optimization Algorithms* (2017), with
-//! generalised advantage estimation (Schulman et al. 2016). Defaults [paper-of-reference
-//! unless marked ours]: clipped ratio ε = 0.2, GAE λ = 0.95, γ = 0.9 [ours: a throw's
-//! consequences reach only a few throws], Adam lr 3e-4, 4 epochs of minibatches of 256,
-//! value-loss coefficient 0.5, entropy bonus 0 \[ours\], gradient norm clipped at 0.5,
-//! 64 environments × 16 throws per rollout, 320 updates (327,680 training throws) \[ours\].
+//! generalised advantage estimation (Schulman et al. 2016). Defaults: the recipe of
+//! stable-baselines3's PPO in `bindings/hyperparams/ppo.yml` (issue 13, part 3: the same
+//! footing), on the same environment defaults (the `rl` action box, scaled observations,
+//! the ε reward of `throwlab_env::spaces`): one throw per episode and γ = 0 (a throw is a
+//! contextual bandit, SPEC §10; GAE λ is then irrelevant), clipped ratio ε = 0.2, Adam
+//! lr 1e-3, 10 epochs of minibatches of 256, value-loss coefficient 0.5, no entropy bonus,
+//! gradient norm clipped at 0.5, initial log σ = −1, 16 environments and 512 throws per
+//! update (64 steps each: every second step is a `NEXT_STEP` reset), 391 updates
+//! (200,192 training throws, SB3's count at 200k). Where ours differs from SB3's:
+//! advantages are normalised per update (SB3: per minibatch), Adam ε = 1e-8 (SB3: 1e-5).
 //!
 //! Policy: observation (8, layout of `throwlab_env::env`) → 64 → 64 (tanh) → mean of the
-//! normalised action a ∈ [−1, 1]³, with a state-independent learnable log σ; separate
-//! value MLP of the same shape. Sampled actions are clipped to [−1, 1] for the env; the
+//! normalised action (unbounded; the env's action is clipped to [−1, 1]³), with a
+//! state-independent learnable log σ; separate value MLP of the same shape; orthogonal
+//! initialisation as SB3's (hidden gain √2, policy output 0.01, value output 1). Sampled actions are clipped to [−1, 1] for the env; the
 //! stored log-probability is that of the unclipped sample, computed once at rollout time
-//! (the "old" log-probabilities of the ratio). Rewards are scaled by 10 \[ours\] (‖e‖ is a
-//! few centimetres).
+//! (the "old" log-probabilities of the ratio). The reward is the training env's (by
+//! default in units of ε, clipped at 20).
 //!
 //! Truncation is handled as in Gymnasium's NEXT_STEP autoreset: the transition that ends
 //! an episode by truncation bootstraps from the value of its final observation, the
 //! advantage recursion stops at every episode end, and the reset step that follows is not
 //! a transition (masked out).
 //!
-//! As a [`Learner`] it runs the trained policy's mean action (zero-shot), or, with
+//! As a [`Learner`] it runs the trained policy's mean action (zero-shot; a policy trained
+//! on one-throw episodes is shown each throw as a first throw at its goal), or, with
 //! `fine_tune`, keeps sampling and makes a PPO update on its own throws every 8 throws of
 //! the episode (online fine-tuning). It reports its training throws.
 
@@ -40,13 +47,13 @@ use crate::learner::{Learner, ThrowContext, ThrowOutcome};
 pub struct PpoConfig {
     /// Clipped-ratio ε. Default 0.2 [Schulman].
     pub clip: f64,
-    /// GAE λ. Default 0.95 [Schulman].
+    /// GAE λ. Default 1 (irrelevant at γ = 0; [Schulman]: 0.95).
     pub gae_lambda: f64,
-    /// Discount γ. Default 0.9 \[ours\].
+    /// Discount γ. Default 0 (one throw per episode, SPEC §10).
     pub gamma: f64,
-    /// Adam learning rate. Default 3e-4.
+    /// Adam learning rate. Default 1e-3 (the SB3 recipe).
     pub learning_rate: f64,
-    /// Epochs per update. Default 4.
+    /// Epochs per update. Default 10 (the SB3 recipe).
     pub epochs: usize,
     /// Minibatch size. Default 256.
     pub minibatch: usize,
@@ -56,18 +63,25 @@ pub struct PpoConfig {
     pub entropy_coef: f64,
     /// Gradient norm clip. Default 0.5.
     pub max_grad_norm: f64,
-    /// Parallel environments. Default 64 \[ours\].
+    /// Parallel environments. Default 16 (the SB3 recipe).
     pub num_envs: usize,
-    /// Throws per environment per rollout. Default 16 \[ours\].
+    /// Steps per environment per rollout, resets included. Default 64 (32 throws: the
+    /// SB3 recipe's 32-step rollouts, whose autoreset takes no step).
     pub horizon: usize,
-    /// Number of updates. Default 320 \[ours\].
+    /// Number of updates. Default 391 (200,192 training throws).
     pub updates: usize,
-    /// Throws per training episode. Default 16 \[ours\].
+    /// Throws per training episode. Default 1 (the SB3 recipe).
     pub episode_throws: u32,
     /// Hidden layer width. Default 64.
     pub hidden: i64,
-    /// Reward scale on the metre reward. Default 10 \[ours\].
+    /// Reward form of the training environment. Default [`RewardMode::Epsilon`], the
+    /// env's default (issue 13: the same footing as SB3's PPO).
+    pub reward: RewardMode,
+    /// Scale applied to that reward. Default 1.
     pub reward_scale: f64,
+    /// Initial log σ of the Gaussian policy (normalised action units). Default −1
+    /// (issue 13: SB3's `log_std_init = −1`; SB3's own default 0 explores the whole box).
+    pub log_std_init: f64,
     /// Noise preset of the training environment. Default `paper`.
     pub preset: NoisePreset,
     /// Seed of training (environments and libtorch). Default 0.
@@ -78,23 +92,36 @@ impl Default for PpoConfig {
     fn default() -> Self {
         PpoConfig {
             clip: 0.2,
-            gae_lambda: 0.95,
-            gamma: 0.9,
-            learning_rate: 3e-4,
-            epochs: 4,
+            gae_lambda: 1.0,
+            gamma: 0.0,
+            learning_rate: 1e-3,
+            epochs: 10,
             minibatch: 256,
             value_coef: 0.5,
             entropy_coef: 0.0,
             max_grad_norm: 0.5,
-            num_envs: 64,
-            horizon: 16,
-            updates: 320,
-            episode_throws: 16,
+            num_envs: 16,
+            horizon: 64,
+            updates: 391,
+            episode_throws: 1,
             hidden: 64,
-            reward_scale: 10.0,
+            reward: RewardMode::Epsilon,
+            reward_scale: 1.0,
+            log_std_init: -1.0,
             preset: NoisePreset::Paper,
             seed: 0,
         }
+    }
+}
+
+impl PpoConfig {
+    /// Training throws per update: each environment throws `episode_throws` times and then
+    /// spends one step on its `NEXT_STEP` reset, so a rollout of `horizon` steps holds
+    /// `horizon · E / (E + 1)` throws per environment when `E + 1` divides `horizon`
+    /// (rounded down otherwise; at least 1).
+    pub fn throws_per_update(&self) -> u64 {
+        let e = u64::from(self.episode_throws.max(1));
+        ((self.num_envs as u64) * (self.horizon as u64) * e / (e + 1)).max(1)
     }
 }
 
@@ -168,17 +195,30 @@ pub struct PolicyNet {
     log_std: Tensor,
 }
 
-fn mlp(p: &nn::Path, input: i64, hidden: i64, output: i64) -> nn::Sequential {
+/// A layer initialised as SB3 does: orthogonal weights of `gain`, zero biases.
+fn orthogonal_linear(p: nn::Path, input: i64, output: i64, gain: f64) -> nn::Linear {
+    let config = nn::LinearConfig {
+        ws_init: nn::Init::Orthogonal { gain },
+        bs_init: Some(nn::Init::Const(0.0)),
+        bias: true,
+    };
+    nn::linear(p, input, output, config)
+}
+
+/// Two tanh layers of `hidden` units, hidden gains √2, output gain `output_gain`
+/// (SB3: 0.01 for the policy mean, 1 for the value).
+fn mlp(p: &nn::Path, input: i64, hidden: i64, output: i64, output_gain: f64) -> nn::Sequential {
+    let g = std::f64::consts::SQRT_2;
     nn::seq()
-        .add(nn::linear(p / "l1", input, hidden, Default::default()))
+        .add(orthogonal_linear(p / "l1", input, hidden, g))
         .add_fn(|x| x.tanh())
-        .add(nn::linear(p / "l2", hidden, hidden, Default::default()))
+        .add(orthogonal_linear(p / "l2", hidden, hidden, g))
         .add_fn(|x| x.tanh())
-        .add(nn::linear(p / "l3", hidden, output, Default::default()))
+        .add(orthogonal_linear(p / "l3", hidden, output, output_gain))
 }
 
 impl PolicyNet {
-    fn new(hidden: i64) -> Self {
+    fn new(hidden: i64, log_std_init: f64) -> Self {
         let vs = nn::VarStore::new(Device::Cpu);
         let root = vs.root();
         let actor = mlp(
@@ -186,9 +226,14 @@ impl PolicyNet {
             OBS_DIM as i64,
             hidden,
             ACTION_DIM as i64,
+            0.01,
         );
-        let critic = mlp(&(&root / "critic"), OBS_DIM as i64, hidden, 1);
-        let log_std = root.var("log_std", &[ACTION_DIM as i64], nn::Init::Const(-1.0));
+        let critic = mlp(&(&root / "critic"), OBS_DIM as i64, hidden, 1, 1.0);
+        let log_std = root.var(
+            "log_std",
+            &[ACTION_DIM as i64],
+            nn::Init::Const(log_std_init),
+        );
         PolicyNet {
             vs,
             actor,
@@ -198,14 +243,14 @@ impl PolicyNet {
     }
 
     fn copy(&self, hidden: i64) -> Self {
-        let mut n = PolicyNet::new(hidden);
+        let mut n = PolicyNet::new(hidden, 0.0);
         // Same variable names in both stores; copying cannot fail.
         let _ = n.vs.copy(&self.vs);
         n
     }
 
     fn mean(&self, obs: &Tensor) -> Tensor {
-        self.actor.forward(obs).tanh()
+        self.actor.forward(obs)
     }
 
     fn value(&self, obs: &Tensor) -> Tensor {
@@ -286,20 +331,19 @@ pub struct TrainedPolicy {
 }
 
 /// Trains the policy on random goals in G with the vector env. Deterministic for a
-/// config (libtorch on one CPU thread).
+/// config (libtorch on one CPU thread), provided nothing else in the process draws from
+/// libtorch's global RNG meanwhile.
 pub fn train(config: PpoConfig) -> TrainedPolicy {
     tch::set_num_threads(1);
     tch::manual_seed(config.seed as i64);
-    let net = PolicyNet::new(config.hidden);
+    let net = PolicyNet::new(config.hidden, config.log_std_init);
     let mut opt = nn::Adam::default()
         .build(&net.vs, config.learning_rate)
         .expect("Adam on a CPU var store");
     let mut env_config = EnvConfig::preset(config.preset);
-    // Trained on the metre reward [ours, until issue #13 part 3 re-tunes it]: with the
-    // ε reward's clip at 20, the untrained policy's throws (mostly > 100 mm off) all get
-    // the clip value and the short training has no gradient to follow. The action box and
-    // the observation are the env defaults, as the runner's env at inference.
-    env_config.reward = RewardMode::Metres;
+    // The action box and the observation are the env defaults, as the runner's env at
+    // inference and SB3's `ThrowVecEnv`.
+    env_config.reward = config.reward;
     env_config.goals = GoalSchedule::random_standard();
     env_config.max_throws = config.episode_throws;
     let action_box = env_config.action_box;
@@ -410,13 +454,121 @@ pub fn train(config: PpoConfig) -> TrainedPolicy {
 /// hence the mutex; each learner copies the weights once per episode).
 pub type SharedPolicy = Arc<Mutex<TrainedPolicy>>;
 
-/// The policy trained once per process with [`PpoConfig::default`] (327,680 training
+/// The policy trained once per process with [`PpoConfig::default`] (200,192 training
 /// throws), shared by every `ppo` / `ppo-finetune` learner the registry builds.
 pub fn default_policy() -> SharedPolicy {
     static POLICY: std::sync::OnceLock<SharedPolicy> = std::sync::OnceLock::new();
     POLICY
         .get_or_init(|| Arc::new(Mutex::new(train(PpoConfig::default()))))
         .clone()
+}
+
+/// The observation the policy is shown. A policy trained on one-throw episodes
+/// (`episode_throws` = 1) never saw an observation after a throw, so it is shown the
+/// observation of a first throw at the same goal: the goal (entries 0–1 of the layout of
+/// `throwlab_env::env`), the error, the last action and the episode fraction at their
+/// reset values 0 (zero-shot). Otherwise the observation as it is.
+fn policy_observation(observation: &[f64], config: &PpoConfig) -> Vec<f64> {
+    let mut o = observation.to_vec();
+    if config.episode_throws == 1 {
+        for x in o.iter_mut().skip(2) {
+            *x = 0.0;
+        }
+    }
+    o
+}
+
+/// The evaluation of issue 13, as `bindings/examples/sb3_zoo.py` makes it for SB3: one
+/// deterministic throw (the policy's mean action) at each of `throws` goals drawn
+/// uniformly in G by environments seeded `seed + i`, on the training preset.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PolicyEvaluation {
+    /// Median ‖e‖, mm (an unmeasured throw counts as an infinite error).
+    pub median_error_mm: f64,
+    /// 90th percentile of ‖e‖, mm (linear interpolation, as numpy's default).
+    pub p90_error_mm: f64,
+    /// Share of throws without a measured apex.
+    pub miss_share: f64,
+    /// Share of commands outside the actuator region h_M [paper, eq. 12–14].
+    pub outside_actuator_share: f64,
+    /// Evaluation throws.
+    pub throws: usize,
+}
+
+/// The q-quantile (0..=1) of sorted values, linear interpolation between order statistics.
+fn quantile_sorted(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let pos = q * (sorted.len() - 1) as f64;
+    let (lo, hi) = (pos.floor() as usize, pos.ceil() as usize);
+    let (a, b) = (sorted[lo], sorted[hi]);
+    if lo == hi || a == b {
+        a
+    } else {
+        a + (b - a) * (pos - lo as f64)
+    }
+}
+
+impl TrainedPolicy {
+    /// Evaluates the policy (see [`PolicyEvaluation`]); `throws` ≥ 1.
+    pub fn evaluate_random_goals(&self, throws: usize, seed: u64) -> PolicyEvaluation {
+        let throws = throws.max(1);
+        let mut env_config = EnvConfig::preset(self.config.preset);
+        env_config.goals = GoalSchedule::random_standard();
+        env_config.max_throws = 1;
+        let mut venv = VecThrowEnv::new(env_config, throws, false).expect("valid evaluation env");
+        venv.reset(Some(seed));
+        let obs: Vec<f64> = venv
+            .observations()
+            .chunks(OBS_DIM)
+            .flat_map(|o| policy_observation(o, &self.config))
+            .collect();
+        let mean = tch::no_grad(|| self.net.mean(&obs_tensor(&obs)));
+        let actions: Vec<f64> = to_vec(&mean)
+            .into_iter()
+            .map(|x| {
+                if x.is_finite() {
+                    x.clamp(-1.0, 1.0)
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        venv.step_normalized(&actions)
+            .expect("clamped actions are valid");
+        let mut errors = Vec::with_capacity(throws);
+        let mut outside = 0usize;
+        let mut misses = 0usize;
+        for report in venv.reports().iter() {
+            match report {
+                Some(r) => {
+                    if r.outside_actuator_region {
+                        outside += 1;
+                    }
+                    match r.error.map(|e| 1000.0 * e[0].hypot(e[1])) {
+                        Some(e) if e.is_finite() => errors.push(e),
+                        _ => {
+                            misses += 1;
+                            errors.push(f64::INFINITY);
+                        }
+                    }
+                }
+                None => {
+                    misses += 1;
+                    errors.push(f64::INFINITY);
+                }
+            }
+        }
+        errors.sort_by(f64::total_cmp);
+        PolicyEvaluation {
+            median_error_mm: quantile_sorted(&errors, 0.5),
+            p90_error_mm: quantile_sorted(&errors, 0.9),
+            miss_share: misses as f64 / throws as f64,
+            outside_actuator_share: outside as f64 / throws as f64,
+            throws,
+        }
+    }
 }
 
 /// The trained policy as a learner (see the module doc).
@@ -529,7 +681,8 @@ impl Learner for PpoLearner {
     }
 
     fn propose(&mut self, context: &ThrowContext) -> ArmCommand {
-        let o = obs_tensor(&context.observation);
+        let observation = policy_observation(&context.observation, &self.config);
+        let o = obs_tensor(&observation);
         let (mean, value) = tch::no_grad(|| (self.net.mean(&o), self.net.value(&o)));
         let mean_v = to_vec(&mean);
         let raw_v = if self.fine_tune {
@@ -538,7 +691,7 @@ impl Learner for PpoLearner {
             let lp = tch::no_grad(|| gaussian_log_prob(&raw, &mean, &self.net.log_std));
             let raw_v = to_vec(&raw);
             self.pending = Some(Sample {
-                observation: context.observation.to_vec(),
+                observation: observation.clone(),
                 raw_action: raw_v.clone(),
                 log_prob: to_vec(&lp).first().copied().unwrap_or(0.0),
                 value: to_vec(&value).first().copied().unwrap_or(0.0),
@@ -566,13 +719,13 @@ impl Learner for PpoLearner {
         if !self.fine_tune {
             return;
         }
-        // The training environment's reward form (metres, see `train`), so that
-        // fine-tuning optimises what training did.
+        // The training environment's reward form, so that fine-tuning optimises what
+        // training did.
         let norm = outcome
             .error
             .map(|e| e[0].hypot(e[1]))
             .filter(|n| n.is_finite());
-        let reward = RewardMode::Metres.reward(norm, REWARD_CLIP) * self.config.reward_scale;
+        let reward = self.config.reward.reward(norm, REWARD_CLIP) * self.config.reward_scale;
         if let Some(mut sample) = self.pending.take() {
             sample.reward = reward;
             self.episode.push(sample);
@@ -640,7 +793,72 @@ mod tests {
     }
 
     #[test]
+    fn throws_per_update_counts_the_reset_steps_out() {
+        let c = PpoConfig::default();
+        // 16 envs × 64 steps, every second one a reset: SB3's 16 × 32 throws
+        assert_eq!(c.throws_per_update(), 512);
+        assert_eq!(c.updates as u64 * c.throws_per_update(), 200_192);
+        let long = PpoConfig {
+            episode_throws: 16,
+            horizon: 17,
+            num_envs: 2,
+            ..c
+        };
+        assert_eq!(long.throws_per_update(), 32);
+    }
+
+    #[test]
+    fn one_throw_policies_see_every_throw_as_a_first_throw() {
+        let obs = [0.5, -0.25, 3.0, -4.0, 0.1, 0.2, 0.3, 0.5];
+        let one = PpoConfig::default();
+        assert_eq!(
+            policy_observation(&obs, &one),
+            vec![0.5, -0.25, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+        );
+        let many = PpoConfig {
+            episode_throws: 16,
+            ..one
+        };
+        assert_eq!(policy_observation(&obs, &many), obs.to_vec());
+    }
+
+    #[test]
+    fn quantiles_interpolate_like_numpy_and_keep_infinite_misses() {
+        let v = [1.0, 2.0, 3.0, 4.0];
+        assert_eq!(quantile_sorted(&v, 0.5), 2.5);
+        assert!((quantile_sorted(&v, 0.9) - 3.7).abs() < 1e-12);
+        let with_miss = [1.0, 2.0, f64::INFINITY];
+        assert_eq!(quantile_sorted(&with_miss, 0.5), 2.0);
+        assert_eq!(quantile_sorted(&with_miss, 1.0), f64::INFINITY);
+        assert!(quantile_sorted(&[], 0.5).is_nan());
+    }
+
+    /// libtorch's RNG is global: tests that train must not run at the same time.
+    static TORCH_RNG: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+    #[test]
+    fn evaluation_is_deterministic_and_counts_every_throw() {
+        let _serial = TORCH_RNG.lock().unwrap_or_else(|e| e.into_inner());
+        let c = PpoConfig {
+            updates: 2,
+            ..PpoConfig::default()
+        };
+        let policy = train(c);
+        let a = policy.evaluate_random_goals(16, 30_000);
+        let b = policy.evaluate_random_goals(16, 30_000);
+        assert_eq!(a.throws, 16);
+        assert_eq!(a.median_error_mm.to_bits(), b.median_error_mm.to_bits());
+        assert_eq!(a.p90_error_mm.to_bits(), b.p90_error_mm.to_bits());
+        assert!(a.median_error_mm > 0.0 && a.p90_error_mm >= a.median_error_mm);
+        assert!((0.0..=1.0).contains(&a.miss_share));
+        assert!((0.0..=1.0).contains(&a.outside_actuator_share));
+        let other = policy.evaluate_random_goals(16, 40_000);
+        assert_ne!(a.median_error_mm.to_bits(), other.median_error_mm.to_bits());
+    }
+
+    #[test]
     fn short_training_improves_the_reward_and_is_deterministic() {
+        let _serial = TORCH_RNG.lock().unwrap_or_else(|e| e.into_inner());
         let c = PpoConfig {
             num_envs: 16,
             horizon: 8,

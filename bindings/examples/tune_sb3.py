@@ -1,0 +1,241 @@
+"""Tunes a stable-baselines3 recipe for throwlab with Optuna, as rl-baselines3-zoo does
+(TPE sampler, median pruner on intermediate evaluations), and writes it in the zoo's
+format to ``bindings/hyperparams/<algo>.yml``:
+
+    python bindings/examples/tune_sb3.py --algo ppo --trials 40 --trial-throws 30000 \
+        --budget 200000 [--sampler-seed 0] [--timeout S] [--storage sqlite:///s.db] \
+        [--out bindings/hyperparams/ppo.yml]
+
+The first trial is the hand recipe (``BASELINES``); the study stops after ``--trials``
+trials or once ``--timeout`` seconds have passed (the trial running then completes).
+With ``--storage`` a study can be resumed; ``--trials 0`` only writes the best trial of
+the stored study (e.g. after stopping it by hand).
+
+Seeds: trial k trains with seed 1000 + k (env i of a ``ThrowVecEnv`` seeded 1000 + k + i)
+and is scored on 256 deterministic throws at random goals of seed 20000; the reported
+results (``sb3_compare.py``) train with seeds 0, 1, 2 and evaluate at the goals of seed
+30000, so tuning never sees the evaluation goals. The objective is the median ‖e‖ (mm) of
+those throws, an unmeasured throw counting as infinite, evaluated 4 times during the
+trial (each a pruning point). γ = 0 is fixed, not searched: one throw is one episode, a
+contextual bandit (SPEC §10).
+
+The file written holds the best trial's hyper-parameters with ``n_timesteps`` set to
+``--budget``, and a comment with the study (trials, sampler seed, best score, command);
+``<out>.trials.csv`` beside it lists every trial.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import optuna
+import torch
+from stable_baselines3.common.callbacks import BaseCallback
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import sb3_zoo  # noqa: E402
+
+NETS = {"small": "[64, 64]", "medium": "[256, 256]"}
+
+#: The first trial of each study: the hand recipes (PPO: bindings/tests/test_rl_learns.py).
+BASELINES: dict[str, dict[str, Any]] = {
+    "ppo": {"net_arch": "small", "learning_rate": 1e-3, "lr_schedule": "constant",
+            "log_std_init": -1.0, "n_envs": 16, "n_steps": 32, "batch_size": 256,
+            "n_epochs": 10, "clip_range": 0.2},
+    "sac": {"net_arch": "medium", "learning_rate": 3e-4, "lr_schedule": "constant",
+            "n_envs": 16, "batch_size": 256, "gradient_steps": 1, "tau": 0.005,
+            "ent_coef": "auto", "target_entropy": -3.0},
+    "td3": {"net_arch": "medium", "learning_rate": 1e-3, "lr_schedule": "constant",
+            "n_envs": 16, "batch_size": 256, "gradient_steps": 1, "tau": 0.005,
+            "noise_std": 0.1, "policy_delay": 2},
+}
+
+
+def sample(algo: str, trial: optuna.Trial) -> dict[str, Any]:
+    """One recipe of the search space of ``algo`` (the zoo's spaces, narrowed to a bandit)."""
+    net = NETS[trial.suggest_categorical("net_arch", list(NETS))]
+    lr = trial.suggest_float("learning_rate", 1e-4, 3e-3, log=True)
+    schedule = trial.suggest_categorical("lr_schedule", ["constant", "linear"])
+    r: dict[str, Any] = {
+        "policy": "MlpPolicy",
+        "max_throws": 1,
+        "gamma": 0.0,
+        "learning_rate": f"lin_{lr:.3g}" if schedule == "linear" else float(f"{lr:.3g}"),
+    }
+    if algo == "ppo":
+        log_std = trial.suggest_float("log_std_init", -3.0, -0.5)
+        r.update(
+            n_envs=trial.suggest_categorical("n_envs", [8, 16, 32]),
+            n_steps=trial.suggest_categorical("n_steps", [16, 32, 64, 128]),
+            batch_size=trial.suggest_categorical("batch_size", [128, 256, 512]),
+            n_epochs=trial.suggest_categorical("n_epochs", [5, 10]),
+            clip_range=trial.suggest_categorical("clip_range", [0.1, 0.2, 0.3]),
+            gae_lambda=1.0,
+            policy_kwargs=f"dict(log_std_init={log_std:.3g}, net_arch={net})",
+        )
+        if r["batch_size"] > r["n_envs"] * r["n_steps"]:
+            r["batch_size"] = r["n_envs"] * r["n_steps"]
+    else:
+        r.update(
+            n_envs=trial.suggest_categorical("n_envs", [8, 16, 32]),
+            batch_size=trial.suggest_categorical("batch_size", [128, 256, 512]),
+            buffer_size=100_000,
+            learning_starts=1000,
+            train_freq=1,
+            gradient_steps=trial.suggest_categorical("gradient_steps", [1, 2]),
+            tau=trial.suggest_categorical("tau", [0.005, 0.01, 0.02]),
+            policy_kwargs=f"dict(net_arch={net})",
+        )
+        if algo == "sac":
+            # Throwing to 5 mm needs σ ≈ 0.0025 in the strong direction of the action
+            # (issue 13): SAC's default target entropy −dim(A) = −3 keeps σ near 0.1, so
+            # lower targets and small fixed coefficients are in the space.
+            r["ent_coef"] = trial.suggest_categorical(
+                "ent_coef", ["auto", "auto_0.1", "0.001", "0.0001"]
+            )
+            if r["ent_coef"].startswith("auto"):
+                r["target_entropy"] = trial.suggest_categorical(
+                    "target_entropy", [-3.0, -6.0, -12.0]
+                )
+            else:
+                r["ent_coef"] = float(r["ent_coef"])
+        else:
+            r["noise_type"] = "normal"
+            r["noise_std"] = trial.suggest_categorical("noise_std", [0.02, 0.05, 0.1, 0.2])
+            r["policy_delay"] = trial.suggest_categorical("policy_delay", [1, 2])
+    return r
+
+
+class Evaluations(BaseCallback):
+    """Scores the policy at `checkpoints` training throws and reports to the trial."""
+
+    def __init__(self, trial: optuna.Trial, checkpoints: list[int]) -> None:
+        super().__init__()
+        self.trial = trial
+        self.checkpoints = checkpoints
+        self.step = 0
+        self.last = math.inf
+        self.pruned = False
+
+    def _on_step(self) -> bool:
+        if self.step < len(self.checkpoints) and self.num_timesteps >= self.checkpoints[self.step]:
+            result = sb3_zoo.evaluate(self.model, 256, sb3_zoo.TUNING_EVAL_SEED)
+            self.last = result["median_error_mm"]
+            self.trial.report(min(self.last, 1e6), self.step)
+            self.step += 1
+            if self.trial.should_prune():
+                self.pruned = True
+                return False
+        return True
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument("--algo", choices=sb3_zoo.ALGOS, required=True)
+    ap.add_argument("--trials", type=int, default=40)
+    ap.add_argument("--trial-throws", type=int, default=50_000)
+    ap.add_argument("--budget", type=int, default=200_000, help="n_timesteps written")
+    ap.add_argument("--sampler-seed", type=int, default=0)
+    ap.add_argument("--out", type=Path, help="default: bindings/hyperparams/<algo>.yml")
+    ap.add_argument("--threads", type=int, default=1, help="torch threads")
+    ap.add_argument("--timeout", type=float, help="stop starting trials after this many seconds")
+    ap.add_argument("--storage", help="Optuna storage URL (e.g. sqlite:///study.db) to resume")
+    args = ap.parse_args()
+    if not 0 <= args.trials <= 1000 or not 1000 <= args.trial_throws <= 10_000_000:
+        ap.error("--trials must be in 0..=1000 and --trial-throws in 1000..=10000000")
+    if args.trials == 0 and not args.storage:
+        ap.error("--trials 0 writes the best trial of a stored study: give --storage")
+    torch.set_num_threads(args.threads)
+    out = args.out or sb3_zoo.HYPERPARAMS_DIR / f"{args.algo}.yml"
+    checkpoints = [args.trial_throws * k // 4 for k in (1, 2, 3, 4)]
+
+    def objective(trial: optuna.Trial) -> float:
+        recipe = sample(args.algo, trial)
+        recipe["n_timesteps"] = args.trial_throws
+        seed = sb3_zoo.TUNING_TRAIN_SEED + trial.number
+        model, _ = sb3_zoo.make_model(args.algo, recipe, seed)
+        callback = Evaluations(trial, checkpoints)
+        t0 = time.perf_counter()
+        model.learn(total_timesteps=args.trial_throws, callback=callback)
+        wall = round(time.perf_counter() - t0, 1)
+        trial.set_user_attr("seed", seed)
+        trial.set_user_attr("wall_s", wall)
+        trial.set_user_attr("last_score_mm", callback.last)
+        print(f"trial {trial.number}: {callback.last:.2f} mm"
+              f"{' (pruned)' if callback.pruned else ''} in {wall} s {trial.params}",
+              flush=True)
+        if callback.pruned:
+            raise optuna.TrialPruned()
+        return callback.last
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    study = optuna.create_study(
+        study_name=f"throwlab-{args.algo}",
+        storage=args.storage,
+        load_if_exists=True,
+        direction="minimize",
+        sampler=optuna.samplers.TPESampler(seed=args.sampler_seed, n_startup_trials=8),
+        pruner=optuna.pruners.MedianPruner(n_startup_trials=8, n_warmup_steps=1),
+    )
+    if not study.trials:
+        # The first trial is the hand recipe (SPEC §10's γ = 0 and issue 13's log σ₀ = −1),
+        # so the result is never worse than it on the tuning score.
+        study.enqueue_trial(BASELINES[args.algo])
+    if args.trials > 0:
+        study.optimize(objective, n_trials=args.trials, timeout=args.timeout)
+    elif not any(t.state == optuna.trial.TrialState.COMPLETE for t in study.trials):
+        ap.error(f"the stored study throwlab-{args.algo} has no complete trial")
+    trials = len(study.trials)
+    best = study.best_trial
+    recipe = sample(args.algo, optuna.trial.FixedTrial(best.params))
+    recipe = {"n_timesteps": float(args.budget), **recipe}
+    write_recipe(out, args, recipe, best.value, best.number, trials)
+    # Every trial of the study (a resumed study's earlier runs included).
+    rows = [
+        {"trial": t.number, "state": t.state.name,
+         "score_mm": t.value if t.value is not None else (
+             list(t.intermediate_values.values())[-1] if t.intermediate_values else None),
+         "seed": t.user_attrs.get("seed"), "wall_s": t.user_attrs.get("wall_s"), **t.params}
+        for t in study.trials
+    ]
+    with open(str(out) + ".trials.csv", "w", newline="", encoding="utf-8") as f:
+        keys = list(dict.fromkeys(k for row in rows for k in row))
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        w.writerows(rows)
+    print(f"best trial {best.number}: {best.value:.2f} mm; wrote {out}")
+
+
+def write_recipe(out: Path, args: argparse.Namespace, recipe: dict[str, Any],
+                 score: float, number: int, trials: int) -> None:
+    import yaml
+
+    command = (f"python bindings/examples/tune_sb3.py --algo {args.algo} --trials {args.trials}"
+               f" --trial-throws {args.trial_throws} --budget {args.budget}"
+               f" --sampler-seed {args.sampler_seed}"
+               + (f" --timeout {args.timeout:g}" if args.timeout else ""))
+    header = (
+        f"# {args.algo.upper()} on throwlab (rl-baselines3-zoo format), tuned with Optuna:\n"
+        f"#   {command}\n"
+        f"# {trials} trials of {args.trial_throws} throws (TPE, median pruner), training\n"
+        f"# seeds {sb3_zoo.TUNING_TRAIN_SEED}+trial, scored on 256 throws at the goals of seed\n"
+        f"# {sb3_zoo.TUNING_EVAL_SEED}; best trial {number}: median {score:.2f} mm.\n"
+        f"# n_timesteps is the documented budget; results: sb3_compare.py --algo {args.algo}.\n"
+    )
+    body = yaml.safe_dump({sb3_zoo.ENV_ID: recipe}, sort_keys=False)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(header + body, encoding="utf-8")
+
+
+if __name__ == "__main__":
+    np.seterr(all="ignore")
+    main()

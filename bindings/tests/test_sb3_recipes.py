@@ -1,0 +1,128 @@
+"""The SB3 recipes of issue 13: ``bindings/hyperparams/*.yml`` (rl-baselines3-zoo format)
+load and build their models, the Optuna tuner writes a file they can be read back from,
+and ``sb3_compare.py --json`` ends with one JSON object holding the documented fields.
+Training budgets here are tiny: these guard the plumbing; ``test_rl_learns.py`` guards
+that learning happens."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import pathlib
+import subprocess
+import sys
+from types import ModuleType
+
+import pytest
+
+import throwlab
+from conftest import optional
+
+EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
+
+
+def load(name: str) -> ModuleType:
+    optional("torch")
+    optional("stable_baselines3")
+    optional("yaml")
+    spec = importlib.util.spec_from_file_location(name, EXAMPLES / f"{name}.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_policy_kwargs_are_parsed_without_eval() -> None:
+    zoo = load("sb3_zoo")
+    assert zoo.parse_policy_kwargs("dict(log_std_init=-1.5, net_arch=[64, 64])") == {
+        "log_std_init": -1.5,
+        "net_arch": [64, 64],
+    }
+    assert zoo.parse_policy_kwargs("dict(net_arch=dict(pi=[8], vf=[16]))") == {
+        "net_arch": {"pi": [8], "vf": [16]}
+    }
+    for bad in ("__import__('os').system('true')", "[1, 2]", "dict(", "dict(a=nn.ReLU)"):
+        with pytest.raises(zoo.RecipeError):
+            zoo.parse_policy_kwargs(bad)
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac", "td3"])
+def test_each_committed_recipe_builds_its_model_on_the_rl_defaults(algo: str) -> None:
+    zoo = load("sb3_zoo")
+    recipe = zoo.load_recipe(algo)
+    # the documented budget of issue 13: at most 200k training throws
+    assert 0 < float(recipe["n_timesteps"]) <= 200_000
+    assert recipe["gamma"] == 0.0 and recipe["max_throws"] == 1
+    model, budget = zoo.make_model(algo, recipe, seed=5)
+    assert budget == int(float(recipe["n_timesteps"]))
+    assert type(model).__name__ == algo.upper()
+    assert model.gamma == 0.0
+    # the env behind it has the RL-ready defaults (box `rl`, scaled observation)
+    venv = model.get_env()
+    defaults = throwlab.ThrowEnv().config
+    for key in ("action_box", "observation", "reward", "reward_clip"):
+        assert venv.config[key] == defaults[key], key
+    assert venv.config["max_throws"] == 1
+    result = zoo.evaluate(model, 8, seed=zoo.EVAL_SEED)
+    assert result["eval_throws"] == 8 and len(result["errors_mm"]) == 8
+    assert 0.0 <= result["miss_share"] <= 1.0
+
+
+def test_unknown_algorithm_and_missing_entry_are_recipe_errors(tmp_path: pathlib.Path) -> None:
+    zoo = load("sb3_zoo")
+    with pytest.raises(zoo.RecipeError, match="unknown algorithm"):
+        zoo.load_recipe("a2c")
+    other = tmp_path / "ppo.yml"
+    other.write_text("Pendulum-v1:\n  n_timesteps: 1000\n", encoding="utf-8")
+    with pytest.raises(zoo.RecipeError, match="throwlab/Throw-v0"):
+        zoo.load_recipe("ppo", other)
+
+
+def test_tuner_writes_a_recipe_that_loads_back(tmp_path: pathlib.Path) -> None:
+    load("sb3_zoo")
+    optional("optuna")
+    out = tmp_path / "ppo.yml"
+    run = subprocess.run(
+        [sys.executable, str(EXAMPLES / "tune_sb3.py"), "--algo", "ppo", "--trials", "2",
+         "--trial-throws", "1024", "--budget", "50000", "--out", str(out)],
+        capture_output=True, text=True, timeout=300,
+    )
+    assert run.returncode == 0, run.stderr[-2000:]
+    zoo = load("sb3_zoo")
+    recipe = zoo.load_recipe("ppo", out)
+    assert float(recipe["n_timesteps"]) == 50_000
+    # trial 0 is the hand recipe; the written one is one of the two trials
+    text = out.read_text(encoding="utf-8")
+    assert "tune_sb3.py --algo ppo --trials 2" in text
+    rows = (tmp_path / "ppo.yml.trials.csv").read_text(encoding="utf-8").splitlines()
+    assert len(rows) == 3  # header + 2 trials
+
+
+def test_compare_json_line_has_the_documented_fields(tmp_path: pathlib.Path) -> None:
+    load("sb3_zoo")
+    run = subprocess.run(
+        [sys.executable, str(EXAMPLES / "sb3_compare.py"), "--algo", "ppo", "--timesteps",
+         "512", "--eval-throws", "16", "--seeds", "0", "--json",
+         "--episodes", str(tmp_path / "episodes.jsonl")],
+        capture_output=True, text=True, timeout=300,
+    )
+    assert run.returncode == 0, run.stderr[-2000:]
+    last = json.loads(run.stdout.strip().splitlines()[-1])
+    for key in ("median_error_mm", "p90_error_mm", "miss_share", "training_throws",
+                "wall_seconds", "outside_actuator_share", "paper_goal_errors_mm"):
+        assert key in last, key
+    assert last["training_throws"] >= 512 and last["eval_throws"] == 16
+    episode = json.loads((tmp_path / "episodes.jsonl").read_text().splitlines()[0])
+    assert episode["learner"] == "sb3-ppo" and len(episode["throws"]) == 32
+    assert episode["training_throws"] == last["training_throws"]
+
+
+def test_compare_rejects_bad_arguments() -> None:
+    load("sb3_zoo")
+    for args in (["--timesteps", "0"], ["--eval-throws", "0"], ["--seeds", "20000"],
+                 ["--algo", "a2c"]):
+        run = subprocess.run(
+            [sys.executable, str(EXAMPLES / "sb3_compare.py"), *args],
+            capture_output=True, text=True, timeout=120,
+        )
+        assert run.returncode == 2, (args, run.stderr[-500:])
