@@ -10,6 +10,18 @@
 //! segment that never reaches ε counts as `len + 1` throws in the median, p90 and IQM of
 //! throws to ε, and held fraction 0.
 //!
+//! A segment that holds several goals (`juggle`'s `alternate`, `storage`'s `in-turn`,
+//! `generalize`'s `learn` and `unseen`) counts throws to ε and the held fraction per goal
+//! ([`GoalMetrics`]: 1-based within that goal's throws of the segment, the held fraction
+//! over that goal's later throws), and over seeds takes their median over goals and seeds
+//! (the success rate is then the share of (seed, goal) pairs that reached ε) [issue #14].
+//!
+//! First-throw error [issue #14]: ‖e‖ (mm) of the first throw at each goal that is new in
+//! the episode (not thrown at before), per segment; over seeds the median over the new
+//! goals of every seed ([`SegmentSummary::first_throw_error_mm_median`]; NaN, null in JSON,
+//! for a segment without a new goal, e.g. `alternate`). An unmeasured first throw is left
+//! out (it is counted among the failed throws).
+//!
 //! The `budget` scenario adds, per budget B of [`BUDGETS`], the error at B (median ‖e‖
 //! of the measured throws B − 4 … B, 1-based, mm) and over seeds its median, IQM with
 //! interval, and the share of seeds that reached ε within B throws
@@ -24,6 +36,20 @@ use crate::stats::{iqm, iqm_ci, seed_of};
 /// The paper's goal tolerance ε, m: [`throwlab_env::GOAL_TOLERANCE`], the env's default
 /// `success_tolerance`.
 pub const EPSILON: f64 = throwlab_env::GOAL_TOLERANCE;
+
+/// Metrics of one goal of a segment that holds several goals.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GoalMetrics {
+    /// The goal, m.
+    pub goal: [f64; 2],
+    /// Throws at this goal in the segment.
+    pub throws: usize,
+    /// 1-based index among this goal's throws of the first within ε, if any.
+    pub throws_to_epsilon: Option<usize>,
+    /// Share of this goal's later throws within ε (`None` without success or with no later
+    /// throw).
+    pub held_fraction: Option<f64>,
+}
 
 /// Metrics of one segment of one episode.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -52,6 +78,29 @@ pub struct SegmentMetrics {
     /// Only for the `budget` scenario; empty (and absent from JSON) elsewhere.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub error_at_budget_mm: Vec<(usize, Option<f64>)>,
+    /// Per goal, in order of first appearance, when the segment holds several goals
+    /// (empty, and absent from JSON, when it holds one).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub goals: Vec<GoalMetrics>,
+    /// ‖e‖ of the first throw at each goal new in the episode that the segment starts,
+    /// mm (measured first throws only; empty when the segment starts no new goal).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub first_throw_errors_mm: Vec<f64>,
+}
+
+/// Throws to ε (1-based) and held fraction of a run of throws.
+fn reach_and_hold(
+    throws: &[&crate::record::ThrowRecord],
+    epsilon: f64,
+) -> (Option<usize>, Option<f64>) {
+    let first = throws.iter().position(|r| within(r, epsilon));
+    let held = first.and_then(|f| {
+        let later = &throws[f + 1..];
+        (!later.is_empty()).then(|| {
+            later.iter().filter(|r| within(r, epsilon)).count() as f64 / later.len() as f64
+        })
+    });
+    (first.map(|f| f + 1), held)
 }
 
 /// Error at a budget aggregated over seeds (the `budget` scenario).
@@ -95,15 +144,41 @@ pub fn episode_metrics(scenario: &Scenario, log: &EpisodeLog, epsilon: f64) -> V
         .segments
         .iter()
         .map(|seg| {
-            let throws = &log.throws
-                [seg.start.min(log.throws.len())..(seg.start + seg.len).min(log.throws.len())];
-            let first = throws.iter().position(|r| within(r, epsilon));
-            let held_fraction = first.and_then(|f| {
-                let later = &throws[f + 1..];
-                (!later.is_empty()).then(|| {
-                    later.iter().filter(|r| within(r, epsilon)).count() as f64 / later.len() as f64
-                })
-            });
+            let start = seg.start.min(log.throws.len());
+            let throws = &log.throws[start..(seg.start + seg.len).min(log.throws.len())];
+            let all: Vec<&crate::record::ThrowRecord> = throws.iter().collect();
+            let (throws_to_epsilon, held_fraction) = reach_and_hold(&all, epsilon);
+            let mut distinct: Vec<[f64; 2]> = Vec::new();
+            for r in throws {
+                if !distinct.contains(&r.goal) {
+                    distinct.push(r.goal);
+                }
+            }
+            let goals = if distinct.len() > 1 {
+                distinct
+                    .iter()
+                    .map(|g| {
+                        let mine: Vec<&crate::record::ThrowRecord> =
+                            throws.iter().filter(|r| r.goal == *g).collect();
+                        let (throws_to_epsilon, held_fraction) = reach_and_hold(&mine, epsilon);
+                        GoalMetrics {
+                            goal: *g,
+                            throws: mine.len(),
+                            throws_to_epsilon,
+                            held_fraction,
+                        }
+                    })
+                    .collect()
+            } else {
+                Vec::new()
+            };
+            let earlier = &log.throws[..start];
+            let first_throw_errors_mm = distinct
+                .iter()
+                .filter(|g| !earlier.iter().any(|r| r.goal == **g))
+                .filter_map(|g| throws.iter().find(|r| r.goal == *g)?.error_norm)
+                .map(|e| e * 1e3)
+                .collect();
             let measured: Vec<f64> = throws.iter().filter_map(|r| r.error_norm).collect();
             let tail = &measured[measured.len().saturating_sub(10)..];
             let updates: Vec<f64> = throws.iter().map(|r| r.update_micros).collect();
@@ -119,7 +194,7 @@ pub fn episode_metrics(scenario: &Scenario, log: &EpisodeLog, epsilon: f64) -> V
             SegmentMetrics {
                 segment: seg.name.clone(),
                 throws: throws.len(),
-                throws_to_epsilon: first.map(|f| f + 1),
+                throws_to_epsilon,
                 held_fraction,
                 final_error_mm: (!tail.is_empty()).then(|| median(tail) * 1e3),
                 violations: throws.iter().filter(|r| r.violation).count(),
@@ -127,6 +202,8 @@ pub fn episode_metrics(scenario: &Scenario, log: &EpisodeLog, epsilon: f64) -> V
                 failed_throws: throws.iter().filter(|r| r.error_norm.is_none()).count(),
                 median_update_micros: median(&updates),
                 error_at_budget_mm,
+                goals,
+                first_throw_errors_mm,
             }
         })
         .collect()
@@ -163,6 +240,10 @@ pub struct SegmentSummary {
     pub success_rate: f64,
     /// Median held fraction (unreached counts as 0).
     pub held_fraction_median: f64,
+    /// Median over the new goals of every seed of the first throw's ‖e‖, mm (NaN, null in
+    /// JSON, when the segment starts no new goal).
+    #[serde(default = "nan", deserialize_with = "f64_or_null")]
+    pub first_throw_error_mm_median: f64,
     /// Median final error, mm.
     pub final_error_mm_median: f64,
     /// p90 final error, mm.
@@ -228,20 +309,32 @@ pub fn summarize_with(per_seed: &[Vec<SegmentMetrics>], intervals: bool) -> Vec<
     (0..first.len())
         .map(|k| {
             let m: Vec<&SegmentMetrics> = per_seed.iter().map(|s| &s[k]).collect();
-            let tte: Vec<f64> = m
+            // (throws, throws to ε, held) per seed, or per (seed, goal) in a segment that
+            // holds several goals.
+            let units: Vec<(usize, Option<usize>, Option<f64>)> = m
                 .iter()
-                .map(|s| s.throws_to_epsilon.unwrap_or(s.throws + 1) as f64)
-                .collect();
-            let held: Vec<f64> = m
-                .iter()
-                .map(|s| {
-                    s.held_fraction
-                        .unwrap_or(if s.throws_to_epsilon == Some(s.throws) {
-                            1.0
-                        } else {
-                            0.0
-                        })
+                .flat_map(|s| {
+                    if s.goals.is_empty() {
+                        vec![(s.throws, s.throws_to_epsilon, s.held_fraction)]
+                    } else {
+                        s.goals
+                            .iter()
+                            .map(|g| (g.throws, g.throws_to_epsilon, g.held_fraction))
+                            .collect()
+                    }
                 })
+                .collect();
+            let tte: Vec<f64> = units
+                .iter()
+                .map(|&(n, t, _)| t.unwrap_or(n + 1) as f64)
+                .collect();
+            let held: Vec<f64> = units
+                .iter()
+                .map(|&(n, t, h)| h.unwrap_or(if t == Some(n) { 1.0 } else { 0.0 }))
+                .collect();
+            let first_errors: Vec<f64> = m
+                .iter()
+                .flat_map(|s| s.first_throw_errors_mm.iter().copied())
                 .collect();
             let fin: Vec<f64> = m.iter().filter_map(|s| s.final_error_mm).collect();
             let throws: usize = m.iter().map(|s| s.throws).sum();
@@ -260,9 +353,10 @@ pub fn summarize_with(per_seed: &[Vec<SegmentMetrics>], intervals: bool) -> Vec<
                 throws_to_epsilon_p90: quantile(&tte, 0.9),
                 throws_to_epsilon_iqm: iqm(&tte),
                 throws_to_epsilon_ci95: ci("throws_to_epsilon", &tte),
-                success_rate: m.iter().filter(|s| s.throws_to_epsilon.is_some()).count() as f64
-                    / m.len() as f64,
+                success_rate: units.iter().filter(|u| u.1.is_some()).count() as f64
+                    / units.len().max(1) as f64,
                 held_fraction_median: median(&held),
+                first_throw_error_mm_median: median(&first_errors),
                 final_error_mm_median: median(&fin),
                 final_error_mm_p90: quantile(&fin, 0.9),
                 final_error_mm_iqm: iqm(&fin),

@@ -7,6 +7,7 @@
 //! | `juggle` | 32 | A = (0.10, 0.30), B = (0.20, 0.38): 10 learning throws each, then 12 alternating [paper, video task 3] [ours: goals] | `learn-a`, `learn-b`, `alternate` |
 //! | `storage` | 42 | three boxes (0.12, 0.32), (0.20, 0.36), (0.30, 0.40): 10 learning throws each, then 12 in turn [paper, video task 2] [ours: goals] | `learn-1..3`, `in-turn` |
 //! | `budget` | 400 | one goal per episode from the fixed set [`BUDGET_GOALS`] (seed s throws at goal s mod 8), held for all 400 throws [ours] | `goal` |
+//! | `generalize` | 102 | the three [`GENERALIZE_LEARNED_GOALS`], 10 throws each, then 12 unseen goals ([`unseen_goals`], a function of the seed), 6 throws each [ours, issue #14] | `learn` (1–30), `unseen` (31–102) |
 //!
 //! `budget` is the long-horizon comparison: model-free learners need hundreds of throws
 //! where the model-based ones need a few, so its metrics add the error at each of
@@ -14,6 +15,25 @@
 //! 4 × 2 grid over G = [0.10, 0.35] × [0.30, 0.42] m, inset from G's edges by 0.02–0.03 m,
 //! and the goal is a function of the seed, so 32 seeds (or the tuning seeds 1000…1031)
 //! throw 4 times at each goal: the seeds are stratified over G.
+//!
+//! `generalize` asks whether what a learner learned at a few goals carries to goals it has
+//! never thrown at (issue #14). Its segments hold several goals each, so throws to ε and
+//! the held fraction are counted per goal (1-based within that goal's throws) and the
+//! first-throw error is taken at each new goal ([`crate::metrics`]).
+//!
+//! The learned goals are the corners of a triangle that spans G [ours]: two low goals near
+//! G's bottom corners and one high goal in the middle of the top edge, each inset from G's
+//! edges by 0.02–0.03 m (where the servo is well behaved). Three non-collinear goals
+//! determine an affine function of the goal exactly, so a regression on the features
+//! (1, x, y) is well posed; the triangle covers half of G, so most unseen goals are
+//! interpolated and the farthest (G's top corners) lie 0.11 m outside it.
+//!
+//! The unseen goals are stratified uniformly over G [ours]: G is cut into a 4 × 3 grid of
+//! cells, one goal is drawn uniformly in each cell, redrawn while it lies within
+//! [`UNSEEN_MIN_DISTANCE`] of a learned goal, and the 12 goals are thrown at in an order
+//! shuffled by the seed. Everything is drawn from a generator seeded by the episode seed
+//! alone, so the goals are a deterministic function of the seed (and the same for every
+//! learner).
 
 use std::fmt;
 use std::str::FromStr;
@@ -36,6 +56,8 @@ pub enum ScenarioKind {
     Storage,
     /// One goal of [`BUDGET_GOALS`] per episode (by seed), 400 throws.
     Budget,
+    /// Three goals learned, then 12 unseen goals (by seed).
+    Generalize,
 }
 
 /// The goals of the `budget` scenario, m \[ours\]: x ∈ {0.12, 0.19, 0.26, 0.33} ×
@@ -51,6 +73,73 @@ pub const BUDGET_GOALS: [[f64; 2]; 8] = [
     [0.33, 0.40],
 ];
 
+/// The goals learned first in the `generalize` scenario, m \[ours\] (see the module doc).
+pub const GENERALIZE_LEARNED_GOALS: [[f64; 2]; 3] = [[0.13, 0.32], [0.32, 0.32], [0.225, 0.40]];
+
+/// Throws at each learned goal of `generalize` \[ours, issue #14\].
+pub const LEARNED_THROWS: usize = 10;
+
+/// Unseen goals per `generalize` episode \[ours, issue #14\].
+pub const UNSEEN_GOALS: usize = 12;
+
+/// Throws at each unseen goal of `generalize` \[ours, issue #14\].
+pub const UNSEEN_THROWS: usize = 6;
+
+/// Smallest distance of an unseen goal from every learned goal, m \[ours\]: 6 ε, so an
+/// unseen goal is never one the learner has effectively thrown at.
+pub const UNSEEN_MIN_DISTANCE: f64 = 0.03;
+
+/// Salt of the generator of the unseen goals \[ours\].
+const UNSEEN_SALT: u64 = 0x6765_6E65_7261_6C69;
+
+/// The 12 unseen goals of the `generalize` episode with `seed`, in throwing order (see
+/// the module doc): one uniform draw per cell of a 4 × 3 grid over
+/// G = [0.10, 0.35] × [0.30, 0.42] m, at least [`UNSEEN_MIN_DISTANCE`] from every goal of
+/// [`GENERALIZE_LEARNED_GOALS`], order shuffled. Deterministic in `seed`.
+pub fn unseen_goals(seed: u64) -> Vec<[f64; 2]> {
+    use rand::seq::SliceRandom;
+    use rand::{Rng, SeedableRng};
+    let g = throwlab_env::STANDARD_GOAL_REGION;
+    let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(seed ^ UNSEEN_SALT);
+    let (nx, ny) = (4, 3);
+    let (wx, wy) = ((g.x[1] - g.x[0]) / nx as f64, (g.y[1] - g.y[0]) / ny as f64);
+    let far = |p: &[f64; 2]| {
+        GENERALIZE_LEARNED_GOALS
+            .iter()
+            .all(|l| (p[0] - l[0]).hypot(p[1] - l[1]) >= UNSEEN_MIN_DISTANCE)
+    };
+    let mut goals = Vec::with_capacity(UNSEEN_GOALS);
+    for j in 0..ny {
+        for i in 0..nx {
+            let (x0, y0) = (g.x[0] + i as f64 * wx, g.y[0] + j as f64 * wy);
+            // Every cell keeps a part farther than the minimum distance (its half-diagonal,
+            // 0.037 m, exceeds 0.03 m), so the redraws end; the cap is a guard.
+            let mut p = [x0 + 0.5 * wx, y0 + 0.5 * wy];
+            for _ in 0..100_000 {
+                p = [x0 + wx * rng.random::<f64>(), y0 + wy * rng.random::<f64>()];
+                if far(&p) {
+                    break;
+                }
+            }
+            goals.push(p);
+        }
+    }
+    goals.shuffle(&mut rng);
+    goals
+}
+
+/// The goal of every throw of the `generalize` episode with `seed`.
+fn generalize_goals(seed: u64) -> Vec<[f64; 2]> {
+    let mut g = Vec::with_capacity(3 * LEARNED_THROWS + UNSEEN_GOALS * UNSEEN_THROWS);
+    for l in GENERALIZE_LEARNED_GOALS {
+        g.extend([l; LEARNED_THROWS]);
+    }
+    for u in unseen_goals(seed) {
+        g.extend([u; UNSEEN_THROWS]);
+    }
+    g
+}
+
 /// Throws per `budget` episode \[ours\].
 pub const BUDGET_THROWS: usize = 400;
 
@@ -60,12 +149,13 @@ pub const BUDGETS: [usize; 7] = [8, 16, 32, 64, 128, 256, 400];
 
 impl ScenarioKind {
     /// All scenarios.
-    pub const ALL: [ScenarioKind; 5] = [
+    pub const ALL: [ScenarioKind; 6] = [
         ScenarioKind::Paper,
         ScenarioKind::RandomGoal,
         ScenarioKind::Juggle,
         ScenarioKind::Storage,
         ScenarioKind::Budget,
+        ScenarioKind::Generalize,
     ];
 
     /// The name on the command line.
@@ -76,6 +166,7 @@ impl ScenarioKind {
             ScenarioKind::Juggle => "juggle",
             ScenarioKind::Storage => "storage",
             ScenarioKind::Budget => "budget",
+            ScenarioKind::Generalize => "generalize",
         }
     }
 }
@@ -88,7 +179,9 @@ impl fmt::Display for ScenarioKind {
 
 /// Error for an unknown scenario name.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("unknown scenario `{0}`: use one of paper, random-goal, juggle, storage, budget")]
+#[error(
+    "unknown scenario `{0}`: use one of paper, random-goal, juggle, storage, budget, generalize"
+)]
 pub struct UnknownScenario(pub String);
 
 impl FromStr for ScenarioKind {
@@ -187,6 +280,15 @@ impl Scenario {
                 },
                 vec![seg("goal", 0, BUDGET_THROWS)],
             ),
+            ScenarioKind::Generalize => (
+                GoalSchedule::Sequence {
+                    goals: generalize_goals(0),
+                },
+                vec![
+                    seg("learn", 0, 3 * LEARNED_THROWS),
+                    seg("unseen", 3 * LEARNED_THROWS, UNSEEN_GOALS * UNSEEN_THROWS),
+                ],
+            ),
         };
         env.goals = goals;
         env.max_throws = segments.iter().map(|s| s.len).sum::<usize>() as u32;
@@ -199,13 +301,22 @@ impl Scenario {
     }
 
     /// The environment of the episode with `seed`: [`Scenario::env`], except that the
-    /// `budget` scenario throws at `BUDGET_GOALS[seed % 8]`.
+    /// `budget` scenario throws at `BUDGET_GOALS[seed % 8]` and the `generalize` scenario
+    /// at the unseen goals of `seed` ([`unseen_goals`]; [`Scenario::env`] holds seed 0's).
     pub fn env_for_seed(&self, seed: u64) -> EnvConfig {
         let mut env = self.env.clone();
-        if self.kind == ScenarioKind::Budget {
-            env.goals = GoalSchedule::Fixed {
-                goal: BUDGET_GOALS[(seed % BUDGET_GOALS.len() as u64) as usize],
-            };
+        match self.kind {
+            ScenarioKind::Budget => {
+                env.goals = GoalSchedule::Fixed {
+                    goal: BUDGET_GOALS[(seed % BUDGET_GOALS.len() as u64) as usize],
+                };
+            }
+            ScenarioKind::Generalize => {
+                env.goals = GoalSchedule::Sequence {
+                    goals: generalize_goals(seed),
+                };
+            }
+            _ => {}
         }
         env
     }
@@ -248,6 +359,47 @@ mod tests {
         // Other scenarios do not depend on the seed.
         let p = Scenario::new(ScenarioKind::Paper, NoisePreset::Paper);
         assert_eq!(p.env_for_seed(5), p.env);
+    }
+
+    #[test]
+    fn unseen_goals_are_stratified_in_g_far_from_the_learned_and_fixed_by_the_seed() {
+        let g: GoalRegion = throwlab_env::STANDARD_GOAL_REGION;
+        let s = Scenario::new(ScenarioKind::Generalize, NoisePreset::Paper);
+        assert_eq!(s.throws(), 102);
+        for seed in 0..64u64 {
+            let u = unseen_goals(seed);
+            assert_eq!(u.len(), UNSEEN_GOALS);
+            let mut cells = [0usize; 12];
+            for p in &u {
+                assert!(g.x[0] <= p[0] && p[0] <= g.x[1] && g.y[0] <= p[1] && p[1] <= g.y[1]);
+                for l in GENERALIZE_LEARNED_GOALS {
+                    assert!(
+                        (p[0] - l[0]).hypot(p[1] - l[1]) >= UNSEEN_MIN_DISTANCE,
+                        "{p:?}"
+                    );
+                }
+                let i = (((p[0] - g.x[0]) / 0.0625) as usize).min(3);
+                let j = (((p[1] - g.y[0]) / 0.04) as usize).min(2);
+                cells[j * 4 + i] += 1;
+            }
+            assert_eq!(cells, [1; 12], "one goal per cell");
+            // Same seed, same bits.
+            let again = unseen_goals(seed);
+            assert!(
+                u.iter()
+                    .zip(&again)
+                    .all(|(a, b)| a[0].to_bits() == b[0].to_bits()
+                        && a[1].to_bits() == b[1].to_bits())
+            );
+            let GoalSchedule::Sequence { goals } = s.env_for_seed(seed).goals else {
+                panic!("generalize throws a sequence");
+            };
+            assert_eq!(goals.len(), 102);
+            assert_eq!(goals[29], GENERALIZE_LEARNED_GOALS[2]);
+            assert_eq!(goals[30], u[0]);
+            assert_eq!(goals[101], u[11]);
+        }
+        assert_ne!(unseen_goals(1), unseen_goals(2));
     }
 
     #[test]

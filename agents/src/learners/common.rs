@@ -17,6 +17,8 @@
 //! * **Loss** of a throw: ‖e‖² in m² from the measured apex; a throw without measurement
 //!   (or a non-finite error) counts as [`FAILED_LOSS`] = (0.5 m)².
 //! * [`BlackBox`] + [`ModelFreeLearner`]: an ask/tell optimiser on z, run per goal.
+//! * **Regression over goal space** ([`GoalFeatures`], [`ridge_over_goals`]): what the
+//!   transfer learners carry from the goals they have thrown at to a new one.
 
 use nalgebra::{Matrix2x3, Matrix3, SVector, Vector2, Vector3};
 use num_dual::{DualSVec64, jacobian};
@@ -371,12 +373,109 @@ impl<T> GoalSlots<T> {
         &mut self.slots[i].1
     }
 
+    /// Whether `goal` has a state.
+    pub fn contains(&self, goal: [f64; 2]) -> bool {
+        self.slots.iter().any(|(g, _)| *g == goal)
+    }
+
+    /// Every (goal, state), in order of first appearance.
+    pub fn iter(&self) -> impl Iterator<Item = &([f64; 2], T)> {
+        self.slots.iter()
+    }
+
     /// The state of `goal`, if seen.
     pub fn get_mut(&mut self, goal: [f64; 2]) -> Option<&mut T> {
         self.slots
             .iter_mut()
             .find(|(g, _)| *g == goal)
             .map(|(_, t)| t)
+    }
+}
+
+/// Features φ(g) of a goal g = (x, y) for the transfer learners' regressions over goal
+/// space \[ours\], on ξ = (x − 0.225 m)/0.125 m and η = (y − 0.36 m)/0.06 m (the standard
+/// goal region G = [0.10, 0.35] × [0.30, 0.42] m mapped onto [−1, 1]², so every
+/// coefficient is in the unit of the target and the ridge penalty treats them alike).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GoalFeatures {
+    /// φ = (1): one value for every goal.
+    Constant,
+    /// φ = (1, ξ, η): an affine function of the goal.
+    Affine,
+    /// φ = (1, ξ, η, ξ², ξη, η²).
+    Quadratic,
+}
+
+impl GoalFeatures {
+    /// Number of features.
+    pub fn count(self) -> usize {
+        match self {
+            GoalFeatures::Constant => 1,
+            GoalFeatures::Affine => 3,
+            GoalFeatures::Quadratic => 6,
+        }
+    }
+
+    /// φ(goal); the first [`GoalFeatures::count`] entries are used.
+    pub fn of(self, goal: [f64; 2]) -> [f64; 6] {
+        let xi = (goal[0] - 0.225) / 0.125;
+        let eta = (goal[1] - 0.36) / 0.06;
+        [1.0, xi, eta, xi * xi, xi * eta, eta * eta]
+    }
+}
+
+/// Ridge regression of a vector over goal space, evaluated at `goal`: the W minimising
+/// Σᵢ ‖yᵢ − Wᵀφ(gᵢ)‖² + λ ‖W‖²_F over the `data` (gᵢ, yᵢ), i.e.
+/// W = (ΦᵀΦ + λ I)⁻¹ ΦᵀY, and the prediction Wᵀφ(goal). Every coefficient, the constant
+/// included, is pulled toward zero, so with few (or no) data the prediction shrinks toward
+/// the zero vector: what the base learner assumes at a new goal. `lambda` must be > 0
+/// (the settings check it); the zero vector for no data, a non-positive `lambda`,
+/// non-finite data or a failed factorisation.
+pub fn ridge_over_goals<const D: usize>(
+    data: &[([f64; 2], [f64; D])],
+    features: GoalFeatures,
+    lambda: f64,
+    goal: [f64; 2],
+) -> [f64; D] {
+    let p = features.count();
+    let finite = data
+        .iter()
+        .all(|(g, y)| g.iter().chain(y.iter()).all(|v| v.is_finite()));
+    if data.is_empty() || !(lambda > 0.0 && lambda.is_finite()) || !finite {
+        return [0.0; D];
+    }
+    let phi = nalgebra::DMatrix::from_fn(data.len(), p, |i, j| features.of(data[i].0)[j]);
+    let y = nalgebra::DMatrix::from_fn(data.len(), D, |i, j| data[i].1[j]);
+    let a = phi.transpose() * &phi + nalgebra::DMatrix::identity(p, p) * lambda;
+    let b = phi.transpose() * y;
+    let Some(chol) = a.cholesky() else {
+        return [0.0; D];
+    };
+    let w = chol.solve(&b);
+    let f = features.of(goal);
+    let mut out = [0.0; D];
+    for (d, o) in out.iter_mut().enumerate() {
+        *o = (0..p).map(|j| f[j] * w[(j, d)]).sum();
+    }
+    if out.iter().all(|v| v.is_finite()) {
+        out
+    } else {
+        [0.0; D]
+    }
+}
+
+/// `v` scaled down to Euclidean norm ≤ `max` (unchanged when shorter; zero for a
+/// non-finite entry).
+pub fn clamp_norm<const D: usize>(v: [f64; D], max: f64) -> [f64; D] {
+    if !v.iter().all(|x| x.is_finite()) {
+        return [0.0; D];
+    }
+    let n = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    if n > max && n > 0.0 {
+        v.map(|x| x * max / n)
+    } else {
+        v
     }
 }
 
@@ -550,6 +649,39 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn ridge_recovers_an_affine_offset_and_shrinks_toward_zero() {
+        let truth = |g: [f64; 2]| [0.01 + 0.2 * (g[0] - 0.2), -0.03 + 0.1 * (g[1] - 0.35)];
+        let goals = [[0.13, 0.32], [0.32, 0.32], [0.225, 0.40]];
+        let data: Vec<_> = goals.iter().map(|g| (*g, truth(*g))).collect();
+        let at = [0.30, 0.41];
+        let exact = ridge_over_goals(&data, GoalFeatures::Affine, 1e-9, at);
+        assert!((exact[0] - truth(at)[0]).abs() < 1e-6 && (exact[1] - truth(at)[1]).abs() < 1e-6);
+        // More ridge: the prediction shrinks toward zero, never past it.
+        let strong = ridge_over_goals(&data, GoalFeatures::Affine, 1e3, at);
+        assert!(strong[1].abs() < exact[1].abs() && strong[1] * exact[1] >= 0.0);
+        // No data, or bad input: the zero offset.
+        assert_eq!(
+            ridge_over_goals::<2>(&[], GoalFeatures::Affine, 0.1, at),
+            [0.0; 2]
+        );
+        assert_eq!(
+            ridge_over_goals(&data, GoalFeatures::Affine, 0.0, at),
+            [0.0; 2]
+        );
+        let bad = vec![([f64::NAN, 0.3], [0.0, 0.0])];
+        assert_eq!(
+            ridge_over_goals(&bad, GoalFeatures::Quadratic, 0.1, at),
+            [0.0; 2]
+        );
+        // One goal, constant features: the offset shrunk by n/(n + λ).
+        let one = vec![([0.2, 0.35], [0.02, 0.0])];
+        let c = ridge_over_goals(&one, GoalFeatures::Constant, 1.0, at);
+        assert!((c[0] - 0.01).abs() < 1e-15);
+        assert_eq!(clamp_norm([3.0, 4.0], 1.0), [0.6, 0.8]);
+        assert_eq!(clamp_norm([f64::NAN, 4.0], 1.0), [0.0, 0.0]);
     }
 
     #[test]

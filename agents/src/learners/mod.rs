@@ -10,6 +10,8 @@
 //! | `cmaes` | [`cmaes`] | CMA-ES (Hansen's defaults) |
 //! | `cem` | [`cem`] | cross-entropy method |
 //! | `pgpe` | [`pgpe`] | PGPE with symmetric sampling (Sehnke) |
+//! | `virtual-goal-transfer` | [`virtual_goal_transfer`] | the paper's learner, its learned offset carried to new goals by a ridge regression over goal space (issue #14) |
+//! | `newton-ilc-transfer` | [`newton_ilc_transfer`] | `newton-ilc`, its command correction carried to new goals the same way |
 //!
 //! Shared pieces (scaled command, feasible set, prior, per-goal state, loss) are in
 //! [`common`]. `ppo` (SPEC §10) is built only with the cargo feature `torch`. Every
@@ -22,12 +24,14 @@ pub mod cmaes;
 pub mod common;
 pub mod fdsa;
 pub mod newton_ilc;
+pub mod newton_ilc_transfer;
 pub mod pgpe;
 #[cfg(feature = "torch")]
 pub mod ppo;
 pub mod settings;
 pub mod spsa;
 pub mod virtual_goal;
+pub mod virtual_goal_transfer;
 
 use crate::learner::Learner;
 use crate::model::ModelParams;
@@ -46,6 +50,8 @@ pub const LEARNER_NAMES: &[&str] = &[
     "cmaes",
     "cem",
     "pgpe",
+    "virtual-goal-transfer",
+    "newton-ilc-transfer",
 ];
 
 /// Names of the learners that need the cargo feature `torch` (built only with it).
@@ -129,6 +135,12 @@ pub fn build_learner_with(
         LearnerSettings::Cmaes(c) => Box::new(cmaes::cmaes_with(params, c)),
         LearnerSettings::Cem(c) => Box::new(cem::cem_with(params, c)),
         LearnerSettings::Pgpe(c) => Box::new(pgpe::pgpe_with(params, c)),
+        LearnerSettings::VirtualGoalTransfer(s) => {
+            Box::new(virtual_goal_transfer::VirtualGoalTransfer::new(params, s))
+        }
+        LearnerSettings::NewtonIlcTransfer(s) => {
+            Box::new(newton_ilc_transfer::IlcTransfer::new(params, s))
+        }
     })
 }
 
@@ -148,6 +160,14 @@ pub fn build_learner(name: &str, params: ModelParams) -> Result<Box<dyn Learner>
         "cmaes" => Box::new(cmaes::cmaes(params)),
         "cem" => Box::new(cem::cem(params)),
         "pgpe" => Box::new(pgpe::pgpe(params)),
+        "virtual-goal-transfer" => Box::new(virtual_goal_transfer::VirtualGoalTransfer::new(
+            params,
+            settings::VirtualGoalTransferSettings::default(),
+        )),
+        "newton-ilc-transfer" => Box::new(newton_ilc_transfer::IlcTransfer::new(
+            params,
+            settings::IlcTransferSettings::default(),
+        )),
         #[cfg(feature = "torch")]
         "ppo" => Box::new(ppo::PpoLearner::new(ppo::default_policy(), false)),
         #[cfg(feature = "torch")]

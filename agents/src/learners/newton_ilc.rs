@@ -104,6 +104,45 @@ impl IlcLearner {
     pub fn jacobian(&mut self, goal: [f64; 2]) -> Option<Matrix2x3<f64>> {
         self.slots.get_mut(goal).and_then(|s| s.jacobian)
     }
+
+    /// Whether `goal` has been seen in this episode.
+    pub fn knows_goal(&self, goal: [f64; 2]) -> bool {
+        self.slots.contains(goal)
+    }
+
+    /// The prior z of `goal` (the `model-inverse` command, projected onto F).
+    pub fn prior_z(&mut self, goal: [f64; 2]) -> [f64; 3] {
+        self.prior.z_for(goal)
+    }
+
+    /// The feasible set F.
+    pub fn feasible(&self) -> &Feasible {
+        self.prior.feasible()
+    }
+
+    /// The current command z of every goal with a measured throw, with its goal, in order
+    /// of first appearance.
+    pub fn learned_commands(&self) -> Vec<([f64; 2], [f64; 3])> {
+        self.slots
+            .iter()
+            .filter(|(_, s)| s.last_measured.is_some())
+            .map(|(g, s)| (*g, s.z))
+            .collect()
+    }
+
+    /// Starts the new goal `goal` at the scaled command `z` (projected onto F) instead of
+    /// its prior. No effect on a goal already seen or for a non-finite input.
+    pub fn start_goal(&mut self, goal: [f64; 2], z: [f64; 3]) {
+        if self.knows_goal(goal) || !goal.iter().chain(&z).all(|v| v.is_finite()) {
+            return;
+        }
+        let z = self.prior.feasible().project(&z);
+        self.slots.get_or_insert_with(goal, || GoalState {
+            z,
+            last_measured: None,
+            jacobian: None,
+        });
+    }
 }
 
 /// Broyden's good update J₊ = J + (Δf − JΔx)Δxᵀ/(ΔxᵀΔx); J unchanged for Δx = 0.

@@ -23,6 +23,8 @@
 //! | `cmaes` | [`CmaesConfig`] | `sigma0`, `population`, `sigma_max` |
 //! | `cem` | [`CemConfig`] | `population`, `elite_fraction`, `smoothing`, `sigma0`, `sigma_min`, `full_covariance` |
 //! | `pgpe` | [`PgpeConfig`] | `lr_mu`, `lr_sigma`, `sigma0`, `sigma_bounds`, `baseline_decay` |
+//! | `virtual-goal-transfer` | [`VirtualGoalTransferSettings`] | `gain`, `features`, `ridge`, `max_offset` |
+//! | `newton-ilc-transfer` | [`IlcTransferSettings`] | `gain`, `max_step`, `features`, `ridge`, `max_correction` |
 //!
 //! Every field has a documented range \[ours: wide enough for any budget we tune for,
 //! narrow enough that no setting makes a learner divide by zero or loop]; a value outside
@@ -33,6 +35,7 @@ use serde::{Deserialize, Serialize};
 
 pub use super::cem::CemConfig;
 pub use super::cmaes::CmaesConfig;
+pub use super::common::GoalFeatures;
 pub use super::fdsa::FdsaConfig;
 pub use super::pgpe::PgpeConfig;
 pub use super::spsa::SpsaConfig;
@@ -92,6 +95,67 @@ impl Default for BroydenSettings {
     }
 }
 
+/// Settings of `virtual-goal-transfer` (issue #14; the learner's file documents the
+/// method).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct VirtualGoalTransferSettings {
+    /// Learning gain k of eq. 18, in [0, 1]. Default 0.7 \[paper\].
+    pub gain: f64,
+    /// Features of the regression of the learned offset x̂ − g over goal space
+    /// (`constant`, `affine`, `quadratic`; see [`GoalFeatures`]). Default `affine`
+    /// \[ours: three learned goals determine an affine offset\].
+    pub features: GoalFeatures,
+    /// Ridge penalty λ of that regression (on coefficients in m, features in [−1, 1]),
+    /// in [1e-6, 1e3]. Default 0.1 \[ours: a tenth of one goal's weight\].
+    pub ridge: f64,
+    /// Largest transferred offset ‖d̂‖, m, in [0, 0.5]. Default 0.1 \[ours: about twice
+    /// the model's largest error over G\].
+    pub max_offset: f64,
+}
+
+impl Default for VirtualGoalTransferSettings {
+    fn default() -> Self {
+        VirtualGoalTransferSettings {
+            gain: 0.7,
+            features: GoalFeatures::Affine,
+            ridge: 0.1,
+            max_offset: 0.1,
+        }
+    }
+}
+
+/// Settings of `newton-ilc-transfer` (issue #14; the learner's file documents the method).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct IlcTransferSettings {
+    /// Step gain k (Δz solves J Δz = k e), in [0.001, 2]. Default 1 (as `newton-ilc`).
+    pub gain: f64,
+    /// Largest step ‖Δz‖, scaled units, in [1e-6, 1]. Default 0.1 (as `newton-ilc`).
+    pub max_step: f64,
+    /// Features of the regression of the command correction z − z₀ over goal space.
+    /// Default `affine` \[ours\].
+    pub features: GoalFeatures,
+    /// Ridge penalty λ of that regression (coefficients in scaled units, features in
+    /// [−1, 1]), in [1e-6, 1e3]. Default 0.1 \[ours\].
+    pub ridge: f64,
+    /// Largest transferred correction ‖ĉ‖, scaled units, in [0, 2]. Default 0.3 \[ours:
+    /// three times the largest Newton step\].
+    pub max_correction: f64,
+}
+
+impl Default for IlcTransferSettings {
+    fn default() -> Self {
+        IlcTransferSettings {
+            gain: 1.0,
+            max_step: 0.1,
+            features: GoalFeatures::Affine,
+            ridge: 0.1,
+            max_correction: 0.3,
+        }
+    }
+}
+
 /// `model-inverse` has no settings.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -122,6 +186,10 @@ pub enum LearnerSettings {
     Cem(CemConfig),
     /// `pgpe`.
     Pgpe(PgpeConfig),
+    /// `virtual-goal-transfer`.
+    VirtualGoalTransfer(VirtualGoalTransferSettings),
+    /// `newton-ilc-transfer`.
+    NewtonIlcTransfer(IlcTransferSettings),
 }
 
 /// A settings value outside its range, or settings for another learner.
@@ -218,6 +286,12 @@ impl LearnerSettings {
             "cmaes" => LearnerSettings::Cmaes(CmaesConfig::default()),
             "cem" => LearnerSettings::Cem(CemConfig::default()),
             "pgpe" => LearnerSettings::Pgpe(PgpeConfig::default()),
+            "virtual-goal-transfer" => {
+                LearnerSettings::VirtualGoalTransfer(VirtualGoalTransferSettings::default())
+            }
+            "newton-ilc-transfer" => {
+                LearnerSettings::NewtonIlcTransfer(IlcTransferSettings::default())
+            }
             _ => return None,
         })
     }
@@ -235,6 +309,8 @@ impl LearnerSettings {
             LearnerSettings::Cmaes(_) => "cmaes",
             LearnerSettings::Cem(_) => "cem",
             LearnerSettings::Pgpe(_) => "pgpe",
+            LearnerSettings::VirtualGoalTransfer(_) => "virtual-goal-transfer",
+            LearnerSettings::NewtonIlcTransfer(_) => "newton-ilc-transfer",
         }
     }
 
@@ -301,6 +377,17 @@ impl LearnerSettings {
                 }
                 Ok(())
             }
+            LearnerSettings::VirtualGoalTransfer(s) => {
+                check(l, "gain", s.gain, 0.0, 1.0)?;
+                check(l, "ridge", s.ridge, 1e-6, 1e3)?;
+                check(l, "max_offset", s.max_offset, 0.0, 0.5)
+            }
+            LearnerSettings::NewtonIlcTransfer(s) => {
+                check(l, "gain", s.gain, 1e-3, 2.0)?;
+                check(l, "max_step", s.max_step, 1e-6, 1.0)?;
+                check(l, "ridge", s.ridge, 1e-6, 1e3)?;
+                check(l, "max_correction", s.max_correction, 0.0, 2.0)
+            }
         }
     }
 }
@@ -344,6 +431,45 @@ mod tests {
         assert!(s.validate().unwrap_err().to_string().contains("population"));
         let s = LearnerSettings::VirtualGoal(VirtualGoalSettings { gain: f64::NAN });
         assert!(s.validate().is_err());
+        let s = LearnerSettings::VirtualGoalTransfer(VirtualGoalTransferSettings {
+            ridge: 0.0,
+            ..VirtualGoalTransferSettings::default()
+        });
+        let e = s.validate().unwrap_err().to_string();
+        assert!(
+            e.contains("`virtual-goal-transfer`") && e.contains("`ridge`"),
+            "{e}"
+        );
+        let s = LearnerSettings::NewtonIlcTransfer(IlcTransferSettings {
+            max_correction: f64::INFINITY,
+            ..IlcTransferSettings::default()
+        });
+        assert!(
+            s.validate()
+                .unwrap_err()
+                .to_string()
+                .contains("max_correction")
+        );
+    }
+
+    #[test]
+    fn transfer_features_parse_by_name_and_refuse_unknown_ones() {
+        let s: LearnerSettings = serde_json::from_str(
+            r#"{"virtual-goal-transfer": {"features": "quadratic", "ridge": 0.5}}"#,
+        )
+        .unwrap();
+        let LearnerSettings::VirtualGoalTransfer(c) = s else {
+            panic!("virtual-goal-transfer settings")
+        };
+        assert_eq!(c.features, GoalFeatures::Quadratic);
+        assert_eq!(c.ridge, 0.5);
+        assert_eq!(c.gain, 0.7);
+        assert!(
+            serde_json::from_str::<LearnerSettings>(
+                r#"{"newton-ilc-transfer": {"features": "cubic"}}"#
+            )
+            .is_err()
+        );
     }
 
     #[test]

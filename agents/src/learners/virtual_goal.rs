@@ -71,6 +71,11 @@ struct GoalMemory {
     goal: [f64; 2],
     virtual_goal: [f64; 2],
     u: Option<[f64; 4]>,
+    /// Measured throws at this goal.
+    measured: u32,
+    /// The first solve for this goal is cold (Δu term dropped) rather than warm from
+    /// another goal's u (goals started by [`VirtualGoalLearner::start_goal`]).
+    cold_start: bool,
 }
 
 /// The virtual-goal learner (see the module doc).
@@ -100,6 +105,42 @@ impl VirtualGoalLearner {
         self.memory.get(self.current).map(|m| m.virtual_goal)
     }
 
+    /// Whether `goal` has been seen in this episode.
+    pub fn knows_goal(&self, goal: [f64; 2]) -> bool {
+        self.memory.iter().any(|m| m.goal == goal)
+    }
+
+    /// The learned offsets x̂ − goal (m) of the goals with at least one measured throw, with
+    /// their goals, in order of first appearance.
+    pub fn learned_offsets(&self) -> Vec<([f64; 2], [f64; 2])> {
+        self.memory
+            .iter()
+            .filter(|m| m.measured > 0)
+            .map(|m| {
+                (
+                    m.goal,
+                    [m.virtual_goal[0] - m.goal[0], m.virtual_goal[1] - m.goal[1]],
+                )
+            })
+            .collect()
+    }
+
+    /// Starts the new goal `goal` at the virtual goal `virtual_goal` instead of the goal
+    /// itself, its first inverse problem solved cold (Δu term dropped, as for the first
+    /// throw of an episode). No effect on a goal already seen or for a non-finite input.
+    pub fn start_goal(&mut self, goal: [f64; 2], virtual_goal: [f64; 2]) {
+        if self.knows_goal(goal) || !goal.iter().chain(&virtual_goal).all(|v| v.is_finite()) {
+            return;
+        }
+        self.memory.push(GoalMemory {
+            goal,
+            virtual_goal,
+            u: None,
+            measured: 0,
+            cold_start: true,
+        });
+    }
+
     fn slot(&mut self, goal: [f64; 2]) -> usize {
         if let Some(i) = self.memory.iter().position(|m| m.goal == goal) {
             return i;
@@ -108,6 +149,8 @@ impl VirtualGoalLearner {
             goal,
             virtual_goal: goal,
             u: None,
+            measured: 0,
+            cold_start: false,
         });
         self.memory.len() - 1
     }
@@ -133,8 +176,13 @@ impl Learner for VirtualGoalLearner {
         let i = self.slot(context.goal);
         self.current = i;
         let target = self.memory[i].virtual_goal;
-        // Warm start from this goal's last u, else from the last u of any goal.
-        let previous = self.memory[i].u.or(self.last_u);
+        // Warm start from this goal's last u, else from the last u of any goal (unless the
+        // goal was started cold).
+        let previous = if self.memory[i].cold_start {
+            self.memory[i].u
+        } else {
+            self.memory[i].u.or(self.last_u)
+        };
         let solution = match previous {
             Some(u) => self.solver.solve_warm(target, u),
             None => self.solver.solve_cold(target),
@@ -164,6 +212,7 @@ impl Learner for VirtualGoalLearner {
             && e[1].is_finite()
         {
             let k = self.config.gain;
+            m.measured = m.measured.saturating_add(1);
             m.virtual_goal = [m.virtual_goal[0] + k * e[0], m.virtual_goal[1] + k * e[1]];
         }
     }

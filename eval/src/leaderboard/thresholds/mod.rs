@@ -67,6 +67,9 @@ pub enum Metric {
     HeldFractionMedian,
     /// Median final error per segment, mm (a segment without one counts as infinite).
     FinalErrorMmMedian,
+    /// Median first-throw error at the segment's new goals, mm (a segment without a new
+    /// goal counts as infinite: give this key only for segments that start new goals).
+    FirstThrowErrorMmMedian,
     /// Commands outside h_M, total over segments and seeds.
     Violations,
     /// Throws without measurement, total over segments and seeds.
@@ -75,12 +78,13 @@ pub enum Metric {
 
 impl Metric {
     /// Every metric, in the order the check reports them.
-    pub const ALL: [Metric; 7] = [
+    pub const ALL: [Metric; 8] = [
         Metric::ThrowsToEpsilonMedian,
         Metric::ThrowsToEpsilonP90,
         Metric::SuccessRate,
         Metric::HeldFractionMedian,
         Metric::FinalErrorMmMedian,
+        Metric::FirstThrowErrorMmMedian,
         Metric::Violations,
         Metric::FailedThrows,
     ];
@@ -93,6 +97,7 @@ impl Metric {
             Metric::SuccessRate => "min_success_rate",
             Metric::HeldFractionMedian => "min_held_fraction_median",
             Metric::FinalErrorMmMedian => "max_final_error_mm_median",
+            Metric::FirstThrowErrorMmMedian => "max_first_throw_error_mm_median",
             Metric::Violations => "max_violations",
             Metric::FailedThrows => "max_failed_throws",
         }
@@ -125,6 +130,10 @@ impl Metric {
             Metric::HeldFractionMedian => s.held_fraction_median,
             Metric::FinalErrorMmMedian if s.final_error_mm_median.is_nan() => f64::INFINITY,
             Metric::FinalErrorMmMedian => s.final_error_mm_median,
+            Metric::FirstThrowErrorMmMedian if s.first_throw_error_mm_median.is_nan() => {
+                f64::INFINITY
+            }
+            Metric::FirstThrowErrorMmMedian => s.first_throw_error_mm_median,
             Metric::Violations => s.violations as f64,
             Metric::FailedThrows => s.failed_throws as f64,
         }
@@ -472,6 +481,7 @@ mod tests {
             throws_to_epsilon_ci95: [throws_to_epsilon; 2],
             success_rate: 1.0,
             held_fraction_median: 0.9,
+            first_throw_error_mm_median: f64::NAN,
             final_error_mm_median: f64::NAN,
             final_error_mm_p90: f64::NAN,
             final_error_mm_iqm: f64::NAN,
