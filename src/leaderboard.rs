@@ -21,7 +21,7 @@ pub struct LeaderboardArgs {
     /// Seeds per (learner, scenario, preset): seeds 0..N, N in 1..=100000 (MAX_SEEDS).
     #[arg(long, default_value_t = 32)]
     pub seeds: u64,
-    /// Scenarios (comma-separated): paper, random-goal, juggle, storage, budget. Default:
+    /// Scenarios (comma-separated): paper, random-goal, juggle, storage, budget, generalize. Default:
     /// all.
     #[arg(long, value_delimiter = ',')]
     pub scenarios: Vec<String>,

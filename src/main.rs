@@ -66,7 +66,7 @@ struct NlpInstancesArgs {
 #[derive(clap::Args)]
 #[command(allow_negative_numbers = true)]
 struct ReproduceArgs {
-    /// Scenario: paper, random-goal, juggle, storage, budget.
+    /// Scenario: paper, random-goal, juggle, storage, budget, generalize.
     #[arg(long, default_value = "paper")]
     scenario: String,
     /// Learner, e.g. virtual-goal, virtual-goal-nolimits, model-inverse.

@@ -18,7 +18,7 @@ pub struct TuneArgs {
     /// Learner: spsa, fdsa, cmaes, cem, pgpe, newton-ilc, broyden-ilc.
     #[arg(long)]
     pub learner: String,
-    /// Scenario: paper, random-goal, juggle, storage, budget.
+    /// Scenario: paper, random-goal, juggle, storage, budget, generalize.
     #[arg(long, default_value = "budget")]
     pub scenario: String,
     /// Noise preset.

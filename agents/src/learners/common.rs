@@ -465,6 +465,53 @@ pub fn ridge_over_goals<const D: usize>(
     }
 }
 
+/// The per-goal samples of a transfer regression \[ours\]: after every measured throw at a
+/// goal its learner's new estimate (an offset or a command correction) is recorded, and
+/// the goal's sample is the mean of the later half of its estimates (the last ⌈n/2⌉ of
+/// n): the estimates of a converged goal scatter with the noise of the throw before each,
+/// and averaging them keeps one bad throw from moving what is carried to the next goal.
+#[derive(Debug, Clone, Default)]
+pub struct GoalEstimates<const D: usize> {
+    goals: Vec<([f64; 2], Vec<[f64; D]>)>,
+}
+
+impl<const D: usize> GoalEstimates<D> {
+    /// Forget every goal.
+    pub fn clear(&mut self) {
+        self.goals.clear();
+    }
+
+    /// Records `estimate` for `goal` (non-finite estimates are skipped).
+    pub fn record(&mut self, goal: [f64; 2], estimate: [f64; D]) {
+        if !estimate.iter().all(|v| v.is_finite()) {
+            return;
+        }
+        match self.goals.iter_mut().find(|(g, _)| *g == goal) {
+            Some((_, v)) => v.push(estimate),
+            None => self.goals.push((goal, vec![estimate])),
+        }
+    }
+
+    /// One sample (goal, mean of the later half of its estimates) per goal, in order of
+    /// first appearance.
+    pub fn samples(&self) -> Vec<([f64; 2], [f64; D])> {
+        self.goals
+            .iter()
+            .filter(|(_, v)| !v.is_empty())
+            .map(|(g, v)| {
+                let tail = &v[v.len() / 2..];
+                let mut m = [0.0; D];
+                for e in tail {
+                    for (mi, ei) in m.iter_mut().zip(e) {
+                        *mi += ei / tail.len() as f64;
+                    }
+                }
+                (*g, m)
+            })
+            .collect()
+    }
+}
+
 /// `v` scaled down to Euclidean norm ≤ `max` (unchanged when shorter; zero for a
 /// non-finite entry).
 pub fn clamp_norm<const D: usize>(v: [f64; D], max: f64) -> [f64; D] {
@@ -681,6 +728,15 @@ mod tests {
         let c = ridge_over_goals(&one, GoalFeatures::Constant, 1.0, at);
         assert!((c[0] - 0.01).abs() < 1e-15);
         assert_eq!(clamp_norm([3.0, 4.0], 1.0), [0.6, 0.8]);
+        let mut est = GoalEstimates::<1>::default();
+        for v in [10.0, 1.0, 2.0, 3.0, f64::NAN] {
+            est.record([0.2, 0.3], [v]);
+        }
+        est.record([0.1, 0.3], [5.0]);
+        assert_eq!(
+            est.samples(),
+            vec![([0.2, 0.3], [2.5]), ([0.1, 0.3], [5.0])]
+        );
         assert_eq!(clamp_norm([f64::NAN, 4.0], 1.0), [0.0, 0.0]);
     }
 

@@ -7,7 +7,8 @@
 //! scaled); this learner starts at z₀(g) + ĉ(g), projected onto F, where ĉ is a ridge
 //! regression over goal space ([`super::common::ridge_over_goals`]) of the command
 //! corrections zⱼ − z₀(gⱼ) of every goal gⱼ it has thrown at and measured in this episode
-//! (one sample per goal: its current command, the latest Newton iterate). The reality gap
+//! (one sample per goal: the mean of the later half of its Newton iterates after each
+//! measured throw, [`super::common::GoalEstimates`]). The reality gap
 //! is smooth over G, and so is the correction that cancels it.
 //!
 //! * Features and ridge λ: [`IlcTransferSettings`] (default affine features (1, ξ, η) on G
@@ -22,7 +23,7 @@
 
 use throwlab_env::ArmCommand;
 
-use super::common::{clamp_norm, ridge_over_goals};
+use super::common::{GoalEstimates, clamp_norm, ridge_over_goals};
 use super::newton_ilc::{IlcConfig, IlcLearner};
 use super::settings::IlcTransferSettings;
 use crate::learner::{Learner, ThrowContext, ThrowOutcome};
@@ -32,6 +33,7 @@ use crate::model::ModelParams;
 pub struct IlcTransfer {
     inner: IlcLearner,
     settings: IlcTransferSettings,
+    estimates: GoalEstimates<3>,
 }
 
 impl IlcTransfer {
@@ -45,19 +47,13 @@ impl IlcTransfer {
         IlcTransfer {
             inner: IlcLearner::new(config),
             settings,
+            estimates: GoalEstimates::default(),
         }
     }
 
     /// The correction (scaled units) the learner would start a new goal with.
     pub fn predicted_correction(&mut self, goal: [f64; 2]) -> [f64; 3] {
-        let learned = self.inner.learned_commands();
-        let data: Vec<([f64; 2], [f64; 3])> = learned
-            .into_iter()
-            .map(|(g, z)| {
-                let z0 = self.inner.prior_z(g);
-                (g, [z[0] - z0[0], z[1] - z0[1], z[2] - z0[2]])
-            })
-            .collect();
+        let data = self.estimates.samples();
         let s = &self.settings;
         clamp_norm(
             ridge_over_goals(&data, s.features, s.ridge, goal),
@@ -73,6 +69,7 @@ impl Learner for IlcTransfer {
 
     fn reset(&mut self, seed: u64) {
         self.inner.reset(seed);
+        self.estimates.clear();
     }
 
     fn propose(&mut self, context: &ThrowContext) -> ArmCommand {
@@ -88,6 +85,17 @@ impl Learner for IlcTransfer {
 
     fn learn(&mut self, outcome: &ThrowOutcome) {
         self.inner.learn(outcome);
+        if outcome.error.is_some()
+            && let Some((g, z)) = self
+                .inner
+                .learned_commands()
+                .into_iter()
+                .find(|(g, _)| *g == outcome.goal)
+        {
+            let z0 = self.inner.prior_z(g);
+            self.estimates
+                .record(g, [z[0] - z0[0], z[1] - z0[1], z[2] - z0[2]]);
+        }
     }
 }
 

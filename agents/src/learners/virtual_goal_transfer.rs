@@ -7,8 +7,9 @@
 //! resets it to the goal; this learner starts it at goal + d̂(goal), where d̂ is a ridge
 //! regression over goal space ([`super::common::ridge_over_goals`]) of the learned offsets
 //! x̂ⱼ − gⱼ of every goal gⱼ it has thrown at and measured in this episode (one sample per
-//! goal, its current x̂, so a goal that is still being learned contributes its latest
-//! estimate). The reality gap is smooth over G, so what was learned at a few goals
+//! goal: the mean of the later half of its offsets after each measured throw,
+//! [`super::common::GoalEstimates`], so a goal that is still being learned contributes its
+//! latest estimates and one bad throw does not move the sample much). The reality gap is smooth over G, so what was learned at a few goals
 //! predicts it at the next.
 //!
 //! * Features and ridge λ: [`VirtualGoalTransferSettings`] (default affine features
@@ -30,7 +31,7 @@
 
 use throwlab_env::ArmCommand;
 
-use super::common::{clamp_norm, ridge_over_goals};
+use super::common::{GoalEstimates, clamp_norm, ridge_over_goals};
 use super::settings::VirtualGoalTransferSettings;
 use super::virtual_goal::{VirtualGoalConfig, VirtualGoalLearner};
 use crate::learner::{Learner, ThrowContext, ThrowOutcome};
@@ -40,6 +41,7 @@ use crate::model::ModelParams;
 pub struct VirtualGoalTransfer {
     inner: VirtualGoalLearner,
     settings: VirtualGoalTransferSettings,
+    estimates: GoalEstimates<2>,
 }
 
 impl VirtualGoalTransfer {
@@ -52,12 +54,13 @@ impl VirtualGoalTransfer {
         VirtualGoalTransfer {
             inner: VirtualGoalLearner::new(config).expect("reference inverse settings are valid"),
             settings,
+            estimates: GoalEstimates::default(),
         }
     }
 
     /// The offset (m) the learner would start a new goal with, from what it has learned.
     pub fn predicted_offset(&self, goal: [f64; 2]) -> [f64; 2] {
-        let data = self.inner.learned_offsets();
+        let data = self.estimates.samples();
         let s = &self.settings;
         clamp_norm(
             ridge_over_goals(&data, s.features, s.ridge, goal),
@@ -78,6 +81,7 @@ impl Learner for VirtualGoalTransfer {
 
     fn reset(&mut self, seed: u64) {
         self.inner.reset(seed);
+        self.estimates.clear();
     }
 
     fn propose(&mut self, context: &ThrowContext) -> ArmCommand {
@@ -91,6 +95,15 @@ impl Learner for VirtualGoalTransfer {
 
     fn learn(&mut self, outcome: &ThrowOutcome) {
         self.inner.learn(outcome);
+        if outcome.error.is_some()
+            && let Some((_, d)) = self
+                .inner
+                .learned_offsets()
+                .into_iter()
+                .find(|(g, _)| *g == outcome.goal)
+        {
+            self.estimates.record(outcome.goal, d);
+        }
     }
 
     fn trajectory_parameter(&self) -> Option<[f64; 4]> {

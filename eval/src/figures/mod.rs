@@ -3,7 +3,8 @@
 //! the goals), Fig. 11 (‖Δu‖ per throw) and Fig. 12/13 (α–β plane with the allowable
 //! region of eq. 12 and 14 shaded, throw numbers), plus curves of many learners for the
 //! leaderboard (median with a p10–p90 band), and the noise-floor map of issue #10 (three
-//! heat maps over the goal plane).
+//! heat maps over the goal plane), and the first-throw map of the `generalize` scenario
+//! (issue #14: the first throw's error at every unseen goal over G, per learner).
 
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
@@ -13,8 +14,10 @@ use crate::metrics::{EPSILON, quantile};
 use crate::record::EpisodeLog;
 use crate::scenario::Scenario;
 
+mod first_throw;
 mod floor;
 mod learning;
+pub use first_throw::{FIRST_THROW_COLOUR_TOP_MM, first_throw_map};
 pub use floor::floor_map;
 pub use learning::{iqm_bands, learning_curves};
 

@@ -352,7 +352,25 @@ pub struct Leaderboard {
     /// learner; for the figures, not serialised.
     #[serde(skip)]
     pub curves: Vec<CurveSet>,
+    /// The first-throw error (mm) at every unseen goal (m) of every seed, per
+    /// (`generalize`, preset) and learner of [`FIRST_THROW_LEARNERS`] in the run; for the
+    /// first-throw figure, not serialised.
+    #[serde(skip)]
+    pub first_throws: Vec<FirstThrowSet>,
 }
+
+/// The learners of the first-throw figure (issue #14), where they are in the run: the
+/// model alone, the base learners and the transfer learners.
+pub const FIRST_THROW_LEARNERS: [&str; 5] = [
+    "model-inverse",
+    "newton-ilc",
+    "virtual-goal",
+    "newton-ilc-transfer",
+    "virtual-goal-transfer",
+];
+
+/// First throws at unseen goals of one (scenario, preset): per learner, (goal m, ‖e‖ mm).
+pub type FirstThrowSet = ((String, String), Vec<(String, Vec<([f64; 2], f64)>)>);
 
 /// Error curves of one (scenario, preset): per learner, ‖e‖ per throw per seed.
 pub type CurveSet = ((String, String), Vec<(String, SeedCurves)>);

@@ -9,6 +9,7 @@ use super::statistics::profile_scores;
 use super::{Cell, Leaderboard, LeaderboardError};
 use crate::figures;
 use crate::metrics::SegmentSummary;
+use crate::scenario::GENERALIZE_LEARNED_GOALS;
 
 fn join<T>(segs: &[SegmentSummary], f: impl Fn(&SegmentSummary) -> T) -> String
 where
@@ -77,14 +78,17 @@ impl Leaderboard {
         let _ = writeln!(s, "Segments: {segs}.\n");
         let _ = writeln!(
             s,
-            "| rank | learner | throws to ε, median | p90 | throws to ε, IQM [95 % CI] | success rate | held fraction | final error mm, median | final error mm, IQM [95 % CI] | violations | failed throws | update µs |"
+            "| rank | learner | throws to ε, median | p90 | throws to ε, IQM [95 % CI] | success rate | held fraction | first-throw error mm, median | final error mm, median | final error mm, IQM [95 % CI] | violations | failed throws | update µs |"
         );
-        let _ = writeln!(s, "|---:|---|---|---|---|---|---|---|---|---:|---:|---|");
+        let _ = writeln!(
+            s,
+            "|---:|---|---|---|---|---|---|---|---|---|---:|---:|---|"
+        );
         for c in group {
             let g = &c.segments;
             let _ = writeln!(
                 s,
-                "| {} | `{}` | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                "| {} | `{}` | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 c.rank,
                 c.learner,
                 join(g, |x| f1(x.throws_to_epsilon_median)),
@@ -95,6 +99,7 @@ impl Leaderboard {
                 )),
                 join(g, |x| format!("{:.2}", x.success_rate)),
                 join(g, |x| format!("{:.2}", x.held_fraction_median)),
+                join(g, |x| f1(x.first_throw_error_mm_median)),
                 join(g, |x| f1(x.final_error_mm_median)),
                 join(g, |x| iqm_ci(x.final_error_mm_iqm, x.final_error_mm_ci95)),
                 g.iter().map(|x| x.violations).sum::<usize>(),
@@ -150,7 +155,10 @@ impl Leaderboard {
             "Metrics per goal segment, over seeds: throws to ε (1-based index of the first throw \
              with ‖e‖ ≤ ε; a segment that never gets there counts as its length + 1), its p90, \
              success rate (share of seeds reaching ε), held fraction (share of later throws \
-             within ε), final error (median ‖e‖ of the segment's last 10 throws), violations \
+             within ε); in a segment that holds several goals these three are counted per \
+             goal (1-based within that goal's throws) over goals and seeds; first-throw error \
+             (‖e‖ of the first throw at each goal new in the episode, median over those goals \
+             and seeds; – where the segment starts no new goal), final error (median ‖e‖ of the segment's last 10 throws), violations \
              (commands outside h_M, all seeds), failed throws (no measurement, all seeds), \
              median learner update time. Rank: mean over segments of the median throws to ε, \
              then of the final error. Every throw counts, including the exploratory throws of \
@@ -186,6 +194,18 @@ impl Leaderboard {
                 let _ = writeln!(s, "## {sc} / {p}\n");
                 s.push_str(&self.markdown_cell_table(sc, p));
                 let _ = writeln!(s, "\n![{sc} / {p}](figures/{}.svg)\n", figure_stem(sc, p));
+                if self
+                    .first_throws
+                    .iter()
+                    .any(|((fs, fp), _)| fs == sc && fp == p)
+                {
+                    let _ = writeln!(
+                        s,
+                        "First-throw error at the unseen goals over G ({sc} / {p}, every seed; \
+                         crosses: the learned goals):\n\n![first throw, {sc} / {p}](figures/{}.svg)\n",
+                        first_throw_stem(sc, p)
+                    );
+                }
                 if self
                     .cell_group(sc, p)
                     .iter()
@@ -370,13 +390,13 @@ impl Leaderboard {
     /// One CSV row per (learner, scenario, preset, segment).
     pub fn to_csv(&self) -> String {
         let mut s = String::from(
-            "learner,scenario,preset,rank,segment,seeds,throws_to_epsilon_median,throws_to_epsilon_p90,success_rate,held_fraction_median,final_error_mm_median,final_error_mm_p90,violations,saturated_ticks_per_throw,failed_throws,update_micros_median\n",
+            "learner,scenario,preset,rank,segment,seeds,throws_to_epsilon_median,throws_to_epsilon_p90,success_rate,held_fraction_median,final_error_mm_median,final_error_mm_p90,violations,saturated_ticks_per_throw,failed_throws,update_micros_median,first_throw_error_mm_median\n",
         );
         for c in &self.cells {
             for g in &c.segments {
                 let _ = writeln!(
                     s,
-                    "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.1}",
+                    "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.1},{}",
                     c.learner,
                     c.scenario,
                     c.preset,
@@ -392,7 +412,8 @@ impl Leaderboard {
                     g.violations,
                     g.saturated_ticks_per_throw,
                     g.failed_throws,
-                    g.update_micros_median
+                    g.update_micros_median,
+                    g.first_throw_error_mm_median
                 );
             }
         }
@@ -428,6 +449,16 @@ impl Leaderboard {
             out.push((
                 learning_stem(sc, p),
                 figures::learning_curves(curves, &title)?,
+            ));
+        }
+        for ((sc, p), points) in &self.first_throws {
+            let title = format!(
+                "First-throw error at unseen goals, {sc} / {p}, {} seeds",
+                self.seeds
+            );
+            out.push((
+                first_throw_stem(sc, p),
+                figures::first_throw_map(points, &GENERALIZE_LEARNED_GOALS, &title)?,
             ));
         }
         let scores: Vec<(String, Vec<f64>)> = self
@@ -489,6 +520,11 @@ fn io_error(path: &Path, source: std::io::Error) -> LeaderboardError {
         path: path.display().to_string(),
         source,
     }
+}
+
+/// File stem of the first-throw map of a (scenario, preset) (the `generalize` scenario).
+pub fn first_throw_stem(scenario: &str, preset: &str) -> String {
+    format!("first_throw_{scenario}_{preset}")
 }
 
 /// File stem of the figure of a (scenario, preset).

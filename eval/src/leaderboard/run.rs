@@ -14,13 +14,14 @@ use throwlab_env::Readable;
 use super::rank::{cell_scores, overall_rows, rank_cells};
 use super::statistics::{IMPROVEMENT_LEARNERS, improvement_table, statistics_rows};
 use super::{
-    Cell, CurveSet, Leaderboard, LeaderboardConfig, LeaderboardError, LearnerCost, MAX_SEEDS,
+    Cell, CurveSet, FIRST_THROW_LEARNERS, FirstThrowSet, Leaderboard, LeaderboardConfig,
+    LeaderboardError, LearnerCost, MAX_SEEDS,
 };
 use crate::figures::SeedCurves;
 use crate::metrics::{EPSILON, episode_metrics, median, summarize_with};
 use crate::record::EpisodeLog;
 use crate::runner::Runner;
-use crate::scenario::Scenario;
+use crate::scenario::{Scenario, ScenarioKind};
 use crate::tuned::tuned_settings;
 
 /// Reads external episodes, one [`EpisodeLog`] as JSON per line (blank lines skipped);
@@ -223,6 +224,29 @@ pub fn run(config: &LeaderboardConfig) -> Result<Leaderboard, LeaderboardError> 
             )
         })
         .collect();
+    let mut first_throws: Vec<FirstThrowSet> = Vec::new();
+    for (si, s) in scenarios.iter().enumerate() {
+        if s.kind != ScenarioKind::Generalize {
+            continue;
+        }
+        let per_learner: Vec<(String, Vec<([f64; 2], f64)>)> = FIRST_THROW_LEARNERS
+            .iter()
+            .filter_map(|name| {
+                let li = config.learners.iter().position(|l| l == name)?;
+                let points = chunk_of(&results, li, si, ns, seeds)
+                    .iter()
+                    .flat_map(|(l, _)| unseen_first_throws(s, l))
+                    .collect();
+                Some(((*name).to_owned(), points))
+            })
+            .collect();
+        if !per_learner.is_empty() {
+            first_throws.push((
+                (s.kind.name().to_owned(), s.preset.name().to_owned()),
+                per_learner,
+            ));
+        }
+    }
     let mut costs = Vec::new();
     // The cells of the run's learners, in parallel (the bootstrap is their main cost) and
     // in job order.
@@ -315,7 +339,32 @@ pub fn run(config: &LeaderboardConfig) -> Result<Leaderboard, LeaderboardError> 
         wall_seconds: t0.elapsed().as_secs_f64(),
         threads: rayon::current_num_threads(),
         curves,
+        first_throws,
     })
+}
+
+/// The results of learner `li` on scenario `si` (job order: learner, scenario, seed).
+fn chunk_of<T>(results: &[T], li: usize, si: usize, ns: usize, seeds: usize) -> &[T] {
+    let start = (li * ns + si) * seeds;
+    &results[start..start + seeds]
+}
+
+/// (goal, ‖e‖ mm) of the first throw at each goal of the `unseen` segment (measured ones).
+fn unseen_first_throws(scenario: &Scenario, log: &EpisodeLog) -> Vec<([f64; 2], f64)> {
+    let mut seen: Vec<[f64; 2]> = Vec::new();
+    let mut out = Vec::new();
+    for (i, r) in log.throws.iter().enumerate() {
+        if seen.contains(&r.goal) {
+            continue;
+        }
+        seen.push(r.goal);
+        if scenario.segment_of(i) == "unseen"
+            && let Some(e) = r.error_norm
+        {
+            out.push((r.goal, e * 1e3));
+        }
+    }
+    out
 }
 
 /// The settings of every (learner, scenario) job group, learner-major: given settings,

@@ -525,6 +525,7 @@ mod tests {
             wall_seconds: 0.0,
             threads: 1,
             curves: Vec::new(),
+            first_throws: Vec::new(),
         }
     }
 
