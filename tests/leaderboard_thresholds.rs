@@ -1,5 +1,5 @@
 //! The CI leaderboard (SPEC §11): the run of [`CHECK_COMMAND`] (8 seeds of every learner
-//! on the paper and budget scenarios, paper preset, checked against [`THRESHOLDS_FILE`]), so that
+//! on the paper, budget and generalize scenarios, paper preset, checked against [`THRESHOLDS_FILE`]), so that
 //! `cargo test` fails when a learner regresses past its row.
 
 use std::path::Path;

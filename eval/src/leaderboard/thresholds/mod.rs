@@ -24,7 +24,7 @@ pub const THRESHOLDS_FILE: &str = "leaderboard-thresholds.toml";
 
 /// The CI check: the short leaderboard of [`CheckScope::default`] checked against
 /// [`THRESHOLDS_FILE`] (equal to `CheckScope::default().command(THRESHOLDS_FILE)`).
-pub const CHECK_COMMAND: &str = "throwlab leaderboard --seeds 8 --scenarios paper,budget --presets paper --check leaderboard-thresholds.toml";
+pub const CHECK_COMMAND: &str = "throwlab leaderboard --seeds 8 --scenarios paper,budget,generalize --presets paper --check leaderboard-thresholds.toml";
 
 /// Which side of its limit a metric must stay on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -207,7 +207,7 @@ pub struct CheckScope {
     pub scenario: String,
     /// Further scenarios of the run, for the `[learners.NAME.scenario.SCENARIO]` tables
     /// (a learner guarded where it converges, e.g. the model-free ones on `budget`).
-    /// Default none.
+    /// Default `budget`, `generalize` (the scopes of [`CHECK_COMMAND`]).
     pub scenarios: Vec<String>,
     /// Preset name. Default `paper`.
     pub preset: String,
@@ -220,7 +220,7 @@ impl Default for CheckScope {
     fn default() -> Self {
         CheckScope {
             scenario: "paper".into(),
-            scenarios: vec!["budget".into()],
+            scenarios: vec!["budget".into(), "generalize".into()],
             preset: "paper".into(),
             seeds: 8,
         }
