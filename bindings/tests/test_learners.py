@@ -53,7 +53,14 @@ def test_learner_names_come_from_the_registry() -> None:
     names = throwlab.learner_names()
     assert {"virtual-goal", "virtual-goal-nolimits", "model-inverse"} <= set(names)
     assert len(names) == len(set(names))
-    assert throwlab.scenario_names() == ["paper", "random-goal", "juggle", "storage", "budget"]
+    assert throwlab.scenario_names() == [
+        "paper",
+        "random-goal",
+        "juggle",
+        "storage",
+        "budget",
+        "generalize",
+    ]
     for name in names:
         assert throwlab.Learner(name).name == name
 

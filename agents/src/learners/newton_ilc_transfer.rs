@@ -111,7 +111,7 @@ mod tests {
         let bias = |a: [f64; 2]| [a[0] - 0.03 - 0.1 * (a[0] - 0.2), a[1] - 0.02];
         let mut l = IlcTransfer::new(p, IlcTransferSettings::default());
         l.reset(0);
-        let mut throw = |l: &mut IlcTransfer, i: u32, goal: [f64; 2]| {
+        let throw = |l: &mut IlcTransfer, i: u32, goal: [f64; 2]| {
             let ctx = ThrowContext {
                 throw_index: i,
                 goal,

@@ -123,7 +123,7 @@ mod tests {
         let bias = |a: [f64; 2]| [a[0] - 0.03 - 0.1 * (a[0] - 0.2), a[1] - 0.02];
         let mut l = VirtualGoalTransfer::new(p, VirtualGoalTransferSettings::default());
         l.reset(0);
-        let mut throw = |l: &mut VirtualGoalTransfer, i: u32, goal: [f64; 2]| {
+        let throw = |l: &mut VirtualGoalTransfer, i: u32, goal: [f64; 2]| {
             let ctx = ThrowContext {
                 throw_index: i,
                 goal,

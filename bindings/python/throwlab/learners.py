@@ -62,7 +62,7 @@ def learner_names() -> list[str]:
 
 
 def scenario_names() -> list[str]:
-    """Names of the scenarios of SPEC §11: paper, random-goal, juggle, storage, budget."""
+    """Names of the scenarios of SPEC §11: paper, random-goal, juggle, storage, budget, generalize."""
     return _native.scenario_names()
 
 
