@@ -39,7 +39,13 @@ fn bits(log: &EpisodeLog) -> Vec<[u64; 4]> {
 fn unseen_first_throw_mm(name: &str, seeds: std::ops::Range<u64>) -> f64 {
     let scenario = Scenario::new(ScenarioKind::Generalize, NoisePreset::Paper);
     let per_seed: Vec<_> = seeds
-        .map(|s| episode_metrics(&scenario, &episode(name, ScenarioKind::Generalize, s), EPSILON))
+        .map(|s| {
+            episode_metrics(
+                &scenario,
+                &episode(name, ScenarioKind::Generalize, s),
+                EPSILON,
+            )
+        })
         .collect();
     let summary = summarize_with(&per_seed, false);
     let unseen = summary.iter().find(|s| s.segment == "unseen").unwrap();
@@ -77,7 +83,10 @@ fn generalize_counts_each_goal_on_its_own_and_reports_every_new_goal() {
     // One first-throw error per new goal, equal to that throw's error.
     assert_eq!(m[1].first_throw_errors_mm.len(), 12);
     let first_of_unseen = log.throws[30].error_norm.unwrap() * 1e3;
-    assert_eq!(m[1].first_throw_errors_mm[0].to_bits(), first_of_unseen.to_bits());
+    assert_eq!(
+        m[1].first_throw_errors_mm[0].to_bits(),
+        first_of_unseen.to_bits()
+    );
     // Over seeds the per-goal counts pool: 12 goals × 2 seeds.
     let s = summarize_with(&[m.clone(), m], false);
     assert_eq!(s[1].throws_to_epsilon_per_seed.len(), 24);
@@ -97,7 +106,11 @@ fn alternating_goals_are_counted_within_their_own_throws() {
     let m = episode_metrics(&scenario, &log, EPSILON);
     let alt = &m[2];
     assert_eq!(alt.segment, "alternate");
-    assert_eq!(alt.throws_to_epsilon, Some(3), "segment-wide: the 3rd throw");
+    assert_eq!(
+        alt.throws_to_epsilon,
+        Some(3),
+        "segment-wide: the 3rd throw"
+    );
     assert_eq!(alt.goals.len(), 2);
     assert_eq!(alt.goals[0].throws_to_epsilon, Some(2));
     assert_eq!(alt.goals[0].held_fraction, Some(1.0));

@@ -12,12 +12,15 @@ use crate::metrics::median;
 /// largest error over G\].
 pub const FIRST_THROW_COLOUR_TOP_MM: f64 = 60.0;
 
+/// (goal m, first-throw ‖e‖ mm) of every new goal of a learner's episodes.
+pub type FirstThrows = Vec<([f64; 2], f64)>;
+
 /// The first-throw map: per learner a panel over G = [100, 350] × [300, 420] mm with a dot
 /// per (seed, unseen goal), colour from dark (0 mm) to yellow (≥
 /// [`FIRST_THROW_COLOUR_TOP_MM`]) on a square-root scale, the `learned` goals as black
 /// crosses; each panel's caption gives the learner and the median first-throw error.
 pub fn first_throw_map(
-    points: &[(String, Vec<([f64; 2], f64)>)],
+    points: &[(String, FirstThrows)],
     learned: &[[f64; 2]],
     title: &str,
 ) -> Result<String, FigureError> {

@@ -17,7 +17,7 @@ use crate::scenario::Scenario;
 mod first_throw;
 mod floor;
 mod learning;
-pub use first_throw::{FIRST_THROW_COLOUR_TOP_MM, first_throw_map};
+pub use first_throw::{FIRST_THROW_COLOUR_TOP_MM, FirstThrows, first_throw_map};
 pub use floor::floor_map;
 pub use learning::{iqm_bands, learning_curves};
 

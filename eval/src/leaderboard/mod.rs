@@ -370,7 +370,7 @@ pub const FIRST_THROW_LEARNERS: [&str; 5] = [
 ];
 
 /// First throws at unseen goals of one (scenario, preset): per learner, (goal m, ‖e‖ mm).
-pub type FirstThrowSet = ((String, String), Vec<(String, Vec<([f64; 2], f64)>)>);
+pub type FirstThrowSet = ((String, String), Vec<(String, crate::figures::FirstThrows)>);
 
 /// Error curves of one (scenario, preset): per learner, ‖e‖ per throw per seed.
 pub type CurveSet = ((String, String), Vec<(String, SeedCurves)>);

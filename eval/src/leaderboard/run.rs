@@ -229,7 +229,7 @@ pub fn run(config: &LeaderboardConfig) -> Result<Leaderboard, LeaderboardError> 
         if s.kind != ScenarioKind::Generalize {
             continue;
         }
-        let per_learner: Vec<(String, Vec<([f64; 2], f64)>)> = FIRST_THROW_LEARNERS
+        let per_learner: Vec<(String, crate::figures::FirstThrows)> = FIRST_THROW_LEARNERS
             .iter()
             .filter_map(|name| {
                 let li = config.learners.iter().position(|l| l == name)?;
@@ -350,7 +350,7 @@ fn chunk_of<T>(results: &[T], li: usize, si: usize, ns: usize, seeds: usize) -> 
 }
 
 /// (goal, ‖e‖ mm) of the first throw at each goal of the `unseen` segment (measured ones).
-fn unseen_first_throws(scenario: &Scenario, log: &EpisodeLog) -> Vec<([f64; 2], f64)> {
+fn unseen_first_throws(scenario: &Scenario, log: &EpisodeLog) -> crate::figures::FirstThrows {
     let mut seen: Vec<[f64; 2]> = Vec::new();
     let mut out = Vec::new();
     for (i, r) in log.throws.iter().enumerate() {
