@@ -453,8 +453,9 @@ impl Leaderboard {
         }
         for ((sc, p), points) in &self.first_throws {
             let title = format!(
-                "First-throw error at unseen goals, {sc} / {p}, {} seeds",
-                self.seeds
+                "First-throw error at unseen goals, {sc} / {p}, {} seeds (dark 0 mm to yellow {} mm and above; +: learned goals)",
+                self.seeds,
+                figures::FIRST_THROW_COLOUR_TOP_MM
             );
             out.push((
                 first_throw_stem(sc, p),
