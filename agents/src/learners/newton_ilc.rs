@@ -22,8 +22,10 @@
 //! Defaults \[ours\]: step gain k = 1 (a full Newton step), `max_step` = 0.1 (scaled units,
 //! about 400 rad/s³, 24 rad/s², 0.16 rad). A throw without measurement returns to the last
 //! command that was measured (or the prior). Start: the `model-inverse` command of the
-//! goal (the same prior as the model-free learners). Goals: one state per goal, resumed
-//! when the goal comes back (like `virtual-goal`). Deterministic (no randomness).
+//! goal (the same prior as the model-free learners), unless a transfer learner started the
+//! goal elsewhere ([`IlcLearner::start_goal`], used by `newton-ilc-transfer`). Goals: one
+//! state per goal, resumed when the goal comes back (like `virtual-goal`). Deterministic
+//! (no randomness).
 
 use nalgebra::Matrix2x3;
 use throwlab_env::ArmCommand;

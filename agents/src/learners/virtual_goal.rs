@@ -12,7 +12,9 @@
 //!
 //! Revisited goals \[ours\]: the learner keeps (x̂, u) per goal it has seen, and restores
 //! them when a goal comes back (the paper's storage and juggling tasks throw to goals
-//! "learned in advance"); a goal never seen starts from x̂ = goal.
+//! "learned in advance"); a goal never seen starts from x̂ = goal, unless a transfer
+//! learner started it elsewhere ([`VirtualGoalLearner::start_goal`], used by
+//! `virtual-goal-transfer`; the three learners here never call it).
 //!
 //! Safety: a solve that fails or returns a command outside the command domain is not
 //! thrown; the learner repeats its last good command for that goal (or the cold-start
