@@ -103,6 +103,40 @@ fn external_duplicates_across_files_are_rejected() {
 }
 
 #[test]
+fn external_training_throws_are_counted_in_the_cost_table() {
+    let mut first = episode(0);
+    first["training_throws"] = 200_192.into();
+    let mut second = episode(1);
+    second["training_throws"] = 100_000.into();
+    let external = parse_external_episodes(&format!("{first}\n{second}\n"), "a.jsonl").unwrap();
+    let config = LeaderboardConfig {
+        learners: vec!["model-inverse".into()],
+        scenarios: vec![ScenarioKind::Paper],
+        presets: vec![NoisePreset::Paper],
+        seeds: 1,
+        external,
+        ..LeaderboardConfig::default()
+    };
+    let board = run(&config).unwrap();
+    let cost = |name: &str| {
+        board
+            .costs
+            .iter()
+            .find(|c| c.learner == name)
+            .unwrap()
+            .clone()
+    };
+    // the largest budget over the agent's episodes, and none for the model-based learner
+    assert_eq!(cost("ext-model-inverse").training_throws, 200_192);
+    assert_eq!(cost("model-inverse").training_throws, 0);
+    assert!(
+        board
+            .to_markdown()
+            .contains("| `ext-model-inverse` | 2 | 64 | 200192 |")
+    );
+}
+
+#[test]
 fn external_bad_learner_names_are_rejected_naming_the_line() {
     for name in ["", "  ", "a|b", "a\nb", "tick`", "bell\u{7}"] {
         let text = lines_with(|v| v["learner"] = name.into());

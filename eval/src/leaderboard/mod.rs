@@ -286,6 +286,10 @@ pub struct LearnerCost {
     pub episodes: usize,
     /// Throws run.
     pub throws: usize,
+    /// Training throws the learner spent before an episode (the largest over its
+    /// episodes; an RL agent's budget, 0 for the model-based learners). Not in `throws`.
+    #[serde(default)]
+    pub training_throws: u64,
     /// Sum of episode wall times (thread time), s.
     pub total_seconds: f64,
     /// Median learner update time (propose + learn) over all throws, µs.

@@ -224,16 +224,17 @@ impl Leaderboard {
         let _ = writeln!(s, "## Cost per learner (timing)\n");
         let _ = writeln!(
             s,
-            "| learner | episodes | throws | episode time total s | ms per episode | update µs median | update µs mean |"
+            "| learner | episodes | throws | training throws per episode | episode time total s | ms per episode | update µs median | update µs mean |"
         );
-        let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|");
+        let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|---:|");
         for c in &self.costs {
             let _ = writeln!(
                 s,
-                "| `{}` | {} | {} | {:.2} | {:.2} | {:.0} | {:.0} |",
+                "| `{}` | {} | {} | {} | {:.2} | {:.2} | {:.0} | {:.0} |",
                 c.learner,
                 c.episodes,
                 c.throws,
+                c.training_throws,
                 c.total_seconds,
                 c.total_seconds / c.episodes.max(1) as f64 * 1e3,
                 c.update_micros_median,

@@ -517,6 +517,11 @@ fn cost_of(name: &str, episodes: &[&EpisodeLog], seconds: f64) -> LearnerCost {
         learner: name.to_owned(),
         episodes: episodes.len(),
         throws: episodes.iter().map(|l| l.throws.len()).sum(),
+        training_throws: episodes
+            .iter()
+            .map(|l| l.training_throws)
+            .max()
+            .unwrap_or(0),
         total_seconds: seconds,
         update_micros_median: median(&updates),
         update_micros_mean: updates.iter().sum::<f64>() / updates.len().max(1) as f64,
