@@ -57,6 +57,18 @@ fn invalid_on_line_3(text: &str, field: &str) -> String {
     message
 }
 
+/// A leaderboard of `model-inverse` on paper / paper, 1 seed, beside `external`.
+fn one_seed_paper_run(external: Vec<throwlab::eval::record::EpisodeLog>) -> LeaderboardConfig {
+    LeaderboardConfig {
+        learners: vec!["model-inverse".into()],
+        scenarios: vec![ScenarioKind::Paper],
+        presets: vec![NoisePreset::Paper],
+        seeds: 1,
+        external,
+        ..LeaderboardConfig::default()
+    }
+}
+
 #[test]
 fn valid_external_episodes_parse() {
     let logs = parse_external_episodes(&lines_with(|_| {}), "ext.jsonl").expect("parse");
@@ -88,14 +100,7 @@ fn external_duplicates_across_files_are_rejected() {
     let one = parse_external_episodes(&format!("{}\n", episode(0)), "a.jsonl").unwrap();
     let mut external = one.clone();
     external.extend(one);
-    let config = LeaderboardConfig {
-        learners: vec!["model-inverse".into()],
-        scenarios: vec![ScenarioKind::Paper],
-        presets: vec![NoisePreset::Paper],
-        seeds: 1,
-        external,
-        ..LeaderboardConfig::default()
-    };
+    let config = one_seed_paper_run(external);
     match run(&config) {
         Err(LeaderboardError::ExternalInvalid { line: 2, field, .. }) => assert_eq!(field, "seed"),
         other => panic!("want a duplicate error, got {other:?}"),
@@ -109,14 +114,7 @@ fn external_training_throws_are_counted_in_the_cost_table() {
     let mut second = episode(1);
     second["training_throws"] = 100_000.into();
     let external = parse_external_episodes(&format!("{first}\n{second}\n"), "a.jsonl").unwrap();
-    let config = LeaderboardConfig {
-        learners: vec!["model-inverse".into()],
-        scenarios: vec![ScenarioKind::Paper],
-        presets: vec![NoisePreset::Paper],
-        seeds: 1,
-        external,
-        ..LeaderboardConfig::default()
-    };
+    let config = one_seed_paper_run(external);
     let board = run(&config).unwrap();
     let cost = |name: &str| {
         board

@@ -615,6 +615,39 @@ impl<B: BlackBox> Learner for ModelFreeLearner<B> {
     }
 }
 
+/// Test support shared by the learners' unit tests: one throw of `learner` at `goal` on
+/// a robot whose apex is the nominal model's moved by `bias` (only measured apexes reach
+/// the learner, as the runner gives them). Returns ‖e‖, m.
+#[cfg(test)]
+pub(crate) fn throw_at_biased_model(
+    learner: &mut dyn Learner,
+    p: &ModelParams,
+    throw_index: u32,
+    goal: [f64; 2],
+    bias: impl Fn([f64; 2]) -> [f64; 2],
+) -> f64 {
+    let ctx = ThrowContext {
+        throw_index,
+        goal,
+        observation: [0.0; throwlab_env::env::OBS_DIM],
+    };
+    let c = learner.propose(&ctx);
+    assert!(c.validate().is_ok());
+    let a = p
+        .model_apex_of_command(c.alpha, c.beta, c.theta_s)
+        .expect("apex");
+    let y = bias(a);
+    let e = [goal[0] - y[0], goal[1] - y[1]];
+    learner.learn(&ThrowOutcome {
+        throw_index,
+        goal,
+        command: c,
+        measured_apex: Some(y),
+        error: Some(e),
+    });
+    e[0].hypot(e[1])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -276,6 +276,7 @@ pub fn newton_ilc(params: ModelParams) -> IlcLearner {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::learners::common::throw_at_biased_model;
 
     #[test]
     fn broyden_good_update_satisfies_secant() {
@@ -301,26 +302,7 @@ mod tests {
         // A biased robot: the apex of the model shifted by 3 cm.
         let mut last = f64::INFINITY;
         for i in 0..6 {
-            let ctx = ThrowContext {
-                throw_index: i,
-                goal,
-                observation: [0.0; throwlab_env::env::OBS_DIM],
-            };
-            let c = l.propose(&ctx);
-            assert!(c.validate().is_ok());
-            let a = p
-                .model_apex_of_command(c.alpha, c.beta, c.theta_s)
-                .expect("apex");
-            let y = [a[0] - 0.03, a[1] - 0.02];
-            let e = [goal[0] - y[0], goal[1] - y[1]];
-            last = (e[0] * e[0] + e[1] * e[1]).sqrt();
-            l.learn(&ThrowOutcome {
-                throw_index: i,
-                goal,
-                command: c,
-                measured_apex: Some(y),
-                error: Some(e),
-            });
+            last = throw_at_biased_model(&mut l, &p, i, goal, |a| [a[0] - 0.03, a[1] - 0.02]);
         }
         assert!(last < 1e-4, "final error {last}");
     }

@@ -114,6 +114,7 @@ impl Learner for VirtualGoalTransfer {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::learners::common::throw_at_biased_model;
 
     /// The nominal model as the robot, shifted by a smooth (affine) bias: after learning
     /// three goals, the first throw at a fourth is far closer than the model alone.
@@ -123,36 +124,14 @@ mod tests {
         let bias = |a: [f64; 2]| [a[0] - 0.03 - 0.1 * (a[0] - 0.2), a[1] - 0.02];
         let mut l = VirtualGoalTransfer::new(p, VirtualGoalTransferSettings::default());
         l.reset(0);
-        let throw = |l: &mut VirtualGoalTransfer, i: u32, goal: [f64; 2]| {
-            let ctx = ThrowContext {
-                throw_index: i,
-                goal,
-                observation: [0.0; throwlab_env::env::OBS_DIM],
-            };
-            let c = l.propose(&ctx);
-            assert!(c.validate().is_ok());
-            let a = p
-                .model_apex_of_command(c.alpha, c.beta, c.theta_s)
-                .expect("apex");
-            let y = bias(a);
-            let e = [goal[0] - y[0], goal[1] - y[1]];
-            l.learn(&ThrowOutcome {
-                throw_index: i,
-                goal,
-                command: c,
-                measured_apex: Some(y),
-                error: Some(e),
-            });
-            e[0].hypot(e[1])
-        };
         let mut i = 0;
         for g in [[0.13, 0.32], [0.32, 0.32], [0.225, 0.40]] {
             for _ in 0..10 {
-                throw(&mut l, i, g);
+                throw_at_biased_model(&mut l, &p, i, g, bias);
                 i += 1;
             }
         }
-        let first = throw(&mut l, i, [0.18, 0.36]);
+        let first = throw_at_biased_model(&mut l, &p, i, [0.18, 0.36], bias);
         assert!(first < 0.006, "first throw at a new goal: {first} m");
     }
 }
