@@ -8,12 +8,21 @@
 //! ```sh
 //! # with the environment of scripts/test-torch.sh (libtorch from the venv's torch wheel)
 //! cargo run --release -p throwlab-agents --features torch --example ppo_compare -- \
-//!     [--timesteps 200000] [--eval-throws 512] [--seed 0] [--json]
+//!     [--timesteps 200000] [--eval-throws 512] [--seed 0] [--residual] \
+//!     [--residual-bound B] [--linear-lr] [--learning-rate X] [--epochs N] \
+//!     [--minibatch N] [--json]
 //! ```
 //!
-//! With `--json` the last output line is one JSON object: `median_error_mm`,
-//! `p90_error_mm`, `miss_share`, `outside_actuator_share`, `training_throws`,
-//! `wall_seconds`, `eval_throws`, `seed`.
+//! `--residual` trains `ppo-residual` instead ([`PpoConfig::residual`], issue 14: the
+//! policy's bounded correction added to the `model-inverse` command); `--residual-bound B`
+//! (in (0, 1]) does so with the correction bound B instead of the default; `--linear-lr`
+//! decays the learning rate linearly to 0 (the zoo's `lin_` schedule); `--learning-rate`,
+//! `--epochs` and `--minibatch` override the recipe's values (for ablations). With `--json` the
+//! last output line is one JSON object: `algo` (`tch-ppo` or `tch-ppo-residual`),
+//! `median_error_mm`, `p90_error_mm`, `miss_share`, `outside_actuator_share`,
+//! `training_throws`, `wall_seconds`, `eval_throws`, `seed`, `paper_goal_errors_mm` (the
+//! median of 16 zero-shot first throws at each of the paper's goals, each in its own
+//! episode).
 
 use std::process::ExitCode;
 use std::time::Instant;
@@ -27,7 +36,25 @@ struct Args {
     timesteps: u64,
     eval_throws: usize,
     seed: u64,
+    residual: bool,
+    residual_bound: Option<f64>,
+    linear_lr: bool,
+    learning_rate: Option<f64>,
+    epochs: Option<u64>,
+    minibatch: Option<u64>,
     json: bool,
+}
+
+/// The next argument as a number in (0, 1].
+fn fraction(it: &mut impl Iterator<Item = String>, name: &str) -> Result<f64, String> {
+    let v = it.next().ok_or_else(|| format!("{name} needs a value"))?;
+    let x: f64 = v
+        .parse()
+        .map_err(|_| format!("{name} must be a number, got `{v}`"))?;
+    if !(x > 0.0 && x <= 1.0) {
+        return Err(format!("{name} must be in (0, 1], got {x}"));
+    }
+    Ok(x)
 }
 
 fn parse() -> Result<Args, String> {
@@ -35,6 +62,12 @@ fn parse() -> Result<Args, String> {
         timesteps: 200_000,
         eval_throws: 512,
         seed: 0,
+        residual: false,
+        residual_bound: None,
+        linear_lr: false,
+        learning_rate: None,
+        epochs: None,
+        minibatch: None,
         json: false,
     };
     let mut it = std::env::args().skip(1);
@@ -54,9 +87,20 @@ fn parse() -> Result<Args, String> {
             "--eval-throws" => a.eval_throws = value("--eval-throws", 1, 65_536)? as usize,
             "--seed" => a.seed = value("--seed", 0, 9_999)?,
             "--json" => a.json = true,
+            "--residual" => a.residual = true,
+            "--linear-lr" => a.linear_lr = true,
+            "--learning-rate" => a.learning_rate = Some(fraction(&mut it, "--learning-rate")?),
+            "--epochs" => a.epochs = Some(value("--epochs", 1, 100)?),
+            "--minibatch" => a.minibatch = Some(value("--minibatch", 1, 65_536)?),
+            "--residual-bound" => {
+                a.residual = true;
+                a.residual_bound = Some(fraction(&mut it, "--residual-bound")?);
+            }
             other => {
                 return Err(format!(
-                    "unknown argument `{other}`: use --timesteps N, --eval-throws N, --seed N, --json"
+                    "unknown argument `{other}`: use --timesteps N, --eval-throws N, --seed N, \
+                     --residual, --residual-bound B, --linear-lr, --learning-rate X, --epochs N, \
+                     --minibatch N, --json"
                 ));
             }
         }
@@ -72,26 +116,48 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let base = PpoConfig::default();
+    let base = if args.residual {
+        PpoConfig::residual()
+    } else {
+        PpoConfig::default()
+    };
+    let algo = if args.residual {
+        "tch-ppo-residual"
+    } else {
+        "tch-ppo"
+    };
     let per_update = base.throws_per_update();
     let config = PpoConfig {
         updates: args.timesteps.div_ceil(per_update) as usize,
         seed: args.seed,
+        residual_bound: args.residual_bound.or(base.residual_bound),
+        linear_lr_decay: args.linear_lr || base.linear_lr_decay,
+        learning_rate: args.learning_rate.unwrap_or(base.learning_rate),
+        epochs: args.epochs.map_or(base.epochs, |e| e as usize),
+        minibatch: args.minibatch.map_or(base.minibatch, |m| m as usize),
         ..base
     };
     let t0 = Instant::now();
     let policy = train(config);
     let wall = t0.elapsed().as_secs_f64();
     let e = policy.evaluate_random_goals(args.eval_throws, EVAL_SEED);
+    // The paper's two goals, zero-shot: 16 first throws each (as sb3_compare.py's 10
+    // episodes per goal, with more episodes).
+    let paper: Vec<f64> = [[0.10, 0.30], [0.15, 0.35]]
+        .into_iter()
+        .map(|g| policy.evaluate_at_goal(g, 16, EVAL_SEED).median_error_mm)
+        .collect();
     println!(
-        "tch-ppo seed {}: {} throws in {wall:.1} s; random goals: median {:.1} mm, p90 {:.1} mm, \
-         misses {:.3}, outside h_M {:.3}",
+        "{algo} seed {}: {} throws in {wall:.1} s; random goals: median {:.1} mm, p90 {:.1} mm, \
+         misses {:.3}, outside h_M {:.3}; paper goals (first throws): {:.1} / {:.1} mm",
         args.seed,
         policy.training_throws,
         e.median_error_mm,
         e.p90_error_mm,
         e.miss_share,
-        e.outside_actuator_share
+        e.outside_actuator_share,
+        paper[0],
+        paper[1]
     );
     if args.json {
         let num = |x: f64| {
@@ -102,16 +168,19 @@ fn main() -> ExitCode {
             }
         };
         println!(
-            "{{\"algo\": \"tch-ppo\", \"median_error_mm\": {}, \"p90_error_mm\": {}, \
+            "{{\"algo\": \"{algo}\", \"median_error_mm\": {}, \"p90_error_mm\": {}, \
              \"miss_share\": {}, \"outside_actuator_share\": {}, \"training_throws\": {}, \
-             \"wall_seconds\": {wall:.2}, \"eval_throws\": {}, \"seed\": {}}}",
+             \"wall_seconds\": {wall:.2}, \"eval_throws\": {}, \"seed\": {}, \
+             \"paper_goal_errors_mm\": [{}, {}]}}",
             num(e.median_error_mm),
             num(e.p90_error_mm),
             e.miss_share,
             e.outside_actuator_share,
             policy.training_throws,
             e.throws,
-            args.seed
+            args.seed,
+            num(paper[0]),
+            num(paper[1])
         );
     }
     ExitCode::SUCCESS

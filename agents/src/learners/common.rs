@@ -304,6 +304,7 @@ pub fn constrained_newton_step(
 }
 
 /// The `model-inverse` command per goal (cold inverse solve of eq. 19), cached.
+#[derive(Debug)]
 pub struct Prior {
     solver: InverseSolver,
     feasible: Feasible,
@@ -330,17 +331,24 @@ impl Prior {
         &self.feasible
     }
 
-    /// z of the model-inverse command for `goal`, projected onto F.
+    /// z of the model-inverse command for `goal`, projected onto F (cached per goal: a
+    /// learner meets few goals per episode).
     pub fn z_for(&mut self, goal: [f64; 2]) -> [f64; 3] {
         if let Some((_, z)) = self.cache.iter().find(|(g, _)| *g == goal) {
             return *z;
         }
+        let z = self.solve_z(goal);
+        self.cache.push((goal, z));
+        z
+    }
+
+    /// z of the model-inverse command for `goal`, projected onto F, solved afresh (one
+    /// cold solve of eq. 19; for callers that meet a new goal at every throw).
+    pub fn solve_z(&mut self, goal: [f64; 2]) -> [f64; 3] {
         let s = self.solver.solve_cold(goal);
         let c = ArmCommand::new(s.u[0], s.u[1], s.u[2]);
         let fallback = self.feasible.to_z(&ArmCommand::new(-2400.0, 184.0, -0.1));
-        let z = self.feasible.project_or(&self.feasible.to_z(&c), &fallback);
-        self.cache.push((goal, z));
-        z
+        self.feasible.project_or(&self.feasible.to_z(&c), &fallback)
     }
 }
 

@@ -12,9 +12,10 @@
 //! | `pgpe` | [`pgpe`] | PGPE with symmetric sampling (Sehnke) |
 //! | `virtual-goal-transfer` | [`virtual_goal_transfer`] | the paper's learner, its learned offset carried to new goals by a ridge regression over goal space (issue #14) |
 //! | `newton-ilc-transfer` | [`newton_ilc_transfer`] | `newton-ilc`, its command correction carried to new goals the same way |
+//! | `ppo`, `ppo-finetune`, `ppo-residual` | `ppo` (feature `torch`) | a goal-conditioned PPO policy trained on random goals; `ppo-residual` adds its bounded correction to the `model-inverse` command (issue #14) |
 //!
 //! Shared pieces (scaled command, feasible set, prior, per-goal state, loss) are in
-//! [`common`]. `ppo` (SPEC §10) is built only with the cargo feature `torch`. Every
+//! [`common`]. The `ppo` learners (SPEC §10) are built only with the cargo feature `torch`. Every
 //! learner's knobs are data ([`settings::LearnerSettings`], serde + validation):
 //! [`build_learner_with`] builds a learner from them.
 
@@ -55,7 +56,7 @@ pub const LEARNER_NAMES: &[&str] = &[
 ];
 
 /// Names of the learners that need the cargo feature `torch` (built only with it).
-pub const TORCH_LEARNER_NAMES: &[&str] = &["ppo", "ppo-finetune"];
+pub const TORCH_LEARNER_NAMES: &[&str] = &["ppo", "ppo-finetune", "ppo-residual"];
 
 /// Error for an unknown learner name.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -172,6 +173,8 @@ pub fn build_learner(name: &str, params: ModelParams) -> Result<Box<dyn Learner>
         "ppo" => Box::new(ppo::PpoLearner::new(ppo::default_policy(), false)),
         #[cfg(feature = "torch")]
         "ppo-finetune" => Box::new(ppo::PpoLearner::new(ppo::default_policy(), true)),
+        #[cfg(feature = "torch")]
+        "ppo-residual" => Box::new(ppo::PpoLearner::new(ppo::residual_policy(), false)),
         _ => {
             return Err(UnknownLearner {
                 name: name.to_owned(),

@@ -26,6 +26,14 @@
 //! advantage recursion stops at every episode end, and the reset step that follows is not
 //! a transition (masked out).
 //!
+//! `ppo-residual` (issue 14, residual policy learning: Johannink et al., *Residual
+//! Reinforcement Learning for Robot Control*, ICRA 2019; Silver et al., *Residual Policy
+//! Learning*, 2018) is the same training with [`PpoConfig::residual`]: the policy's action,
+//! clipped to [−1, 1]³ and scaled by [`RESIDUAL_BOUND`] half-widths of the box, is added
+//! to the `model-inverse` command of the goal ([`ResidualBase`]: eq. 19 on the nominal
+//! model, projected onto F) and the sum is projected onto F, so every command is inside
+//! h_M; a fresh policy (output gain 0.01) throws the model's command.
+//!
 //! As a [`Learner`] it runs the trained policy's mean action (zero-shot; a policy trained
 //! on one-throw episodes is shown each throw as a first throw at its goal), or, with
 //! `fine_tune`, keeps sampling and makes a PPO update on its own throws every 8 throws of
@@ -40,7 +48,9 @@ use throwlab_env::{
     RewardMode, VecThrowEnv,
 };
 
+use super::common::Prior;
 use crate::learner::{Learner, ThrowContext, ThrowOutcome};
+use crate::model::ModelParams;
 
 /// Settings of PPO training.
 #[derive(Debug, Clone, PartialEq)]
@@ -53,6 +63,9 @@ pub struct PpoConfig {
     pub gamma: f64,
     /// Adam learning rate. Default 1e-3 (the SB3 recipe).
     pub learning_rate: f64,
+    /// Decay the learning rate linearly to 0 over the updates (update u of U uses
+    /// lr · (1 − u/U), the zoo's `lin_<lr>` schedule). Default false.
+    pub linear_lr_decay: bool,
     /// Epochs per update. Default 10 (the SB3 recipe).
     pub epochs: usize,
     /// Minibatch size. Default 256.
@@ -86,6 +99,12 @@ pub struct PpoConfig {
     pub preset: NoisePreset,
     /// Seed of training (environments and libtorch). Default 0.
     pub seed: u64,
+    /// Residual policy learning (issue 14, `ppo-residual`): `None` (default) is plain
+    /// PPO, whose action is the env's normalised action. `Some(b)`, b in (0, 1]: the
+    /// command is the `model-inverse` command of the goal (eq. 19 on the nominal model,
+    /// [`ResidualBase`]) plus b times the policy's action clipped to [−1, 1]³, in the
+    /// normalised units of the action box, projected onto F (inside h_M). Default `None`.
+    pub residual_bound: Option<f64>,
 }
 
 impl Default for PpoConfig {
@@ -95,6 +114,7 @@ impl Default for PpoConfig {
             gae_lambda: 1.0,
             gamma: 0.0,
             learning_rate: 1e-3,
+            linear_lr_decay: false,
             epochs: 10,
             minibatch: 256,
             value_coef: 0.5,
@@ -110,11 +130,31 @@ impl Default for PpoConfig {
             log_std_init: -1.0,
             preset: NoisePreset::Paper,
             seed: 0,
+            residual_bound: None,
         }
     }
 }
 
+/// The bound of `ppo-residual`'s correction, in half-widths of the action box per
+/// component \[ours, measured\]. The corrections `newton-ilc` converges to on the `paper`
+/// simulator reach 0.22 of the half-box in α and β and 0.58 in θs over G
+/// (`residual_corrections_needed_are_large`); other commands on the same goal's hitting
+/// family need less θs. Seed 0, 512 random goals / the paper's first goal (G's corner),
+/// 200k training throws unless noted: bound 0.1 42.1 mm (also at 50k: it cuts off the
+/// commands that hit), 0.3 21.9 mm at 50k, 0.5 8.5 / 48.8 mm, 1.0 8.6 / 272.7 mm (a
+/// full half-box lets the policy's extrapolation at the corner throw anywhere).
+pub const RESIDUAL_BOUND: f64 = 0.5;
+
 impl PpoConfig {
+    /// The recipe of `ppo-residual`: [`PpoConfig::default`] with the correction bound
+    /// [`RESIDUAL_BOUND`].
+    pub fn residual() -> Self {
+        PpoConfig {
+            residual_bound: Some(RESIDUAL_BOUND),
+            ..PpoConfig::default()
+        }
+    }
+
     /// Training throws per update: each environment throws `episode_throws` times and then
     /// spends one step on its `NEXT_STEP` reset, so a rollout of `horizon` steps holds
     /// `horizon · E / (E + 1)` throws per environment when `E + 1` divides `horizon`
@@ -122,6 +162,111 @@ impl PpoConfig {
     pub fn throws_per_update(&self) -> u64 {
         let e = u64::from(self.episode_throws.max(1));
         ((self.num_envs as u64) * (self.horizon as u64) * e / (e + 1)).max(1)
+    }
+}
+
+/// The command a fresh `ppo-residual` policy (mean action 0) throws: the `model-inverse`
+/// command of eq. 19 on the nominal model, projected onto F (the prior of `newton-ilc`).
+/// One cold inverse solve per new goal; the last goal's command is kept, so a goal thrown
+/// at several times in a row is solved once.
+#[derive(Debug)]
+pub struct ResidualBase {
+    prior: Prior,
+    last: Option<([f64; 2], [f64; 3])>,
+}
+
+impl Default for ResidualBase {
+    fn default() -> Self {
+        ResidualBase::new(ModelParams::default())
+    }
+}
+
+impl ResidualBase {
+    /// The base on the nominal model `params`.
+    pub fn new(params: ModelParams) -> Self {
+        ResidualBase {
+            prior: Prior::new(params),
+            last: None,
+        }
+    }
+
+    /// The scaled base command z₀(goal) (see [`Prior::solve_z`]).
+    fn z(&mut self, goal: [f64; 2]) -> [f64; 3] {
+        match self.last {
+            Some((g, z)) if g == goal => z,
+            _ => {
+                let z = self.prior.solve_z(goal);
+                self.last = Some((goal, z));
+                z
+            }
+        }
+    }
+
+    /// The base command of `goal`.
+    pub fn command(&mut self, goal: [f64; 2]) -> ArmCommand {
+        let z = self.z(goal);
+        self.prior.feasible().to_command(&z)
+    }
+
+    /// The command for the policy's raw action `raw` at `goal`: the base command plus
+    /// `bound` · clip(raw, −1, 1) half-widths of `action_box` per component (a non-finite
+    /// entry counts as 0), projected onto F.
+    pub fn corrected(
+        &mut self,
+        goal: [f64; 2],
+        raw: &[f64],
+        bound: f64,
+        action_box: &ActionBox,
+    ) -> ArmCommand {
+        let z0 = self.z(goal);
+        let f = *self.prior.feasible();
+        let base = f.to_command(&z0);
+        let u = [base.alpha, base.beta, base.theta_s];
+        let mut out = [0.0; 3];
+        let ranges = [action_box.alpha, action_box.beta, action_box.theta_s];
+        for (i, r) in ranges.iter().enumerate() {
+            let x = raw.get(i).copied().filter(|x| x.is_finite()).unwrap_or(0.0);
+            out[i] = u[i] + bound * x.clamp(-1.0, 1.0) * 0.5 * (r[1] - r[0]);
+        }
+        let c = ArmCommand::new(out[0], out[1], out[2]);
+        f.safe_command(&f.to_z(&c), &z0)
+    }
+}
+
+/// How a policy's raw (unclipped) action becomes a command: plain PPO clips it to the
+/// normalised box; `ppo-residual` adds it to the model's command ([`ResidualBase`]).
+#[derive(Debug)]
+struct ActionMap {
+    action_box: ActionBox,
+    residual: Option<(f64, ResidualBase)>,
+}
+
+impl ActionMap {
+    fn new(config: &PpoConfig, action_box: ActionBox) -> Self {
+        ActionMap {
+            action_box,
+            residual: config.residual_bound.map(|b| (b, ResidualBase::default())),
+        }
+    }
+
+    fn command(&mut self, goal: [f64; 2], raw: &[f64]) -> ArmCommand {
+        match &mut self.residual {
+            Some((bound, base)) => base.corrected(goal, raw, *bound, &self.action_box),
+            None => {
+                let mut a = [0.0; 3];
+                for (k, ak) in a.iter_mut().enumerate() {
+                    let x = raw.get(k).copied().unwrap_or(0.0);
+                    *ak = if x.is_finite() {
+                        x.clamp(-1.0, 1.0)
+                    } else {
+                        0.0
+                    };
+                }
+                self.action_box
+                    .to_command(a)
+                    .unwrap_or(ArmCommand::new(-2400.0, 184.0, -0.1))
+            }
+        }
     }
 }
 
@@ -353,7 +498,11 @@ pub fn train(config: PpoConfig) -> TrainedPolicy {
     let mut done_prev = vec![false; n];
     let mut mean_rewards = Vec::with_capacity(config.updates);
     let mut throws = 0u64;
-    let mut actions_flat = vec![0.0; n * ACTION_DIM];
+    // One map per environment: each keeps the base command of its own current goal.
+    let mut maps: Vec<ActionMap> = (0..n)
+        .map(|_| ActionMap::new(&config, action_box))
+        .collect();
+    let mut commands = vec![ArmCommand::new(-2400.0, 184.0, -0.1); n];
     for u in 0..config.updates {
         let h = config.horizon;
         let mut obs_hist = Vec::with_capacity((h + 1) * n * OBS_DIM);
@@ -379,13 +528,14 @@ pub fn train(config: PpoConfig) -> TrainedPolicy {
             let raw = tch::no_grad(|| &mean + noise * net.log_std.exp());
             let logp = tch::no_grad(|| gaussian_log_prob(&raw, &mean, &net.log_std));
             let raw_v = to_vec(&raw);
-            for (dst, &r) in actions_flat.iter_mut().zip(&raw_v) {
-                *dst = r.clamp(-1.0, 1.0);
+            for (i, (map, c)) in maps.iter_mut().zip(commands.iter_mut()).enumerate() {
+                let goal = venv.env(i).map(|e| e.goal()).unwrap_or([0.2, 0.35]);
+                *c = map.command(goal, &raw_v[i * ACTION_DIM..(i + 1) * ACTION_DIM]);
             }
             act_hist.extend_from_slice(&raw_v);
             logp_hist.extend(to_vec(&logp));
-            venv.step_normalized(&actions_flat)
-                .expect("clipped actions are valid");
+            venv.step(&commands)
+                .expect("commands in the box (or in F) are valid");
             for (i, done) in done_prev.iter_mut().enumerate() {
                 let k = t * n + i;
                 valid[k] = !*done;
@@ -432,6 +582,10 @@ pub fn train(config: PpoConfig) -> TrainedPolicy {
                 batch.returns.push(ret[j]);
             }
         }
+        if config.linear_lr_decay {
+            let progress_remaining = 1.0 - u as f64 / config.updates.max(1) as f64;
+            opt.set_lr(config.learning_rate * progress_remaining);
+        }
         update(
             &net,
             &mut opt,
@@ -460,6 +614,15 @@ pub fn default_policy() -> SharedPolicy {
     static POLICY: std::sync::OnceLock<SharedPolicy> = std::sync::OnceLock::new();
     POLICY
         .get_or_init(|| Arc::new(Mutex::new(train(PpoConfig::default()))))
+        .clone()
+}
+
+/// The residual policy trained once per process with [`PpoConfig::residual`] (the same
+/// 200,192 training throws as [`default_policy`]), shared by every `ppo-residual` learner.
+pub fn residual_policy() -> SharedPolicy {
+    static POLICY: std::sync::OnceLock<SharedPolicy> = std::sync::OnceLock::new();
+    POLICY
+        .get_or_init(|| Arc::new(Mutex::new(train(PpoConfig::residual()))))
         .clone()
 }
 
@@ -513,9 +676,20 @@ fn quantile_sorted(sorted: &[f64], q: f64) -> f64 {
 impl TrainedPolicy {
     /// Evaluates the policy (see [`PolicyEvaluation`]); `throws` ≥ 1.
     pub fn evaluate_random_goals(&self, throws: usize, seed: u64) -> PolicyEvaluation {
+        self.evaluate_schedule(GoalSchedule::random_standard(), throws, seed)
+    }
+
+    /// The same evaluation at one goal (m): `throws` first throws at `goal`, each in its
+    /// own episode (seeded `seed + i`: its own friction and placement). The zero-shot
+    /// first-throw error at, e.g., the paper's goals (issue 13).
+    pub fn evaluate_at_goal(&self, goal: [f64; 2], throws: usize, seed: u64) -> PolicyEvaluation {
+        self.evaluate_schedule(GoalSchedule::Fixed { goal }, throws, seed)
+    }
+
+    fn evaluate_schedule(&self, goals: GoalSchedule, throws: usize, seed: u64) -> PolicyEvaluation {
         let throws = throws.max(1);
         let mut env_config = EnvConfig::preset(self.config.preset);
-        env_config.goals = GoalSchedule::random_standard();
+        env_config.goals = goals;
         env_config.max_throws = 1;
         let mut venv = VecThrowEnv::new(env_config, throws, false).expect("valid evaluation env");
         venv.reset(Some(seed));
@@ -524,19 +698,16 @@ impl TrainedPolicy {
             .chunks(OBS_DIM)
             .flat_map(|o| policy_observation(o, &self.config))
             .collect();
-        let mean = tch::no_grad(|| self.net.mean(&obs_tensor(&obs)));
-        let actions: Vec<f64> = to_vec(&mean)
-            .into_iter()
-            .map(|x| {
-                if x.is_finite() {
-                    x.clamp(-1.0, 1.0)
-                } else {
-                    0.0
-                }
+        let mean = to_vec(&tch::no_grad(|| self.net.mean(&obs_tensor(&obs))));
+        let mut map = ActionMap::new(&self.config, self.action_box);
+        let commands: Vec<ArmCommand> = (0..throws)
+            .map(|i| {
+                let goal = venv.env(i).map(|e| e.goal()).unwrap_or([0.2, 0.35]);
+                map.command(goal, &mean[i * ACTION_DIM..(i + 1) * ACTION_DIM])
             })
             .collect();
-        venv.step_normalized(&actions)
-            .expect("clamped actions are valid");
+        venv.step(&commands)
+            .expect("commands in the box (or in F) are valid");
         let mut errors = Vec::with_capacity(throws);
         let mut outside = 0usize;
         let mut misses = 0usize;
@@ -576,7 +747,7 @@ impl TrainedPolicy {
 pub struct PpoLearner {
     policy: SharedPolicy,
     config: PpoConfig,
-    action_box: ActionBox,
+    map: ActionMap,
     training_throws: u64,
     net: PolicyNet,
     opt: Option<nn::Optimizer>,
@@ -613,8 +784,8 @@ impl PpoLearner {
         let (net, config, action_box, training_throws) = copy_net(&policy);
         PpoLearner {
             net,
+            map: ActionMap::new(&config, action_box),
             config,
-            action_box,
             training_throws,
             opt: None,
             fine_tune,
@@ -664,10 +835,10 @@ impl PpoLearner {
 
 impl Learner for PpoLearner {
     fn name(&self) -> &str {
-        if self.fine_tune {
-            "ppo-finetune"
-        } else {
-            "ppo"
+        match (self.config.residual_bound.is_some(), self.fine_tune) {
+            (true, _) => "ppo-residual",
+            (false, true) => "ppo-finetune",
+            (false, false) => "ppo",
         }
     }
 
@@ -701,18 +872,7 @@ impl Learner for PpoLearner {
         } else {
             mean_v
         };
-        let mut a = [0.0; 3];
-        for (k, ak) in a.iter_mut().enumerate() {
-            let x = raw_v.get(k).copied().unwrap_or(0.0);
-            *ak = if x.is_finite() {
-                x.clamp(-1.0, 1.0)
-            } else {
-                0.0
-            };
-        }
-        self.action_box
-            .to_command(a)
-            .unwrap_or(ArmCommand::new(-2400.0, 184.0, -0.1))
+        self.map.command(context.goal, &raw_v)
     }
 
     fn learn(&mut self, outcome: &ThrowOutcome) {
@@ -831,6 +991,138 @@ mod tests {
         assert_eq!(quantile_sorted(&with_miss, 0.5), 2.0);
         assert_eq!(quantile_sorted(&with_miss, 1.0), f64::INFINITY);
         assert!(quantile_sorted(&[], 0.5).is_nan());
+    }
+
+    /// A zero (or non-finite) correction throws the model's command; any correction, even
+    /// one past the bound's clip, lands in F (inside h_M); the correction moves each
+    /// component by at most the bound's share of the half-box.
+    #[test]
+    fn residual_commands_start_at_the_model_and_stay_in_f() {
+        let p = ModelParams::default();
+        let f = crate::learners::common::Feasible::new(&p);
+        let action_box = ActionBox::rl();
+        let mut base = ResidualBase::new(p);
+        for goal in [[0.10, 0.30], [0.225, 0.36], [0.35, 0.42]] {
+            let model = base.command(goal);
+            let zero = base.corrected(goal, &[0.0; 3], RESIDUAL_BOUND, &action_box);
+            assert_eq!(zero, model);
+            let nan = base.corrected(goal, &[f64::NAN; 3], RESIDUAL_BOUND, &action_box);
+            assert_eq!(nan, model);
+            for raw in [[5.0, -5.0, 5.0], [-1.0, 1.0, -1.0], [0.3, 0.2, -0.1]] {
+                let c = base.corrected(goal, &raw, 0.2, &action_box);
+                assert!(f.contains(&f.to_z(&c), 1e-9), "{c:?} outside F");
+                // The projection onto F moves it no farther from the model's command
+                // than the clipped correction itself.
+                let half = [action_box.alpha, action_box.beta, action_box.theta_s]
+                    .map(|r| 0.5 * (r[1] - r[0]));
+                let step = |d: usize| 0.2 * raw[d].clamp(-1.0, 1.0) * half[d];
+                let wanted = ArmCommand::new(
+                    model.alpha + step(0),
+                    model.beta + step(1),
+                    model.theta_s + step(2),
+                );
+                let dist = |a: &ArmCommand| {
+                    let (za, zm) = (f.to_z(a), f.to_z(&model));
+                    (0..3).map(|d| (za[d] - zm[d]).powi(2)).sum::<f64>().sqrt()
+                };
+                assert!(
+                    dist(&c) <= dist(&wanted) + 1e-12,
+                    "{raw:?}: {c:?} vs {wanted:?}"
+                );
+            }
+        }
+    }
+
+    /// A `ppo-residual` learner whose policy has not trained throws (nearly) the model's
+    /// command: the policy's output layer starts at gain 0.01, so the correction is small.
+    #[test]
+    fn untrained_residual_learner_throws_the_model_command() {
+        let _serial = TORCH_RNG.lock().unwrap_or_else(|e| e.into_inner());
+        let policy = train(PpoConfig {
+            updates: 0,
+            ..PpoConfig::residual()
+        });
+        assert_eq!(policy.training_throws, 0);
+        let mut learner = PpoLearner::new(Arc::new(Mutex::new(policy)), false);
+        assert_eq!(learner.name(), "ppo-residual");
+        learner.reset(0);
+        let mut base = ResidualBase::default();
+        let action_box = ActionBox::rl();
+        for goal in [[0.10, 0.30], [0.30, 0.40]] {
+            let ctx = ThrowContext {
+                throw_index: 0,
+                goal,
+                observation: [0.0; OBS_DIM],
+            };
+            let c = action_box.to_normalized(&learner.propose(&ctx));
+            let m = action_box.to_normalized(&base.command(goal));
+            for d in 0..3 {
+                assert!(
+                    (c[d] - m[d]).abs() < 0.05,
+                    "{goal:?}: {c:?} vs the model's {m:?}"
+                );
+            }
+        }
+    }
+
+    /// The corrections `ppo-residual` must be able to make: `newton-ilc` on the `paper`
+    /// simulator over a 3 × 3 grid of G converges (12 throws) to commands whose α and β
+    /// are within the residual bound of the model's command (normalised units of the `rl`
+    /// box), and the corrections are large: a bound of 0.1 cuts them off.
+    #[test]
+    fn residual_corrections_needed_are_large() {
+        use throwlab_env::ThrowEnv;
+        let p = ModelParams::default();
+        let action_box = ActionBox::rl();
+        let mut base = ResidualBase::new(p);
+        let mut worst = [0.0f64; 3];
+        for (k, (x, y)) in [0.11, 0.225, 0.34]
+            .into_iter()
+            .flat_map(|x| [0.305, 0.36, 0.415].map(|y| (x, y)))
+            .enumerate()
+        {
+            let goal = [x, y];
+            let mut cfg = EnvConfig::preset(NoisePreset::Paper);
+            cfg.goals = GoalSchedule::Fixed { goal };
+            cfg.max_throws = 12;
+            let mut env = ThrowEnv::new(cfg).expect("valid env");
+            let mut observation = env.reset(Some(k as u64));
+            let mut learner = crate::learners::newton_ilc::newton_ilc(p);
+            learner.reset(k as u64);
+            let mut last = None;
+            for i in 0..12 {
+                let ctx = ThrowContext {
+                    throw_index: i,
+                    goal,
+                    observation,
+                };
+                let c = learner.propose(&ctx);
+                let step = env.step(c).expect("a valid command");
+                observation = step.observation;
+                learner.learn(&ThrowOutcome {
+                    throw_index: i,
+                    goal,
+                    command: c,
+                    measured_apex: step.report.measured_apex,
+                    error: step.report.error,
+                });
+                last = Some(c);
+            }
+            let converged = action_box.to_normalized(&last.expect("12 throws"));
+            let model = action_box.to_normalized(&base.command(goal));
+            for d in 0..3 {
+                worst[d] = worst[d].max((converged[d] - model[d]).abs());
+            }
+        }
+        eprintln!("largest correction per component (normalised): {worst:?}");
+        assert!(
+            worst[..2].iter().all(|&w| w <= RESIDUAL_BOUND),
+            "α, β corrections {worst:?} need more than the bound {RESIDUAL_BOUND}"
+        );
+        assert!(
+            worst.iter().all(|&w| w > 0.1),
+            "corrections {worst:?}: a bound of 0.1 would do"
+        );
     }
 
     /// libtorch's RNG is global: tests that train must not run at the same time.

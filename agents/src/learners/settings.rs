@@ -24,7 +24,7 @@
 //! | `cem` | [`CemConfig`] | `population`, `elite_fraction`, `smoothing`, `sigma0`, `sigma_min`, `full_covariance` |
 //! | `pgpe` | [`PgpeConfig`] | `lr_mu`, `lr_sigma`, `sigma0`, `sigma_bounds`, `baseline_decay` |
 //! | `virtual-goal-transfer` | [`VirtualGoalTransferSettings`] | `gain`, `features`, `ridge`, `max_offset` |
-//! | `newton-ilc-transfer` | [`IlcTransferSettings`] | `gain`, `max_step`, `features`, `ridge`, `max_correction` |
+//! | `newton-ilc-transfer` | [`IlcTransferSettings`] | `gain`, `max_step`, `features`, `ridge`, `max_correction`, `carry` |
 //!
 //! Every field has a documented range \[ours: wide enough for any budget we tune for,
 //! narrow enough that no setting makes a learner divide by zero or loop]; a value outside
@@ -142,6 +142,23 @@ pub struct IlcTransferSettings {
     /// Largest transferred correction ‖ĉ‖, scaled units, in [0, 2]. Default 0.3 \[ours:
     /// three times the largest Newton step\].
     pub max_correction: f64,
+    /// What the regression carries: the command correction itself, or its image in apex
+    /// space mapped back through the model Jacobian at the new goal. Default
+    /// [`CorrectionCarry::ApexImage`] \[ours, measured: see
+    /// [`super::newton_ilc_transfer`]\].
+    pub carry: CorrectionCarry,
+}
+
+/// How `newton-ilc-transfer` carries a command correction c = z − z₀(g) to a new goal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CorrectionCarry {
+    /// Regress c over goal space and start the new goal at z₀ + ĉ.
+    Command,
+    /// Regress the apex shift J(z₀) c the correction makes on the model (m), and start
+    /// the new goal at z₀ + Δz with Δz the minimum-norm step inside F that makes the
+    /// predicted shift on the model Jacobian at the new goal's z₀.
+    ApexImage,
 }
 
 impl Default for IlcTransferSettings {
@@ -152,6 +169,7 @@ impl Default for IlcTransferSettings {
             features: GoalFeatures::Affine,
             ridge: 0.1,
             max_correction: 0.3,
+            carry: CorrectionCarry::ApexImage,
         }
     }
 }
