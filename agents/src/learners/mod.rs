@@ -12,7 +12,7 @@
 //! | `pgpe` | [`pgpe`] | PGPE with symmetric sampling (Sehnke) |
 //! | `virtual-goal-transfer` | [`virtual_goal_transfer`] | the paper's learner, its learned offset carried to new goals by a ridge regression over goal space (issue #14) |
 //! | `newton-ilc-transfer` | [`newton_ilc_transfer`] | `newton-ilc`, its command correction carried to new goals the same way |
-//! | `ppo`, `ppo-finetune`, `ppo-residual` | `ppo` (feature `torch`) | a goal-conditioned PPO policy trained on random goals; `ppo-residual` adds its bounded correction to the `model-inverse` command (issue #14) |
+//! | `ppo`, `ppo-finetune`, `ppo-residual` | `ppo`, `ppo_residual` (feature `torch`) | a goal-conditioned PPO policy trained on random goals; `ppo-residual` adds its bounded correction to the `model-inverse` command (issue #14) |
 //!
 //! Shared pieces (scaled command, feasible set, prior, per-goal state, loss) are in
 //! [`common`]. The `ppo` learners (SPEC §10) are built only with the cargo feature `torch`. Every
@@ -29,6 +29,8 @@ pub mod newton_ilc_transfer;
 pub mod pgpe;
 #[cfg(feature = "torch")]
 pub mod ppo;
+#[cfg(feature = "torch")]
+pub mod ppo_residual;
 pub mod settings;
 pub mod spsa;
 pub mod virtual_goal;

@@ -33,7 +33,7 @@
 //!   h_M) by the projection. Goals that come back resume their own state. Deterministic.
 //!
 //! Cost: one ridge solve (p × p Cholesky, p ≤ 6) and 3 model Jacobians per new goal, two
-//! model apexes per measured throw, and the cold solves of the priors of the goals in the
+//! model apexes per measured throw (`apex-image`), and the cold solves of the priors of the goals in the
 //! data (cached per goal, as in `newton-ilc`).
 
 use throwlab_env::ArmCommand;
@@ -55,7 +55,10 @@ pub struct IlcTransfer {
     inner: IlcLearner,
     params: ModelParams,
     settings: IlcTransferSettings,
+    /// The per-goal samples of `carry = "command"` (the corrections cⱼ)...
     estimates: GoalEstimates<3>,
+    /// ...and of `carry = "apex-image"` (their apex shifts sⱼ, m); only the one `carry`
+    /// uses is recorded.
     apex_images: GoalEstimates<2>,
 }
 
@@ -76,6 +79,13 @@ impl IlcTransfer {
         }
     }
 
+    /// The model's apex of the scaled command z, m.
+    fn model_apex(&self, z: &[f64; 3]) -> Option<[f64; 2]> {
+        let c = self.inner.feasible().to_command(z);
+        self.params
+            .model_apex_of_command(c.alpha, c.beta, c.theta_s)
+    }
+
     /// The correction (scaled units) the learner would start a new goal with.
     pub fn predicted_correction(&mut self, goal: [f64; 2]) -> [f64; 3] {
         let s = self.settings;
@@ -92,16 +102,15 @@ impl IlcTransfer {
                 let shift = ridge_over_goals(&data, s.features, s.ridge, goal);
                 let z0 = self.inner.prior_z(goal);
                 let f = *self.inner.feasible();
-                let Some((a0, _)) = model_apex_jacobian(&self.params, &f, &z0) else {
-                    return [0.0; 3];
-                };
-                let target = [a0[0] + shift[0], a0[1] + shift[1]];
-                // Gauss–Newton on the model: z0 + c with model apex a0 + shift.
+                // Gauss–Newton on the model: z0 + c with model apex f(z0) + shift (the
+                // target is set at the first iterate, z0).
+                let mut target = None;
                 let mut z = z0;
                 for _ in 0..MODEL_ITERATIONS {
                     let Some((a, j)) = model_apex_jacobian(&self.params, &f, &z) else {
                         break;
                     };
+                    let target = *target.get_or_insert([a[0] + shift[0], a[1] + shift[1]]);
                     let r = [target[0] - a[0], target[1] - a[1]];
                     let step = constrained_newton_step(&j, r, &z, &f, s.max_correction);
                     z = f.project(&[z[0] + step[0], z[1] + step[1], z[2] + step[2]]);
@@ -144,14 +153,15 @@ impl Learner for IlcTransfer {
                 .find(|(g, _)| *g == outcome.goal)
         {
             let z0 = self.inner.prior_z(g);
-            let c = [z[0] - z0[0], z[1] - z0[1], z[2] - z0[2]];
-            self.estimates.record(g, c);
-            let f = *self.inner.feasible();
-            if let (Some((a0, _)), Some((a, _))) = (
-                model_apex_jacobian(&self.params, &f, &z0),
-                model_apex_jacobian(&self.params, &f, &z),
-            ) {
-                self.apex_images.record(g, [a[0] - a0[0], a[1] - a0[1]]);
+            match self.settings.carry {
+                CorrectionCarry::Command => self
+                    .estimates
+                    .record(g, [z[0] - z0[0], z[1] - z0[1], z[2] - z0[2]]),
+                CorrectionCarry::ApexImage => {
+                    if let (Some(a0), Some(a)) = (self.model_apex(&z0), self.model_apex(&z)) {
+                        self.apex_images.record(g, [a[0] - a0[0], a[1] - a0[1]]);
+                    }
+                }
             }
         }
     }
