@@ -12,6 +12,13 @@ stage() {
     echo "== $1"
 }
 
+# The Ray venv's pinned packages (bindings/run-ray-tests.sh --install-only: ray[rllib],
+# torch) install in the background while the Rust stages compile: pip is mostly download
+# and unpacking, so the Ray stage at the end only builds the wheel and runs its tests.
+ray_log="$(mktemp)"
+bash bindings/run-ray-tests.sh --install-only >"$ray_log" 2>&1 &
+ray_install=$!
+
 stage "cargo fmt --check"
 cargo fmt --all -- --check
 cargo fmt --manifest-path bindings/Cargo.toml -- --check
@@ -31,4 +38,14 @@ if [ -f scripts/test-torch.sh ]; then
     stage "Rust torch feature"
     bash scripts/test-torch.sh
 fi
+stage "Ray: sweep, Ray Tune, RLlib on a local cluster (bindings/run-ray-tests.sh)"
+ray_status=0
+wait "$ray_install" || ray_status=$?
+cat "$ray_log"
+rm -f "$ray_log"
+if [ "$ray_status" != 0 ]; then
+    echo "the Ray venv's install failed (exit $ray_status)" >&2
+    exit "$ray_status"
+fi
+bash bindings/run-ray-tests.sh
 stage "all test suites passed (total $SECONDS s)"

@@ -73,19 +73,12 @@ pub fn run(args: TuneArgs) -> Result<(), CliError> {
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(CliError::io("create", dir))?;
     }
-    let header = format!(
-        "Settings of `{}` tuned for the `{}` scenario on seeds {}..{} (both included),\n\
-         disjoint from the evaluation seeds 0..31. Written by `throwlab tune`; see\n\
-         eval/src/tune.rs for the method and `{}` for every trial.",
-        args.learner,
-        scenario.name(),
-        config.seeds[0],
-        config.seeds[1],
-        out.with_extension("trials.csv")
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default()
-    );
+    let csv_name = out
+        .with_extension("trials.csv")
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let header = tune::settings_file_header(&config, "`throwlab tune`", &csv_name);
     std::fs::write(&out, settings_file_toml(&result.chosen, &header))
         .map_err(CliError::io("write", &out))?;
     let csv = out.with_extension("trials.csv");

@@ -12,6 +12,7 @@
 mod config;
 mod learners;
 mod stats;
+mod sweep;
 mod vector;
 pub use config::observation_bounds_of;
 use config::{config_json, observation_bounds, parse_config, preset_config, resolve_config};
@@ -585,6 +586,10 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(learners::scenario_names, m)?)?;
     m.add_function(wrap_pyfunction!(learners::run_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(learners::learner_settings, m)?)?;
+    m.add_class::<sweep::PyLeaderboardPlan>()?;
+    m.add_class::<sweep::PyLeaderboard>()?;
+    m.add_function(wrap_pyfunction!(sweep::tune_run, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::tune_evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(stats::iqm_interval, m)?)?;
     m.add_function(wrap_pyfunction!(stats::probability_of_improvement, m)?)?;
     m.add_function(wrap_pyfunction!(stats::performance_profile, m)?)?;

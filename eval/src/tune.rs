@@ -22,8 +22,11 @@
 //!
 //! We wrote it by hand: the search is 100 lines, and the crates we looked at (e.g.
 //! `argmin`'s solvers, optuna bindings) either optimise one continuous objective without
-//! budgets or need a Python runtime; the Ray Tune port (issue #15) uses the same space and
-//! seeds. Every throw of every trial counts in [`TuneResult::tuning_throws`].
+//! budgets or need a Python runtime. [`tune_with`] takes the executor of each rung's
+//! trials as a closure: `python -m throwlab.tune --ray` (bindings) runs every rung as a Ray
+//! Tune experiment, one trial per candidate calling [`evaluate_trial`], so a cluster gets
+//! the same trials, scores and file. Every throw of every trial counts in
+//! [`TuneResult::tuning_throws`].
 //!
 //! Deterministic: every episode is a pure function of (settings, seed) and the sampler is
 //! seeded, so the same config gives the same file on any thread count.
@@ -253,6 +256,9 @@ pub enum TuneError {
     /// An episode failed.
     #[error("tuning episode failed: {0}")]
     Episode(#[from] RunError),
+    /// The executor given to [`tune_with`] failed or returned the wrong number of scores.
+    #[error("tuning trials failed: {0}")]
+    Evaluator(String),
 }
 
 /// `v` to 3 significant digits, as the nearest double to that decimal (so the file reads
@@ -326,20 +332,34 @@ fn sample_valid(
     }))
 }
 
-/// `settings` on `seeds`: (mean IQM throws to ε, mean IQM final error mm, score).
-fn evaluate(
+/// A trial's scores on some seeds (see the module doc).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TrialScore {
+    /// Mean over segments of the IQM of throws to ε.
+    pub throws_to_epsilon_iqm: f64,
+    /// Mean over segments of the IQM final error, mm (1000 for a segment without one).
+    pub final_error_mm_iqm: f64,
+    /// The score (lower is better).
+    pub score: f64,
+}
+
+/// `settings` of `config.learner` on `config.scenario` / `config.preset` and `seeds`: the
+/// trial's [`TrialScore`]. The seeds run in parallel on the current rayon pool. This is
+/// the evaluation [`tune`] runs for every trial of every rung, public so that another
+/// executor (`python -m throwlab.tune --ray`, one Ray Tune trial per call) can run it.
+pub fn evaluate_trial(
     config: &TuneConfig,
-    scenario: &Scenario,
     settings: &LearnerSettings,
     seeds: &[u64],
-) -> Result<(f64, f64, f64), TuneError> {
+) -> Result<TrialScore, TuneError> {
+    let scenario = Scenario::new(config.scenario, config.preset);
     let runner = Runner::new(config.params);
     let per_seed: Vec<_> = seeds
         .par_iter()
         .map(|&seed| -> Result<_, TuneError> {
             let mut learner = build_learner_with(&config.learner, config.params, Some(settings))?;
-            let log = runner.run_episode(scenario, learner.as_mut(), seed, &mut [])?;
-            Ok(episode_metrics(scenario, &log, EPSILON))
+            let log = runner.run_episode(&scenario, learner.as_mut(), seed, &mut [])?;
+            Ok(episode_metrics(&scenario, &log, EPSILON))
         })
         .collect::<Result<_, _>>()?;
     let summary = summarize_with(&per_seed, false);
@@ -361,15 +381,37 @@ fn evaluate(
         })
         .sum::<f64>()
         / n;
-    Ok((tte, fin, score))
+    Ok(TrialScore {
+        throws_to_epsilon_iqm: tte,
+        final_error_mm_iqm: fin,
+        score,
+    })
 }
 
 fn better(a: &TrialResult, b: &TrialResult) -> std::cmp::Ordering {
     a.score.total_cmp(&b.score).then(a.trial.cmp(&b.trial))
 }
 
-/// Runs the tuning.
+/// Runs the tuning, each trial's evaluation with [`evaluate_trial`] on this process's
+/// rayon pool.
 pub fn tune(config: &TuneConfig) -> Result<TuneResult, TuneError> {
+    tune_with(config, |batch, seeds| {
+        batch
+            .iter()
+            .map(|(_, settings)| evaluate_trial(config, settings, seeds))
+            .collect()
+    })
+}
+
+/// Runs the tuning with another executor of the trials: `evaluate(batch, seeds)` scores
+/// every (trial number, settings) of `batch` on `seeds` and returns their
+/// [`TrialScore`]s in batch order. It is called once per rung with the trials alive
+/// there; given [`evaluate_trial`] (on any executor), the result equals [`tune`]'s.
+/// `python -m throwlab.tune --ray` runs each rung as a Ray Tune experiment.
+pub fn tune_with<E>(config: &TuneConfig, mut evaluate: E) -> Result<TuneResult, TuneError>
+where
+    E: FnMut(&[(usize, LearnerSettings)], &[u64]) -> Result<Vec<TrialScore>, TuneError>,
+{
     let space = search_space(&config.learner)
         .ok_or_else(|| TuneError::NoSearchSpace(config.learner.clone()))?;
     if !(1..=MAX_TRIALS).contains(&config.trials) {
@@ -411,21 +453,29 @@ pub fn tune(config: &TuneConfig) -> Result<TuneResult, TuneError> {
     let mut alive: Vec<usize> = (0..candidates.len()).collect();
     let mut tuning_throws = 0u64;
     for (rung, &m) in rung_seeds.iter().enumerate() {
-        let scored: Vec<TrialResult> = alive
-            .iter()
-            .map(|&t| {
-                let (tte, fin, score) = evaluate(config, &scenario, &candidates[t], &seeds[..m])?;
-                Ok(TrialResult {
-                    trial: t,
-                    settings: candidates[t].clone(),
-                    seeds: m,
-                    rung,
-                    throws_to_epsilon_iqm: tte,
-                    final_error_mm_iqm: fin,
-                    score,
-                })
+        let batch: Vec<(usize, LearnerSettings)> =
+            alive.iter().map(|&t| (t, candidates[t].clone())).collect();
+        let scores = evaluate(&batch, &seeds[..m])?;
+        if scores.len() != batch.len() {
+            return Err(TuneError::Evaluator(format!(
+                "{} scores for {} trials in rung {rung}; return one per trial, in order",
+                scores.len(),
+                batch.len()
+            )));
+        }
+        let scored: Vec<TrialResult> = batch
+            .into_iter()
+            .zip(scores)
+            .map(|((t, settings), s)| TrialResult {
+                trial: t,
+                settings,
+                seeds: m,
+                rung,
+                throws_to_epsilon_iqm: s.throws_to_epsilon_iqm,
+                final_error_mm_iqm: s.final_error_mm_iqm,
+                score: s.score,
             })
-            .collect::<Result<_, TuneError>>()?;
+            .collect();
         tuning_throws += (alive.len() * m * scenario.throws()) as u64;
         let mut order = scored.clone();
         order.sort_by(better);
@@ -445,16 +495,20 @@ pub fn tune(config: &TuneConfig) -> Result<TuneResult, TuneError> {
     let reference = match trials.iter().find(|r| r.trial == 0 && r.seeds == n) {
         Some(r) => r.clone(),
         None => {
-            let (tte, fin, score) = evaluate(config, &scenario, &candidates[0], &seeds)?;
+            let batch = [(0, candidates[0].clone())];
+            let s = evaluate(&batch, &seeds)?
+                .first()
+                .copied()
+                .ok_or_else(|| TuneError::Evaluator("no score for the reference trial".into()))?;
             tuning_throws += (n * scenario.throws()) as u64;
             TrialResult {
                 trial: 0,
                 settings: candidates[0].clone(),
                 seeds: n,
                 rung: rung_seeds.len() - 1,
-                throws_to_epsilon_iqm: tte,
-                final_error_mm_iqm: fin,
-                score,
+                throws_to_epsilon_iqm: s.throws_to_epsilon_iqm,
+                final_error_mm_iqm: s.final_error_mm_iqm,
+                score: s.score,
             }
         }
     };
@@ -499,6 +553,21 @@ pub fn tune(config: &TuneConfig) -> Result<TuneResult, TuneError> {
         trials,
         tuning_throws,
     })
+}
+
+/// The comment at the top of a tuned settings file: what was tuned, on which seeds,
+/// written by which command (`writer`, e.g. `` `throwlab tune` ``), and the name of the
+/// trials CSV beside it.
+pub fn settings_file_header(config: &TuneConfig, writer: &str, trials_csv_name: &str) -> String {
+    format!(
+        "Settings of `{}` tuned for the `{}` scenario on seeds {}..{} (both included),\n\
+         disjoint from the evaluation seeds 0..31. Written by {writer}; see\n\
+         eval/src/tune.rs for the method and `{trials_csv_name}` for every trial.",
+        config.learner,
+        config.scenario.name(),
+        config.seeds[0],
+        config.seeds[1],
+    )
 }
 
 /// The trials as CSV (one row per trial at its last rung), the tuning evidence written
@@ -572,6 +641,42 @@ mod tests {
         );
         assert!(a.tuning_throws >= 4 * 32);
         assert!(trials_csv(&a).lines().count() == 5);
+    }
+
+    #[test]
+    fn another_executor_of_the_trials_gives_the_same_tuning() {
+        let config = small("cmaes");
+        let direct = tune(&config).unwrap();
+        // Each rung's trials evaluated last to first, each alone on one thread, as
+        // separate Ray Tune trials would.
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let mut rungs = Vec::new();
+        let other = tune_with(&config, |batch, seeds| {
+            rungs.push((batch.len(), seeds.len()));
+            let mut scores: Vec<TrialScore> = batch
+                .iter()
+                .rev()
+                .map(|(_, s)| pool.install(|| evaluate_trial(&config, s, seeds)))
+                .collect::<Result<_, _>>()?;
+            scores.reverse();
+            Ok(scores)
+        })
+        .unwrap();
+        assert_eq!(other.chosen, direct.chosen);
+        assert_eq!(other.trials, direct.trials);
+        assert_eq!(other.tuning_throws, direct.tuning_throws);
+        // 4 seeds: rungs of 1, 2 and 4 seeds, keeping the best third (rounded up).
+        assert_eq!(rungs[..3], [(4, 1), (2, 2), (1, 4)]);
+        let short = tune_with(&config, |_, _| Ok(Vec::new())).unwrap_err();
+        assert!(
+            short
+                .to_string()
+                .contains("0 scores for 4 trials in rung 0"),
+            "{short}"
+        );
     }
 
     #[test]

@@ -1,5 +1,7 @@
 """Type stubs of the private native module ``throwlab._native`` (PyO3)."""
 
+import os
+from collections.abc import Callable
 from typing import Any, final
 
 import numpy as np
@@ -40,6 +42,10 @@ __all__ = [
     "probability_of_improvement",
     "performance_profile",
     "BOOTSTRAP_RESAMPLES",
+    "LeaderboardPlan",
+    "Leaderboard",
+    "tune_run",
+    "tune_evaluate",
 ]
 
 OBS_DIM: int
@@ -195,3 +201,69 @@ class Learner:
         measured_apex: tuple[float, float] | None,
         throw_index: int | None = None,
     ) -> None: ...
+
+@final
+class LeaderboardPlan:
+    def __new__(
+        cls,
+        learners: list[str],
+        scenarios: list[str],
+        presets: list[str],
+        seeds: int,
+        *,
+        learner_configs: list[tuple[str, str]] = ...,
+        reference_settings: bool = False,
+        statistics: bool = True,
+        external: list[tuple[str, str]] = ...,
+    ) -> LeaderboardPlan: ...
+    @staticmethod
+    def _from_spec(spec_json: str) -> LeaderboardPlan: ...
+    def __reduce__(self) -> tuple[Any, tuple[str]]: ...
+    @property
+    def jobs(self) -> int: ...
+    @property
+    def seeds(self) -> int: ...
+    def job(self, j: int) -> tuple[str, str, str, int]: ...
+    def run_jobs(self, start: int, stop: int) -> bytes: ...
+    def assemble(
+        self, shards: list[bytes], seconds_before: float, workers: int
+    ) -> Leaderboard: ...
+    def run_local(self, progress: bool = False) -> Leaderboard: ...
+
+@final
+class Leaderboard:
+    def to_json(self) -> str: ...
+    def write(self, out: str | os.PathLike[str]) -> None: ...
+    def markdown_cell_table(self, scenario: str, preset: str) -> str: ...
+    @property
+    def episodes(self) -> int: ...
+    @property
+    def wall_seconds(self) -> float: ...
+    @property
+    def threads(self) -> int: ...
+    @property
+    def cells(self) -> list[tuple[str, str]]: ...
+    def check(self, path: str | os.PathLike[str]) -> tuple[list[str], str]: ...
+
+def tune_run(
+    learner: str,
+    scenario: str,
+    preset: str,
+    trials: int,
+    seeds: tuple[int, int],
+    sampler_seed: int,
+    evaluate: Callable[[list[tuple[int, str]], list[int]], list[tuple[float, float, float]]]
+    | None = None,
+    *,
+    writer: str = ...,
+    trials_csv_name: str = ...,
+    command: str | None = None,
+) -> dict[str, Any]: ...
+def tune_evaluate(
+    learner: str,
+    scenario: str,
+    preset: str,
+    settings_json: str,
+    seeds: list[int],
+    threads: int = 1,
+) -> tuple[float, float, float]: ...

@@ -6,7 +6,7 @@
 //! | concern | module |
 //! |---|---|
 //! | what to run, the results' types, errors | this module |
-//! | the run: jobs, episodes, external episodes, cells and costs | [`run`](mod@run) |
+//! | the run: the plan and its jobs ([`LeaderboardPlan`], which `throwlab.sweep` runs on Ray tasks), episodes, external episodes, cells and costs | [`run`](mod@run) |
 //! | ranking within a (scenario, preset) and overall | [`rank`] |
 //! | IQM with bootstrap intervals over all cells, probability of improvement, performance profile | [`statistics`] |
 //! | Markdown, CSV, figures, the output folder | [`report`] |
@@ -35,7 +35,7 @@ pub mod statistics;
 pub mod thresholds;
 
 pub use report::figure_stem;
-pub use run::{check_episode, parse_external_episodes, run};
+pub use run::{EpisodeResult, JobId, LeaderboardPlan, check_episode, parse_external_episodes, run};
 pub use statistics::{ImprovementTable, StatisticsRow};
 pub use thresholds::{
     Bound, CHECK_COMMAND, CheckScope, LearnerThresholds, Metric, THRESHOLDS_FILE, ThresholdFailure,
@@ -233,6 +233,23 @@ pub enum LeaderboardError {
         /// The runner's error.
         #[source]
         source: Box<RunError>,
+    },
+    /// [`LeaderboardPlan::run_job`] was asked for a job past the last.
+    #[error("job {job} does not exist: the plan has jobs 0..{jobs}")]
+    NoSuchJob {
+        /// The job asked for.
+        job: usize,
+        /// The plan's number of jobs.
+        jobs: usize,
+    },
+    /// [`LeaderboardPlan::assemble`] was given results that are not the plan's jobs' (one
+    /// missing, out of order, from another plan).
+    #[error("result of job {job}: {reason}")]
+    Results {
+        /// The first job whose result is wrong or missing.
+        job: usize,
+        /// What is wrong.
+        reason: String,
     },
     /// Writing an output file failed.
     #[error("cannot write {path}: {source}; check that the output folder is writable")]

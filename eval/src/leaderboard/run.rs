@@ -8,6 +8,7 @@ use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 use throwlab_agents::learners::{LearnerSettings, build_learner_with};
 use throwlab_env::Readable;
 
@@ -144,37 +145,12 @@ pub fn check_episode(log: &EpisodeLog) -> Result<(), (String, String)> {
     Ok(())
 }
 
-/// Runs the leaderboard.
+/// Runs the leaderboard: [`LeaderboardPlan::new`], every job in parallel (rayon), then
+/// [`LeaderboardPlan::assemble`].
 pub fn run(config: &LeaderboardConfig) -> Result<Leaderboard, LeaderboardError> {
-    if config.learners.is_empty()
-        || config.scenarios.is_empty()
-        || config.presets.is_empty()
-        || config.seeds == 0
-    {
-        return Err(LeaderboardError::NothingToRun);
-    }
-    if config.seeds > MAX_SEEDS {
-        return Err(LeaderboardError::TooManySeeds {
-            seeds: config.seeds,
-            max: MAX_SEEDS,
-        });
-    }
-    let settings = settings_table(config)?;
     let t0 = Instant::now();
-    let params = config.params;
-    let runner = Runner::new(params);
-    let scenarios: Vec<Scenario> = config
-        .scenarios
-        .iter()
-        .flat_map(|&k| config.presets.iter().map(move |&p| Scenario::new(k, p)))
-        .collect();
-    let external_learners = check_external(config, &scenarios)?;
-    // Job j is (learner index, scenario index, seed), learner-major then scenario then
-    // seed: computed from j, not materialised.
-    let seeds = config.seeds as usize;
-    let ns = scenarios.len();
-    let jobs = config.learners.len() * ns * seeds;
-    let job = |j: usize| (j / (ns * seeds), (j / seeds) % ns, (j % seeds) as u64);
+    let plan = LeaderboardPlan::new(config)?;
+    let jobs = plan.jobs();
     let bar = ProgressBar::with_draw_target(
         Some(jobs as u64),
         if config.progress {
@@ -189,158 +165,355 @@ pub fn run(config: &LeaderboardConfig) -> Result<Leaderboard, LeaderboardError> 
         )
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let results: Vec<Result<(EpisodeLog, f64), LeaderboardError>> = (0..jobs)
+    let results: Vec<Result<EpisodeResult, LeaderboardError>> = (0..jobs)
         .into_par_iter()
         .map(|j| {
-            let (li, si, seed) = job(j);
-            let name = &config.learners[li];
-            let scenario = &scenarios[si];
-            let (given, _) = &settings[li * ns + si];
-            let mut learner = build_learner_with(name, params, given.as_ref())?;
-            let t = Instant::now();
-            let log = runner
-                .run_episode(scenario, learner.as_mut(), seed, &mut [])
-                .map_err(|source| LeaderboardError::Episode {
-                    learner: name.clone(),
-                    scenario: scenario.kind.name().into(),
-                    preset: scenario.preset.name().into(),
-                    seed,
-                    source: Box::new(source),
-                })?;
+            let result = plan.run_job(j);
             bar.inc(1);
-            Ok((log, t.elapsed().as_secs_f64()))
+            result
         })
         .collect();
     bar.finish_and_clear();
-    let results: Vec<(EpisodeLog, f64)> = results.into_iter().collect::<Result<_, _>>()?;
+    let results: Vec<EpisodeResult> = results.into_iter().collect::<Result<_, _>>()?;
+    plan.assemble(
+        results,
+        t0.elapsed().as_secs_f64(),
+        rayon::current_num_threads(),
+    )
+}
 
-    let mut cells = Vec::new();
-    let mut curves: Vec<CurveSet> = scenarios
-        .iter()
-        .map(|s| {
-            (
-                (s.kind.name().to_owned(), s.preset.name().to_owned()),
-                Vec::new(),
-            )
-        })
-        .collect();
-    let mut first_throws: Vec<FirstThrowSet> = Vec::new();
-    for (si, s) in scenarios.iter().enumerate() {
-        if s.kind != ScenarioKind::Generalize {
-            continue;
+/// One episode's result, as [`LeaderboardPlan::run_job`] returns it and
+/// [`LeaderboardPlan::assemble`] takes it: the log and the episode's wall time (learner +
+/// simulator, s; timing). It serialises to JSON without loss (floats round-trip), so a
+/// job can run in another process or on another machine (`python -m throwlab.sweep
+/// --ray`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeResult {
+    /// The episode.
+    pub log: EpisodeLog,
+    /// Its wall time, s (timing).
+    pub seconds: f64,
+}
+
+/// What job `j` of a plan runs (see [`LeaderboardPlan::job`]).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct JobId {
+    /// Learner (registry name).
+    pub learner: String,
+    /// Scenario name.
+    pub scenario: String,
+    /// Preset name.
+    pub preset: String,
+    /// Seed.
+    pub seed: u64,
+}
+
+/// A checked leaderboard run, split into jobs that can run anywhere: every (learner,
+/// scenario, preset, seed) episode is job `j` of 0..[`jobs`](Self::jobs), learner-major,
+/// then scenario, then preset, then seed; [`run_job`](Self::run_job) runs one (a pure
+/// function of the plan and `j`), [`assemble`](Self::assemble) turns all their results
+/// into the [`Leaderboard`]. [`run`] is the three in one process; `throwlab.sweep`
+/// (bindings) runs the jobs on Ray tasks and gets the same leaderboard, timing aside.
+#[derive(Debug, Clone)]
+pub struct LeaderboardPlan {
+    config: LeaderboardConfig,
+    /// The settings of every (learner, scenario, preset) group, learner-major.
+    settings: Vec<(Option<LearnerSettings>, String)>,
+    scenarios: Vec<Scenario>,
+    external_learners: Vec<String>,
+}
+
+impl LeaderboardPlan {
+    /// Checks `config` (something to run, the seed limit, settings, tuned files against
+    /// the seeds, every learner buildable, external episodes) and plans its jobs.
+    pub fn new(config: &LeaderboardConfig) -> Result<Self, LeaderboardError> {
+        if config.learners.is_empty()
+            || config.scenarios.is_empty()
+            || config.presets.is_empty()
+            || config.seeds == 0
+        {
+            return Err(LeaderboardError::NothingToRun);
         }
-        let per_learner: Vec<(String, crate::figures::FirstThrows)> = FIRST_THROW_LEARNERS
-            .iter()
-            .filter_map(|name| {
-                let li = config.learners.iter().position(|l| l == name)?;
-                let points = chunk_of(&results, li, si, ns, seeds)
-                    .iter()
-                    .flat_map(|(l, _)| unseen_first_throws(s, l))
-                    .collect();
-                Some(((*name).to_owned(), points))
-            })
-            .collect();
-        if !per_learner.is_empty() {
-            first_throws.push((
-                (s.kind.name().to_owned(), s.preset.name().to_owned()),
-                per_learner,
-            ));
+        if config.seeds > MAX_SEEDS {
+            return Err(LeaderboardError::TooManySeeds {
+                seeds: config.seeds,
+                max: MAX_SEEDS,
+            });
         }
-    }
-    let mut costs = Vec::new();
-    // The cells of the run's learners, in parallel (the bootstrap is their main cost) and
-    // in job order.
-    let chunk = |li: usize, si: usize| {
-        let start = (li * ns + si) * seeds;
-        &results[start..start + seeds]
-    };
-    let mut own_cells: Vec<Option<Cell>> = (0..config.learners.len() * ns)
-        .into_par_iter()
-        .map(|i| {
-            let (li, si) = (i / ns, i % ns);
-            let logs: Vec<&EpisodeLog> = chunk(li, si).iter().map(|(l, _)| l).collect();
-            let secs: f64 = chunk(li, si).iter().map(|(_, s)| s).sum();
-            let mut cell = cell_of(
-                &config.learners[li],
-                &scenarios[si],
-                &logs,
-                secs,
-                config.statistics,
-            );
-            cell.settings.clone_from(&settings[li * ns + si].1);
-            Some(cell)
-        })
-        .collect();
-    for (li, name) in config.learners.iter().enumerate() {
-        let mut episodes: Vec<&EpisodeLog> = Vec::new();
-        let mut total = 0.0;
-        for (si, _) in scenarios.iter().enumerate() {
-            let chunk = chunk(li, si);
-            let logs: Vec<&EpisodeLog> = chunk.iter().map(|(l, _)| l).collect();
-            let secs: f64 = chunk.iter().map(|(_, s)| s).sum();
-            total += secs;
-            cells.extend(own_cells[li * ns + si].take());
-            curves[si].1.push((name.clone(), error_curves(&logs)));
-            episodes.extend(logs);
-        }
-        costs.push(cost_of(name, &episodes, total));
-    }
-    for name in &external_learners {
-        let mut episodes: Vec<&EpisodeLog> = Vec::new();
-        for (si, scenario) in scenarios.iter().enumerate() {
-            let logs: Vec<&EpisodeLog> = config
-                .external
-                .iter()
-                .filter(|l| {
-                    &l.learner == name
-                        && l.scenario == scenario.kind.name()
-                        && l.preset == scenario.preset.name()
-                })
-                .collect();
-            if logs.is_empty() {
-                continue;
-            }
-            let mut cell = cell_of(name, scenario, &logs, 0.0, config.statistics);
-            cell.settings = "external".into();
-            cells.push(cell);
-            curves[si].1.push((name.clone(), error_curves(&logs)));
-            episodes.extend(logs);
-        }
-        costs.push(cost_of(name, &episodes, 0.0));
-    }
-    let grouped = rank_cells(&scenarios, &cells);
-    let everyone: Vec<String> = config
-        .learners
-        .iter()
-        .chain(&external_learners)
-        .cloned()
-        .collect();
-    let overall = overall_rows(&everyone, &grouped);
-    let ranked: Vec<String> = overall.iter().map(|r| r.learner.clone()).collect();
-    let overall_statistics = statistics_rows(&ranked, &grouped, config.statistics);
-    let top = &ranked[..ranked.len().min(IMPROVEMENT_LEARNERS)];
-    let probability_of_improvement = improvement_table(top, &grouped);
-    Ok(Leaderboard {
-        seeds: config.seeds,
-        learners: config.learners.clone(),
-        scenarios: config
+        let settings = settings_table(config)?;
+        let scenarios: Vec<Scenario> = config
             .scenarios
             .iter()
-            .map(|k| k.name().to_owned())
-            .collect(),
-        presets: config.presets.iter().map(|p| p.name().to_owned()).collect(),
-        epsilon: EPSILON,
-        cells: grouped,
-        overall,
-        overall_statistics,
-        probability_of_improvement,
-        costs,
-        external_learners,
-        wall_seconds: t0.elapsed().as_secs_f64(),
-        threads: rayon::current_num_threads(),
-        curves,
-        first_throws,
-    })
+            .flat_map(|&k| config.presets.iter().map(move |&p| Scenario::new(k, p)))
+            .collect();
+        let external_learners = check_external(config, &scenarios)?;
+        Ok(LeaderboardPlan {
+            config: config.clone(),
+            settings,
+            scenarios,
+            external_learners,
+        })
+    }
+
+    /// The configuration planned.
+    pub fn config(&self) -> &LeaderboardConfig {
+        &self.config
+    }
+
+    /// Number of jobs: learners × scenarios × presets × seeds.
+    pub fn jobs(&self) -> usize {
+        self.config.learners.len() * self.scenarios.len() * self.config.seeds as usize
+    }
+
+    /// (learner index, scenario index, seed) of job `j` (< [`jobs`](Self::jobs)).
+    fn indices(&self, j: usize) -> (usize, usize, u64) {
+        let (ns, seeds) = (self.scenarios.len(), self.config.seeds as usize);
+        (j / (ns * seeds), (j / seeds) % ns, (j % seeds) as u64)
+    }
+
+    /// What job `j` runs; `None` past the last job.
+    pub fn job(&self, j: usize) -> Option<JobId> {
+        (j < self.jobs()).then(|| {
+            let (li, si, seed) = self.indices(j);
+            JobId {
+                learner: self.config.learners[li].clone(),
+                scenario: self.scenarios[si].kind.name().to_owned(),
+                preset: self.scenarios[si].preset.name().to_owned(),
+                seed,
+            }
+        })
+    }
+
+    /// Runs job `j`: builds its learner with its settings and runs the episode.
+    pub fn run_job(&self, j: usize) -> Result<EpisodeResult, LeaderboardError> {
+        if j >= self.jobs() {
+            return Err(LeaderboardError::NoSuchJob {
+                job: j,
+                jobs: self.jobs(),
+            });
+        }
+        let (li, si, seed) = self.indices(j);
+        let name = &self.config.learners[li];
+        let scenario = &self.scenarios[si];
+        let (given, _) = &self.settings[li * self.scenarios.len() + si];
+        let params = self.config.params;
+        let mut learner = build_learner_with(name, params, given.as_ref())?;
+        let t = Instant::now();
+        let log = Runner::new(params)
+            .run_episode(scenario, learner.as_mut(), seed, &mut [])
+            .map_err(|source| LeaderboardError::Episode {
+                learner: name.clone(),
+                scenario: scenario.kind.name().into(),
+                preset: scenario.preset.name().into(),
+                seed,
+                source: Box::new(source),
+            })?;
+        Ok(EpisodeResult {
+            log,
+            seconds: t.elapsed().as_secs_f64(),
+        })
+    }
+
+    /// The leaderboard from the results of every job, in job order. `seconds_before` is
+    /// the wall time already spent (planning and running the jobs, s), to which the
+    /// assembly's own time is added; `threads` is the number of workers that ran the jobs
+    /// (both timing context). A missing result, or one of another job, is a
+    /// [`LeaderboardError::Results`] naming the job.
+    pub fn assemble(
+        &self,
+        results: Vec<EpisodeResult>,
+        seconds_before: f64,
+        threads: usize,
+    ) -> Result<Leaderboard, LeaderboardError> {
+        let t0 = Instant::now();
+        if results.len() != self.jobs() {
+            return Err(LeaderboardError::Results {
+                job: results.len().min(self.jobs()),
+                reason: format!(
+                    "{} results for {} jobs; give one result per job, in job order",
+                    results.len(),
+                    self.jobs()
+                ),
+            });
+        }
+        for (j, r) in results.iter().enumerate() {
+            let (li, si, seed) = self.indices(j);
+            let s = &self.scenarios[si];
+            let log = &r.log;
+            if log.learner != self.config.learners[li]
+                || log.scenario != s.kind.name()
+                || log.preset != s.preset.name()
+                || log.seed != seed
+            {
+                return Err(LeaderboardError::Results {
+                    job: j,
+                    reason: format!(
+                        "it is {} / {} / {} / seed {}, but job {j} is {} / {} / {} / seed {seed}",
+                        log.learner,
+                        log.scenario,
+                        log.preset,
+                        log.seed,
+                        self.config.learners[li],
+                        s.kind.name(),
+                        s.preset.name()
+                    ),
+                });
+            }
+            if log.throws.len() != s.env.max_throws as usize {
+                return Err(LeaderboardError::Results {
+                    job: j,
+                    reason: format!(
+                        "it has {} throws; its scenario has {}",
+                        log.throws.len(),
+                        s.env.max_throws
+                    ),
+                });
+            }
+        }
+        let mut board = self.assemble_checked(results);
+        board.wall_seconds = seconds_before + t0.elapsed().as_secs_f64();
+        board.threads = threads;
+        Ok(board)
+    }
+
+    /// [`assemble`](Self::assemble) once the results are known to match the jobs.
+    fn assemble_checked(&self, results: Vec<EpisodeResult>) -> Leaderboard {
+        let config = &self.config;
+        let scenarios = &self.scenarios;
+        let settings = &self.settings;
+        let external_learners = self.external_learners.clone();
+        let results: Vec<(EpisodeLog, f64)> =
+            results.into_iter().map(|r| (r.log, r.seconds)).collect();
+        let seeds = config.seeds as usize;
+        let ns = scenarios.len();
+        let mut cells = Vec::new();
+        let mut curves: Vec<CurveSet> = scenarios
+            .iter()
+            .map(|s| {
+                (
+                    (s.kind.name().to_owned(), s.preset.name().to_owned()),
+                    Vec::new(),
+                )
+            })
+            .collect();
+        let mut first_throws: Vec<FirstThrowSet> = Vec::new();
+        for (si, s) in scenarios.iter().enumerate() {
+            if s.kind != ScenarioKind::Generalize {
+                continue;
+            }
+            let per_learner: Vec<(String, crate::figures::FirstThrows)> = FIRST_THROW_LEARNERS
+                .iter()
+                .filter_map(|name| {
+                    let li = config.learners.iter().position(|l| l == name)?;
+                    let points = chunk_of(&results, li, si, ns, seeds)
+                        .iter()
+                        .flat_map(|(l, _)| unseen_first_throws(s, l))
+                        .collect();
+                    Some(((*name).to_owned(), points))
+                })
+                .collect();
+            if !per_learner.is_empty() {
+                first_throws.push((
+                    (s.kind.name().to_owned(), s.preset.name().to_owned()),
+                    per_learner,
+                ));
+            }
+        }
+        let mut costs = Vec::new();
+        // The cells of the run's learners, in parallel (the bootstrap is their main cost) and
+        // in job order.
+        let chunk = |li: usize, si: usize| {
+            let start = (li * ns + si) * seeds;
+            &results[start..start + seeds]
+        };
+        let mut own_cells: Vec<Option<Cell>> = (0..config.learners.len() * ns)
+            .into_par_iter()
+            .map(|i| {
+                let (li, si) = (i / ns, i % ns);
+                let logs: Vec<&EpisodeLog> = chunk(li, si).iter().map(|(l, _)| l).collect();
+                let secs: f64 = chunk(li, si).iter().map(|(_, s)| s).sum();
+                let mut cell = cell_of(
+                    &config.learners[li],
+                    &scenarios[si],
+                    &logs,
+                    secs,
+                    config.statistics,
+                );
+                cell.settings.clone_from(&settings[li * ns + si].1);
+                Some(cell)
+            })
+            .collect();
+        for (li, name) in config.learners.iter().enumerate() {
+            let mut episodes: Vec<&EpisodeLog> = Vec::new();
+            let mut total = 0.0;
+            for (si, _) in scenarios.iter().enumerate() {
+                let chunk = chunk(li, si);
+                let logs: Vec<&EpisodeLog> = chunk.iter().map(|(l, _)| l).collect();
+                let secs: f64 = chunk.iter().map(|(_, s)| s).sum();
+                total += secs;
+                cells.extend(own_cells[li * ns + si].take());
+                curves[si].1.push((name.clone(), error_curves(&logs)));
+                episodes.extend(logs);
+            }
+            costs.push(cost_of(name, &episodes, total));
+        }
+        for name in &external_learners {
+            let mut episodes: Vec<&EpisodeLog> = Vec::new();
+            for (si, scenario) in scenarios.iter().enumerate() {
+                let logs: Vec<&EpisodeLog> = config
+                    .external
+                    .iter()
+                    .filter(|l| {
+                        &l.learner == name
+                            && l.scenario == scenario.kind.name()
+                            && l.preset == scenario.preset.name()
+                    })
+                    .collect();
+                if logs.is_empty() {
+                    continue;
+                }
+                let mut cell = cell_of(name, scenario, &logs, 0.0, config.statistics);
+                cell.settings = "external".into();
+                cells.push(cell);
+                curves[si].1.push((name.clone(), error_curves(&logs)));
+                episodes.extend(logs);
+            }
+            costs.push(cost_of(name, &episodes, 0.0));
+        }
+        let grouped = rank_cells(scenarios, &cells);
+        let everyone: Vec<String> = config
+            .learners
+            .iter()
+            .chain(&external_learners)
+            .cloned()
+            .collect();
+        let overall = overall_rows(&everyone, &grouped);
+        let ranked: Vec<String> = overall.iter().map(|r| r.learner.clone()).collect();
+        let overall_statistics = statistics_rows(&ranked, &grouped, config.statistics);
+        let top = &ranked[..ranked.len().min(IMPROVEMENT_LEARNERS)];
+        let probability_of_improvement = improvement_table(top, &grouped);
+        Leaderboard {
+            seeds: config.seeds,
+            learners: config.learners.clone(),
+            scenarios: config
+                .scenarios
+                .iter()
+                .map(|k| k.name().to_owned())
+                .collect(),
+            presets: config.presets.iter().map(|p| p.name().to_owned()).collect(),
+            epsilon: EPSILON,
+            cells: grouped,
+            overall,
+            overall_statistics,
+            probability_of_improvement,
+            costs,
+            external_learners,
+            wall_seconds: 0.0,
+            threads: 0,
+            curves,
+            first_throws,
+        }
+    }
 }
 
 /// The results of learner `li` on scenario `si` (job order: learner, scenario, seed).
@@ -571,6 +744,111 @@ mod tests {
         assert!(a.to_markdown().contains("| 1 | `newton-ilc` |"));
         assert_eq!(a.to_csv().lines().count(), 1 + 2 * 2);
         assert_eq!(a.figures().expect("figures").len(), 2); // errors, profile
+    }
+
+    /// The cells and costs without their timing fields.
+    fn untimed(board: &Leaderboard) -> (Vec<Cell>, Vec<LearnerCost>) {
+        let cells = board
+            .cells
+            .iter()
+            .map(|c| {
+                let mut c = c.clone();
+                c.episode_millis = 0.0;
+                for s in &mut c.segments {
+                    s.update_micros_median = 0.0;
+                }
+                c
+            })
+            .collect();
+        let costs = board
+            .costs
+            .iter()
+            .map(|c| LearnerCost {
+                total_seconds: 0.0,
+                update_micros_median: 0.0,
+                update_micros_mean: 0.0,
+                ..c.clone()
+            })
+            .collect();
+        (cells, costs)
+    }
+
+    #[test]
+    fn jobs_run_elsewhere_through_json_assemble_into_the_same_leaderboard() {
+        let config = LeaderboardConfig {
+            scenarios: vec![ScenarioKind::Paper, ScenarioKind::Generalize],
+            presets: vec![NoisePreset::Paper, NoisePreset::Windy],
+            ..small()
+        };
+        let direct = run(&config).expect("run");
+        let plan = LeaderboardPlan::new(&config).expect("plan");
+        assert_eq!(plan.jobs(), 2 * 2 * 2 * 2);
+        let last = plan.job(plan.jobs() - 1).expect("last job");
+        assert_eq!(
+            (
+                last.learner.as_str(),
+                last.scenario.as_str(),
+                last.preset.as_str(),
+                last.seed
+            ),
+            ("newton-ilc", "generalize", "windy", 1)
+        );
+        assert!(plan.job(plan.jobs()).is_none());
+        // Jobs run in reverse order, one at a time, and sent through JSON text.
+        let mut results: Vec<EpisodeResult> = (0..plan.jobs())
+            .rev()
+            .map(|j| {
+                let text = serde_json::to_string(&plan.run_job(j).expect("job")).unwrap();
+                serde_json::from_str(&text).expect("parse")
+            })
+            .collect();
+        results.reverse();
+        let board = plan.assemble(results.clone(), 1.5, 7).expect("assemble");
+        assert_eq!(untimed(&board), untimed(&direct));
+        assert_eq!(board.overall, direct.overall);
+        assert_eq!(board.threads, 7);
+        assert!(board.wall_seconds >= 1.5);
+        assert_eq!(board.curves.len(), direct.curves.len());
+        // Raw bits of every logged float survive the round trip.
+        let bits = |b: &[EpisodeResult]| -> Vec<u64> {
+            b.iter()
+                .flat_map(|r| r.log.throws.iter())
+                .flat_map(|t| {
+                    [
+                        t.reward.to_bits(),
+                        t.error_norm.unwrap_or(f64::NAN).to_bits(),
+                    ]
+                })
+                .collect()
+        };
+        let fresh: Vec<EpisodeResult> =
+            (0..plan.jobs()).map(|j| plan.run_job(j).unwrap()).collect();
+        assert_eq!(bits(&results), bits(&fresh));
+    }
+
+    #[test]
+    fn results_that_are_not_the_plans_jobs_are_named_errors() {
+        let plan = LeaderboardPlan::new(&small()).expect("plan");
+        let results: Vec<EpisodeResult> =
+            (0..plan.jobs()).map(|j| plan.run_job(j).unwrap()).collect();
+        let short = plan.assemble(results[..3].to_vec(), 0.0, 1).unwrap_err();
+        assert!(
+            short.to_string().contains("3 results for 4 jobs"),
+            "{short}"
+        );
+        let mut swapped = results.clone();
+        swapped.swap(0, 1);
+        let e = plan.assemble(swapped, 0.0, 1).unwrap_err().to_string();
+        assert!(
+            e.starts_with("result of job 0:") && e.contains("seed 1"),
+            "{e}"
+        );
+        let mut cut = results;
+        cut[2].log.throws.pop();
+        let e = plan.assemble(cut, 0.0, 1).unwrap_err().to_string();
+        assert!(e.contains("job 2") && e.contains("31 throws"), "{e}");
+        let e = plan.run_job(4).unwrap_err().to_string();
+        assert!(e.contains("jobs 0..4"), "{e}");
     }
 
     #[test]
