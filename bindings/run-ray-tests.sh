@@ -35,24 +35,7 @@ export VIRTUAL_ENV="$venv"
 export PATH="$venv/bin:$PATH"
 unset CONDA_PREFIX PYTHONHOME
 
-if ! "$py" - "$requirements" <<'PY'
-import re
-import sys
-from importlib import metadata
-ok = True
-for line in open(sys.argv[1]):
-    line = line.split("#", 1)[0].strip()
-    if not line:
-        continue
-    name, _, version = line.partition("==")
-    name = re.sub(r"\[.*\]", "", name)
-    try:
-        ok &= metadata.version(name) == version
-    except metadata.PackageNotFoundError:
-        ok = False
-sys.exit(0 if ok else 1)
-PY
-then
+if ! "$py" "$here/pins-installed.py" "$requirements"; then
     echo "run-ray-tests: installing pinned requirements (requirements-ray.txt)"
     "$py" -m pip install --disable-pip-version-check -q -r "$requirements"
 fi

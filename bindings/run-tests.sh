@@ -46,22 +46,7 @@ run_suite() (
     unset CONDA_PREFIX PYTHONHOME
 
     # Install what is missing or differs from the pins; quiet when all is installed.
-    if ! "$py" - "$requirements" <<'PY'
-import sys
-from importlib import metadata
-ok = True
-for line in open(sys.argv[1]):
-    line = line.split("#", 1)[0].strip()
-    if not line:
-        continue
-    name, _, version = line.partition("==")
-    try:
-        ok &= metadata.version(name) == version
-    except metadata.PackageNotFoundError:
-        ok = False
-sys.exit(0 if ok else 1)
-PY
-    then
+    if ! "$py" "$here/pins-installed.py" "$requirements"; then
         echo "run-tests: installing pinned requirements ($(basename "$requirements"))"
         "$py" -m pip install --disable-pip-version-check -q -r "$requirements"
     fi

@@ -132,6 +132,17 @@ pub struct PyLeaderboardPlan {
     plan: leaderboard::LeaderboardPlan,
 }
 
+impl PyLeaderboardPlan {
+    /// The checked plan of `spec`.
+    fn planned(py: Python<'_>, spec: PlanSpec) -> PyResult<Self> {
+        let config = spec.config(py)?;
+        let plan = py
+            .detach(|| leaderboard::LeaderboardPlan::new(&config))
+            .map_err(|e| leaderboard_error(py, &e))?;
+        Ok(PyLeaderboardPlan { spec, plan })
+    }
+}
+
 #[pymethods]
 impl PyLeaderboardPlan {
     #[new]
@@ -158,11 +169,7 @@ impl PyLeaderboardPlan {
             statistics,
             external,
         };
-        let config = spec.config(py)?;
-        let plan = py
-            .detach(|| leaderboard::LeaderboardPlan::new(&config))
-            .map_err(|e| leaderboard_error(py, &e))?;
-        Ok(PyLeaderboardPlan { spec, plan })
+        Self::planned(py, spec)
     }
 
     /// The plan rebuilt from `spec_json` (what `__reduce__` pickles).
@@ -170,11 +177,7 @@ impl PyLeaderboardPlan {
     fn _from_spec(py: Python<'_>, spec_json: &str) -> PyResult<Self> {
         let spec: PlanSpec = serde_json::from_str(spec_json)
             .map_err(|e| config_error(py, format!("not a leaderboard plan: {e}")))?;
-        let config = spec.config(py)?;
-        let plan = py
-            .detach(|| leaderboard::LeaderboardPlan::new(&config))
-            .map_err(|e| leaderboard_error(py, &e))?;
-        Ok(PyLeaderboardPlan { spec, plan })
+        Self::planned(py, spec)
     }
 
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {

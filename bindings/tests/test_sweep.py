@@ -13,24 +13,9 @@ import pytest
 
 import throwlab
 from throwlab import _native, sweep
+from throwlab.sweep import without_timing
 
 LEARNERS = ["model-inverse", "newton-ilc", "spsa"]
-
-
-def without_timing(text: str) -> dict[str, Any]:
-    """leaderboard.json without its timing fields (wall time, workers, episode and update
-    times), which vary from run to run."""
-    board = json.loads(text)
-    board.pop("wall_seconds")
-    board.pop("threads")
-    for cell in board["cells"]:
-        cell.pop("episode_millis")
-        for segment in cell["segments"]:
-            segment.pop("update_micros_median")
-    for cost in board["costs"]:
-        for key in ("total_seconds", "update_micros_median", "update_micros_mean"):
-            cost.pop(key)
-    return board
 
 
 @pytest.fixture(scope="module")

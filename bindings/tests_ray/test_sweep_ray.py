@@ -5,7 +5,6 @@ running cluster with --address."""
 from __future__ import annotations
 
 import io
-import json
 import os
 import subprocess
 import sys
@@ -16,21 +15,7 @@ import pytest
 
 import throwlab
 from throwlab import _native, sweep
-
-
-def without_timing(text: str) -> dict[str, Any]:
-    """leaderboard.json without its timing fields."""
-    board = json.loads(text)
-    board.pop("wall_seconds")
-    board.pop("threads")
-    for cell in board["cells"]:
-        cell.pop("episode_millis")
-        for segment in cell["segments"]:
-            segment.pop("update_micros_median")
-    for cost in board["costs"]:
-        for key in ("total_seconds", "update_micros_median", "update_micros_mean"):
-            cost.pop(key)
-    return board
+from throwlab.sweep import without_timing
 
 
 @pytest.fixture(scope="module")

@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import argparse
 import concurrent.futures
-import importlib
+import json
 import os
 import sys
 import time
@@ -49,6 +49,7 @@ from typing import Any, TextIO
 
 from . import _native
 from ._native import Leaderboard, LeaderboardPlan, ThrowlabError
+from ._ray import import_ray
 
 __all__ = [
     "DEFAULT_PRESETS",
@@ -58,6 +59,7 @@ __all__ = [
     "make_plan",
     "run_sweep",
     "shards_of",
+    "without_timing",
 ]
 
 #: The presets of a sweep when none are given (those of ``throwlab leaderboard``).
@@ -144,6 +146,23 @@ def shards_of(plan: LeaderboardPlan, shard_size: int | None = None) -> list[Shar
         stop = min(start + size, plan.jobs)
         out.append(Shard(index, start, stop, plan.job(start), plan.job(stop - 1)))
     return out
+
+
+def without_timing(leaderboard_json: str) -> dict[str, Any]:
+    """``leaderboard.json``'s text as a dict without the fields that vary from run to run
+    (wall time, workers, episode and update times): what two runs of the same arguments
+    share exactly, whatever ran them."""
+    board: dict[str, Any] = json.loads(leaderboard_json)
+    board.pop("wall_seconds", None)
+    board.pop("threads", None)
+    for cell in board["cells"]:
+        cell.pop("episode_millis", None)
+        for segment in cell["segments"]:
+            segment.pop("update_micros_median", None)
+    for cost in board["costs"]:
+        for key in ("total_seconds", "update_micros_median", "update_micros_mean"):
+            cost.pop(key, None)
+    return board
 
 
 def _run_jobs(plan: LeaderboardPlan, start: int, stop: int) -> bytes:
@@ -304,14 +323,7 @@ def _run_on_threads(
 
 
 def _ray() -> Any:
-    """The ``ray`` module, or an error that says how to get it."""
-    try:
-        return importlib.import_module("ray")
-    except ImportError as e:
-        raise ThrowlabError(
-            "--ray needs Ray: pip install 'ray[default]' (the tested pins are in "
-            "bindings/requirements-ray.txt)"
-        ) from e
+    return import_ray("ray", "default")
 
 
 def _run_on_ray(

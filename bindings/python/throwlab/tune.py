@@ -27,7 +27,6 @@ no trial is dropped, nothing is written.
 from __future__ import annotations
 
 import argparse
-import importlib
 import math
 import shlex
 import sys
@@ -38,6 +37,7 @@ from typing import Any
 
 from . import _native
 from ._native import ThrowlabError
+from ._ray import import_ray
 
 __all__ = ["TUNING_SEEDS", "TuneTrialError", "main", "ray_tune_executor", "tune"]
 
@@ -126,13 +126,7 @@ def ray_tune_executor(
 
 
 def _ray_tune() -> Any:
-    try:
-        return importlib.import_module("ray.tune")
-    except ImportError as e:
-        raise ThrowlabError(
-            "--ray needs Ray Tune: pip install 'ray[tune]' (the tested pins are in "
-            "bindings/requirements-ray.txt)"
-        ) from e
+    return import_ray("ray.tune", "tune")
 
 
 def tune(
@@ -224,7 +218,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if args.ray:
             _ray_tune()
-            ray = importlib.import_module("ray")
+            ray = import_ray("ray", "tune")
             if not ray.is_initialized():
                 ray.init(address=args.address, include_dashboard=False)
             executor = ray_tune_executor(
