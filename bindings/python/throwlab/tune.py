@@ -88,7 +88,11 @@ def ray_tune_executor(
             tuner = tune_module.Tuner(
                 tune_module.with_resources(trial, {"cpu": 1}),
                 param_space={"trial": tune_module.grid_search([t for t, _ in batch])},
-                tune_config=tune_module.TuneConfig(metric="score", mode="min"),
+                # One actor per CPU runs trial after trial: starting an actor per trial cost
+                # ~1 s each on the 2-core machine, more than a trial's own work.
+                tune_config=tune_module.TuneConfig(
+                    metric="score", mode="min", reuse_actors=True
+                ),
                 run_config=tune_module.RunConfig(
                     name=f"{learner}-{scenario}-{preset}-rung-{rung}",
                     storage_path=str(Path(storage).resolve()) if storage else scratch,
