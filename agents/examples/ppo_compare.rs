@@ -1,6 +1,7 @@
 //! Our PPO (tch) on the footing of SB3's (issue 13, part 3): the same environment defaults
 //! (the `rl` action box, scaled observations, the ε reward, one throw per episode), the
-//! hyper-parameters of `bindings/hyperparams/ppo.yml` ([`PpoConfig::default`]) and the
+//! SB3 hand recipe ([`PpoConfig::default`]; `bindings/hyperparams/ppo.yml`'s tuned recipe
+//! is `--linear-lr --learning-rate 0.00237 --log-std-init -2.4`) and the
 //! same evaluation as `bindings/examples/sb3_compare.py` (one deterministic throw at each
 //! of 512 random goals in G, seeds disjoint from training; see
 //! [`PolicyEvaluation`](throwlab_agents::learners::ppo::PolicyEvaluation)).
@@ -10,14 +11,18 @@
 //! cargo run --release -p throwlab-agents --features torch --example ppo_compare -- \
 //!     [--timesteps 200000] [--eval-throws 512] [--seed 0] [--residual] \
 //!     [--residual-bound B] [--linear-lr] [--learning-rate X] [--epochs N] \
-//!     [--minibatch N] [--json]
+//!     [--minibatch N] [--log-std-init X] [--num-envs N] [--horizon N] [--clip X] \
+//!     [--hidden N] [--eval-seed S] [--json]
 //! ```
 //!
 //! `--residual` trains `ppo-residual` instead ([`PpoConfig::residual`], issue 14: the
 //! policy's bounded correction added to the `model-inverse` command); `--residual-bound B`
 //! (in (0, 1]) does so with the correction bound B instead of the default; `--linear-lr`
 //! decays the learning rate linearly to 0 (the zoo's `lin_` schedule); `--learning-rate`,
-//! `--epochs` and `--minibatch` override the recipe's values (for ablations). With `--json` the
+//! `--epochs`, `--minibatch`, `--log-std-init`, `--num-envs`, `--horizon` (steps per env per
+//! update), `--clip` and `--hidden` (units per hidden layer) override the recipe's values
+//! (for ablations and tuning); `--eval-seed S` evaluates at the goals of seed S instead of
+//! 30000: tune at the goals of seed 20000 (the SB3 tuner's), report at 30000. With `--json` the
 //! last output line is one JSON object: `algo` (`tch-ppo` or `tch-ppo-residual`),
 //! `median_error_mm`, `p90_error_mm`, `miss_share`, `outside_actuator_share`,
 //! `training_throws`, `wall_seconds`, `eval_throws`, `seed`, `paper_goal_errors_mm` (the
@@ -29,7 +34,8 @@ use std::time::Instant;
 
 use throwlab_agents::learners::ppo::{PpoConfig, train};
 
-/// Evaluation goals: environments seeded 30000 + i (training uses seed ..10000).
+/// Evaluation goals: environments seeded 30000 + i (training uses seed ..10000); tuning
+/// uses 20000 (`--eval-seed`).
 const EVAL_SEED: u64 = 30_000;
 
 struct Args {
@@ -42,6 +48,12 @@ struct Args {
     learning_rate: Option<f64>,
     epochs: Option<u64>,
     minibatch: Option<u64>,
+    log_std_init: Option<f64>,
+    num_envs: Option<u64>,
+    horizon: Option<u64>,
+    clip: Option<f64>,
+    hidden: Option<u64>,
+    eval_seed: u64,
     json: bool,
 }
 
@@ -68,6 +80,12 @@ fn parse() -> Result<Args, String> {
         learning_rate: None,
         epochs: None,
         minibatch: None,
+        log_std_init: None,
+        num_envs: None,
+        horizon: None,
+        clip: None,
+        hidden: None,
+        eval_seed: EVAL_SEED,
         json: false,
     };
     let mut it = std::env::args().skip(1);
@@ -92,6 +110,21 @@ fn parse() -> Result<Args, String> {
             "--learning-rate" => a.learning_rate = Some(fraction(&mut it, "--learning-rate")?),
             "--epochs" => a.epochs = Some(value("--epochs", 1, 100)?),
             "--minibatch" => a.minibatch = Some(value("--minibatch", 1, 65_536)?),
+            "--num-envs" => a.num_envs = Some(value("--num-envs", 1, 4096)?),
+            "--horizon" => a.horizon = Some(value("--horizon", 1, 65_536)?),
+            "--hidden" => a.hidden = Some(value("--hidden", 1, 4096)?),
+            "--eval-seed" => a.eval_seed = value("--eval-seed", 10_000, u64::MAX / 2)?,
+            "--clip" => a.clip = Some(fraction(&mut it, "--clip")?),
+            "--log-std-init" => {
+                let v = it.next().ok_or("--log-std-init needs a value")?;
+                let x: f64 = v
+                    .parse()
+                    .map_err(|_| format!("--log-std-init must be a number, got `{v}`"))?;
+                if !(-10.0..=2.0).contains(&x) {
+                    return Err(format!("--log-std-init must be in [-10, 2], got {x}"));
+                }
+                a.log_std_init = Some(x);
+            }
             "--residual-bound" => {
                 a.residual = true;
                 a.residual_bound = Some(fraction(&mut it, "--residual-bound")?);
@@ -100,7 +133,8 @@ fn parse() -> Result<Args, String> {
                 return Err(format!(
                     "unknown argument `{other}`: use --timesteps N, --eval-throws N, --seed N, \
                      --residual, --residual-bound B, --linear-lr, --learning-rate X, --epochs N, \
-                     --minibatch N, --json"
+                     --minibatch N, --log-std-init X, --num-envs N, --horizon N, --clip X, \
+                     --hidden N, --eval-seed S, --json"
                 ));
             }
         }
@@ -126,26 +160,38 @@ fn main() -> ExitCode {
     } else {
         "tch-ppo"
     };
-    let per_update = base.throws_per_update();
+    let shaped = PpoConfig {
+        num_envs: args.num_envs.map_or(base.num_envs, |n| n as usize),
+        horizon: args.horizon.map_or(base.horizon, |n| n as usize),
+        ..base
+    };
+    let per_update = shaped.throws_per_update();
     let config = PpoConfig {
         updates: args.timesteps.div_ceil(per_update) as usize,
         seed: args.seed,
+        log_std_init: args.log_std_init.unwrap_or(shaped.log_std_init),
+        clip: args.clip.unwrap_or(shaped.clip),
+        hidden: args.hidden.map_or(shaped.hidden, |h| h as i64),
         residual_bound: args.residual_bound.or(base.residual_bound),
         linear_lr_decay: args.linear_lr || base.linear_lr_decay,
         learning_rate: args.learning_rate.unwrap_or(base.learning_rate),
         epochs: args.epochs.map_or(base.epochs, |e| e as usize),
         minibatch: args.minibatch.map_or(base.minibatch, |m| m as usize),
-        ..base
+        ..shaped
     };
     let t0 = Instant::now();
     let policy = train(config);
     let wall = t0.elapsed().as_secs_f64();
-    let e = policy.evaluate_random_goals(args.eval_throws, EVAL_SEED);
+    let e = policy.evaluate_random_goals(args.eval_throws, args.eval_seed);
     // The paper's two goals, zero-shot: 16 first throws each (as sb3_compare.py's 10
     // episodes per goal, with more episodes).
     let paper: Vec<f64> = [[0.10, 0.30], [0.15, 0.35]]
         .into_iter()
-        .map(|g| policy.evaluate_at_goal(g, 16, EVAL_SEED).median_error_mm)
+        .map(|g| {
+            policy
+                .evaluate_at_goal(g, 16, args.eval_seed)
+                .median_error_mm
+        })
         .collect();
     println!(
         "{algo} seed {}: {} throws in {wall:.1} s; random goals: median {:.1} mm, p90 {:.1} mm, \
@@ -171,7 +217,7 @@ fn main() -> ExitCode {
             "{{\"algo\": \"{algo}\", \"median_error_mm\": {}, \"p90_error_mm\": {}, \
              \"miss_share\": {}, \"outside_actuator_share\": {}, \"training_throws\": {}, \
              \"wall_seconds\": {wall:.2}, \"eval_throws\": {}, \"seed\": {}, \
-             \"paper_goal_errors_mm\": [{}, {}]}}",
+             \"eval_seed\": {}, \"paper_goal_errors_mm\": [{}, {}]}}",
             num(e.median_error_mm),
             num(e.p90_error_mm),
             e.miss_share,
@@ -179,6 +225,7 @@ fn main() -> ExitCode {
             policy.training_throws,
             e.throws,
             args.seed,
+            args.eval_seed,
             num(paper[0]),
             num(paper[1])
         );

@@ -1,4 +1,4 @@
-"""RLlib PPO on throwlab with the committed SB3 recipe (``throwlab.rllib.ppo_config``):
+"""RLlib PPO on throwlab with the SB3 hand recipe (``throwlab.rllib.ppo_config``):
 trains on random goals in G (one throw per episode) with ``--env-runners`` Ray actors,
 measures the sampling throughput, and evaluates like ``sb3_compare.py``: one greedy throw
 at each of 512 random goals of seed 30000 (``sb3_zoo.evaluate``), which training never

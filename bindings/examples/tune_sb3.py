@@ -42,7 +42,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import sb3_zoo  # noqa: E402
 
-NETS = {"small": "[64, 64]", "medium": "[256, 256]"}
+NETS = {"small": "[64, 64]", "mid": "[128, 128]", "medium": "[256, 256]"}
 
 #: The first trial of each study: the hand recipes (PPO: bindings/tests/test_rl_learns.py).
 BASELINES: dict[str, dict[str, Any]] = {
@@ -149,6 +149,22 @@ def main() -> None:
     ap.add_argument("--threads", type=int, default=1, help="torch threads")
     ap.add_argument("--timeout", type=float, help="stop starting trials after this many seconds")
     ap.add_argument("--storage", help="Optuna storage URL (e.g. sqlite:///study.db) to resume")
+    ap.add_argument(
+        "--enqueue",
+        type=Path,
+        help="JSON-lines file of Optuna parameter sets to try after the hand recipe, in "
+        "order (e.g. the best settings of a proxy study on the tuning seeds); a new study only",
+    )
+    ap.add_argument(
+        "--rescore",
+        type=int,
+        metavar="K",
+        help="after the study: train its K best trials again with the tuning seeds "
+        f"{1_000 + 100} and {1_000 + 101} (--parallel processes) and choose by the mean "
+        "score over the three seeds; one training seed per trial is noisy (the same recipe "
+        "scores 3-7 mm on different seeds)",
+    )
+    ap.add_argument("--parallel", type=int, default=2, help="processes of --rescore")
     args = ap.parse_args()
     if not 0 <= args.trials <= 1000 or not 1000 <= args.trial_throws <= 10_000_000:
         ap.error("--trials must be in 0..=1000 and --trial-throws in 1000..=10000000")
@@ -190,15 +206,25 @@ def main() -> None:
         # The first trial is the hand recipe (SPEC §10's γ = 0 and issue 13's log σ₀ = −1),
         # so the result is never worse than it on the tuning score.
         study.enqueue_trial(BASELINES[args.algo])
+        if args.enqueue:
+            import json
+
+            for line in args.enqueue.read_text(encoding="utf-8").splitlines():
+                if line.strip():
+                    study.enqueue_trial(json.loads(line))
     if args.trials > 0:
         study.optimize(objective, n_trials=args.trials, timeout=args.timeout)
     elif not any(t.state == optuna.trial.TrialState.COMPLETE for t in study.trials):
         ap.error(f"the stored study throwlab-{args.algo} has no complete trial")
     trials = len(study.trials)
     best = study.best_trial
+    best_score = float(best.value)
+    rescored = ""
+    if args.rescore:
+        best, best_score, rescored = rescore(args, study, out)
     recipe = sample(args.algo, optuna.trial.FixedTrial(best.params))
     recipe = {"n_timesteps": float(args.budget), **recipe}
-    write_recipe(out, args, recipe, best.value, best.number, trials)
+    write_recipe(out, args, recipe, best_score, best.number, trials, rescored)
     # Every trial of the study (a resumed study's earlier runs included).
     rows = [
         {"trial": t.number, "state": t.state.name,
@@ -215,20 +241,77 @@ def main() -> None:
     print(f"best trial {best.number}: {best.value:.2f} mm; wrote {out}")
 
 
+RESCORE_SEEDS = (sb3_zoo.TUNING_TRAIN_SEED + 100, sb3_zoo.TUNING_TRAIN_SEED + 101)
+
+
+def score_recipe(algo: str, params: dict[str, Any], seed: int, throws: int) -> float:
+    """The tuning score (median mm at 256 goals of the tuning evaluation seed) of the
+    recipe ``params`` trained ``throws`` throws with ``seed``."""
+    torch.set_num_threads(1)
+    recipe = sample(algo, optuna.trial.FixedTrial(params))
+    recipe["n_timesteps"] = throws
+    model, _ = sb3_zoo.make_model(algo, recipe, seed)
+    model.learn(total_timesteps=throws)
+    return float(sb3_zoo.evaluate(model, 256, sb3_zoo.TUNING_EVAL_SEED)["median_error_mm"])
+
+
+def rescore(
+    args: argparse.Namespace, study: optuna.Study, out: Path
+) -> tuple[optuna.trial.FrozenTrial, float, str]:
+    """The best of the study's ``args.rescore`` best trials by the mean tuning score over
+    their own seed and :data:`RESCORE_SEEDS`; writes ``<out>.rescore.csv``."""
+    import concurrent.futures
+    import multiprocessing
+
+    done = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
+    top = sorted(done, key=lambda t: float(t.value))[: args.rescore]
+    jobs = [(t, seed) for t in top for seed in RESCORE_SEEDS]
+    with concurrent.futures.ProcessPoolExecutor(
+        args.parallel, mp_context=multiprocessing.get_context("spawn")
+    ) as pool:
+        scores = list(pool.map(
+            score_recipe, [args.algo] * len(jobs), [t.params for t, _ in jobs],
+            [s for _, s in jobs], [args.trial_throws] * len(jobs),
+        ))
+    means = {}
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with open(str(out) + ".rescore.csv", "w", newline="", encoding="utf-8") as f:
+        w = csv.writer(f)
+        w.writerow(["trial", "training_seed", "score_mm"])
+        for t in top:
+            own = [float(t.value)] + [x for (tt, _), x in zip(jobs, scores) if tt is t]
+            w.writerow([t.number, t.user_attrs.get("seed"), t.value])
+            for (tt, seed), x in zip(jobs, scores):
+                if tt is t:
+                    w.writerow([t.number, seed, x])
+            means[t.number] = sum(own) / len(own)
+            print(f"trial {t.number}: {', '.join(f'{x:.2f}' for x in own)} mm, "
+                  f"mean {means[t.number]:.2f}", flush=True)
+    chosen = min(top, key=lambda t: means[t.number])
+    note = (f"# Rescored: the {len(top)} best trials, also trained with seeds "
+            f"{RESCORE_SEEDS[0]} and {RESCORE_SEEDS[1]}; chosen by the mean over the three "
+            f"seeds ({out.name}.rescore.csv).\n")
+    return chosen, means[chosen.number], note
+
+
 def write_recipe(out: Path, args: argparse.Namespace, recipe: dict[str, Any],
-                 score: float, number: int, trials: int) -> None:
+                 score: float, number: int, trials: int, rescored: str = "") -> None:
     import yaml
 
     command = (f"python bindings/examples/tune_sb3.py --algo {args.algo} --trials {args.trials}"
                f" --trial-throws {args.trial_throws} --budget {args.budget}"
                f" --sampler-seed {args.sampler_seed}"
-               + (f" --timeout {args.timeout:g}" if args.timeout else ""))
+               + (f" --timeout {args.timeout:g}" if args.timeout else "")
+               + (f" --enqueue {args.enqueue}" if args.enqueue else "")
+               + (f" --rescore {args.rescore}" if args.rescore else ""))
     header = (
         f"# {args.algo.upper()} on throwlab (rl-baselines3-zoo format), tuned with Optuna:\n"
         f"#   {command}\n"
         f"# {trials} trials of {args.trial_throws} throws (TPE, median pruner), training\n"
         f"# seeds {sb3_zoo.TUNING_TRAIN_SEED}+trial, scored on 256 throws at the goals of seed\n"
-        f"# {sb3_zoo.TUNING_EVAL_SEED}; best trial {number}: median {score:.2f} mm.\n"
+        f"# {sb3_zoo.TUNING_EVAL_SEED}; best trial {number}: median {score:.2f} mm"
+        f"{' (mean of three seeds)' if rescored else ''}.\n"
+        + rescored +
         f"# n_timesteps is the documented budget; results: sb3_compare.py --algo {args.algo}.\n"
     )
     body = yaml.safe_dump({sb3_zoo.ENV_ID: recipe}, sort_keys=False)

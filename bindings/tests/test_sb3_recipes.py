@@ -6,6 +6,7 @@ that learning happens."""
 
 from __future__ import annotations
 
+import csv
 import importlib.util
 import json
 import pathlib
@@ -96,6 +97,47 @@ def test_tuner_writes_a_recipe_that_loads_back(tmp_path: pathlib.Path) -> None:
     assert "tune_sb3.py --algo ppo --trials 2" in text
     rows = (tmp_path / "ppo.yml.trials.csv").read_text(encoding="utf-8").splitlines()
     assert len(rows) == 3  # header + 2 trials
+
+
+def test_tuner_warm_starts_and_rescores_on_more_tuning_seeds(tmp_path: pathlib.Path) -> None:
+    load("sb3_zoo")
+    optional("optuna")
+    out = tmp_path / "ppo.yml"
+    enqueue = tmp_path / "enqueue.jsonl"
+    warm = {"net_arch": "mid", "learning_rate": 7e-4, "lr_schedule": "linear",
+            "log_std_init": -2.0, "n_envs": 8, "n_steps": 16, "batch_size": 128,
+            "n_epochs": 5, "clip_range": 0.3}
+    enqueue.write_text(json.dumps(warm) + "\n", encoding="utf-8")
+    run = subprocess.run(
+        [sys.executable, str(EXAMPLES / "tune_sb3.py"), "--algo", "ppo", "--trials", "2",
+         "--trial-throws", "1024", "--budget", "50000", "--out", str(out),
+         "--enqueue", str(enqueue), "--rescore", "2", "--parallel", "1"],
+        capture_output=True, text=True, timeout=300,
+    )
+    assert run.returncode == 0, run.stderr[-2000:]
+    rows = list(csv.DictReader(
+        (tmp_path / "ppo.yml.trials.csv").read_text(encoding="utf-8").splitlines()
+    ))
+    # trial 0: the hand recipe; trial 1: the enqueued setting, as given
+    assert rows[0]["learning_rate"] == "0.001" and rows[0]["log_std_init"] == "-1.0"
+    assert rows[1]["net_arch"] == "mid" and float(rows[1]["learning_rate"]) == 7e-4
+    rescored = list(csv.DictReader(
+        (tmp_path / "ppo.yml.rescore.csv").read_text(encoding="utf-8").splitlines()
+    ))
+    # each of the 2 trials: its own seed and the two rescore seeds
+    assert sorted(int(r["training_seed"]) for r in rescored) == [1000, 1001, 1100, 1100, 1101, 1101]
+    means = {}
+    for r in rescored:
+        means.setdefault(r["trial"], []).append(float(r["score_mm"]))
+    chosen = min(means, key=lambda t: sum(means[t]) / 3)
+    text = out.read_text(encoding="utf-8")
+    assert "--rescore 2" in text and "mean of three seeds" in text
+    assert f"best trial {chosen}:" in text
+    recipe = load("sb3_zoo").load_recipe("ppo", out)
+    if chosen == "1":
+        assert recipe["learning_rate"] == "lin_0.0007"
+    else:
+        assert float(recipe["learning_rate"]) == 1e-3
 
 
 def test_compare_json_line_has_the_documented_fields(tmp_path: pathlib.Path) -> None:

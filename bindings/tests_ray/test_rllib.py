@@ -1,5 +1,5 @@
-"""``throwlab.rllib``: the registered environment, the PPO recipe (the committed SB3
-``ppo.yml`` in RLlib's terms) and a short PPO training on the local Ray cluster."""
+"""``throwlab.rllib``: the registered environment, the PPO recipe (SB3's hand recipe, trial 0
+of the PPO study, in RLlib's terms) and a short PPO training on the local Ray cluster."""
 
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ import yaml
 import throwlab
 import throwlab.rllib as tr
 
-PPO_YML = pathlib.Path(__file__).resolve().parent.parent / "hyperparams" / "ppo.yml"
+HYPERPARAMS = pathlib.Path(__file__).resolve().parent.parent / "hyperparams"
 #: Evaluation goals of the reported results (``sb3_zoo.EVAL_SEED``).
 EVAL_SEED = 30_000
 #: Iterations of the short training (512 throws each, 15,360 in all).
@@ -27,8 +27,22 @@ MODEL_ALONE_FLOOR_MM = 36.0
 
 
 def sb3_recipe() -> dict[str, Any]:
-    with open(PPO_YML, encoding="utf-8") as f:
-        return dict(yaml.safe_load(f)["throwlab/Throw-v0"])
+    """The hand recipe: trial 0 of the committed PPO study (``ppo.yml.trials.csv``, in
+    tune_sb3.py's parameter names), with the task of the zoo file ``ppo.yml``."""
+    import csv
+
+    with open(HYPERPARAMS / "ppo.yml.trials.csv", encoding="utf-8", newline="") as f:
+        trial0 = next(r for r in csv.DictReader(f) if r["trial"] == "0")
+    with open(HYPERPARAMS / "ppo.yml", encoding="utf-8") as f:
+        task = yaml.safe_load(f)["throwlab/Throw-v0"]
+    assert trial0["lr_schedule"] == "constant" and trial0["net_arch"] == "small"
+    return {
+        "max_throws": task["max_throws"], "gamma": task["gamma"], "gae_lambda": task["gae_lambda"],
+        "n_envs": int(trial0["n_envs"]), "n_steps": int(trial0["n_steps"]),
+        "batch_size": int(trial0["batch_size"]), "n_epochs": int(trial0["n_epochs"]),
+        "learning_rate": float(trial0["learning_rate"]), "clip_range": float(trial0["clip_range"]),
+        "log_std_init": float(trial0["log_std_init"]), "net_arch": [64, 64],
+    }
 
 
 def greedy_errors_mm(policy: tr.Policy, n: int = 256) -> np.ndarray:
@@ -127,16 +141,14 @@ def test_bad_env_config_values_and_recipe_arguments_raise_the_typed_error() -> N
 # -- the recipe ---------------------------------------------------------------------------
 
 
-def test_recipe_constants_are_the_committed_sb3_recipe() -> None:
+def test_recipe_constants_are_the_sb3_hand_recipe() -> None:
     sb3 = sb3_recipe()
     r = tr.PPO_RECIPE
     for key in ("n_envs", "n_steps", "batch_size", "n_epochs", "learning_rate", "gamma",
-                "gae_lambda", "clip_range"):
+                "gae_lambda", "clip_range", "log_std_init"):
         assert r[key] == pytest.approx(float(sb3[key])), key
     assert tr.ENV_DEFAULTS["max_throws"] == sb3["max_throws"]
-    assert "log_std_init=-1" in sb3["policy_kwargs"].replace(" ", "")
-    assert r["log_std_init"] == -1.0
-    assert f"net_arch={r['net_arch']}".replace(" ", "") in sb3["policy_kwargs"].replace(" ", "")
+    assert r["net_arch"] == sb3["net_arch"]
 
 
 def test_ppo_config_has_two_env_runners_and_the_sb3_hyper_parameters() -> None:

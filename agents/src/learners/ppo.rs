@@ -2,9 +2,12 @@
 //! over random goals in G, on the vector env (cargo feature `torch`, libtorch via tch).
 //!
 //! Reference: Schulman et al., *Proximal Policy Optimization Algorithms* (2017), with
-//! generalised advantage estimation (Schulman et al. 2016). Defaults: the recipe of
-//! stable-baselines3's PPO in `bindings/hyperparams/ppo.yml` (issue 13, part 3: the same
-//! footing), on the same environment defaults (the `rl` action box, scaled observations,
+//! generalised advantage estimation (Schulman et al. 2016). Defaults: the hand recipe of
+//! stable-baselines3's PPO (issue 13, part 3: the same footing; trial 0 of the study in
+//! `bindings/hyperparams/ppo.yml.trials.csv`, on which the `ppo` and `ppo-residual`
+//! leaderboard rows were measured; `ppo.yml` itself now adds a linear learning-rate decay
+//! from 2.37e-3 and log σ₀ = −2.4, i.e. `linear_lr_decay`, `learning_rate` and
+//! `log_std_init` overridden), on the same environment defaults (the `rl` action box, scaled observations,
 //! the ε reward of `throwlab_env::spaces`): one throw per episode and γ = 0 (a throw is a
 //! contextual bandit, SPEC §10; GAE λ is then irrelevant), clipped ratio ε = 0.2, Adam
 //! lr 1e-3, 10 epochs of minibatches of 256, value-loss coefficient 0.5, no entropy bonus,

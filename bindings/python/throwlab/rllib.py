@@ -1,5 +1,9 @@
 """RLlib: the throwlab environment registered with Ray Tune's registry, and PPO with the
-committed stable-baselines3 recipe (``bindings/hyperparams/ppo.yml``) as a ``PPOConfig``.
+stable-baselines3 hand recipe of issue 13 (trial 0 of every PPO study,
+``bindings/hyperparams/ppo.yml.trials.csv``) as a ``PPOConfig``. The tuned SB3 recipe
+(``ppo.yml`` since its full-budget study: a linear learning-rate schedule from 2.37e-3 and
+log σ₀ = −2.4, the same rollout shape) is not ported yet: a schedule needs the budget up
+front, which RLlib's ``train()`` loop does not have.
 
 ```python
 import ray
@@ -69,11 +73,12 @@ __all__ = [
 #: The name :func:`register` gives the environment by default.
 DEFAULT_ENV_ID = "throwlab/Throw-rllib-v0"
 
-#: The task of the recipe (``ppo.yml``'s ``throwlab/Throw-v0`` with ``max_throws: 1``):
+#: The task of the recipe (the zoo files' ``throwlab/Throw-v0`` with ``max_throws: 1``):
 #: random goals in G, one throw per episode. The rest are ``ThrowEnv``'s defaults.
 ENV_DEFAULTS: dict[str, Any] = {"goals": "random", "max_throws": 1}
 
-#: The committed SB3 PPO recipe (``bindings/hyperparams/ppo.yml``) in SB3's names, with
+#: The SB3 PPO hand recipe of issue 13 (trial 0 of ``bindings/hyperparams/ppo.yml.trials.csv``;
+#: ``ppo.yml`` itself until 2026-12-17) in SB3's names, with
 #: SB3's defaults that the file leaves implicit (``ent_coef``, ``vf_coef``,
 #: ``max_grad_norm``, ``clip_range_vf``); :func:`ppo_config` maps them onto RLlib's.
 PPO_RECIPE: dict[str, Any] = {
@@ -227,7 +232,7 @@ def ppo_config(
     num_envs_per_env_runner: int | None = None,
     env_id: str = DEFAULT_ENV_ID,
 ) -> Any:
-    """PPO with the committed SB3 recipe (:data:`PPO_RECIPE`, ``ppo.yml``) in RLlib's terms.
+    """PPO with the SB3 hand recipe (:data:`PPO_RECIPE`) in RLlib's terms.
 
     The mapping (SB3 → RLlib, new API stack): ``n_envs × n_steps`` = 512 →
     ``train_batch_size_per_learner`` (16 envs over the runners, fragments of 32 throws),
