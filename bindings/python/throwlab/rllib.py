@@ -2,8 +2,8 @@
 stable-baselines3 hand recipe of issue 13 (trial 0 of every PPO study,
 ``bindings/hyperparams/ppo.yml.trials.csv``) as a ``PPOConfig``. The tuned SB3 recipe
 (``ppo.yml`` since its full-budget study: a linear learning-rate schedule from 2.37e-3 and
-log σ₀ = −2.4, the same rollout shape) is not ported yet: a schedule needs the budget up
-front, which RLlib's ``train()`` loop does not have.
+log σ₀ = −2.4, the same rollout shape) is not ported yet: RLlib takes a learning-rate
+schedule in timesteps, so :func:`ppo_config` would need the training budget.
 
 ```python
 import ray
