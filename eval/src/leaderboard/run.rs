@@ -337,25 +337,27 @@ impl LeaderboardPlan {
             });
         }
         for (j, r) in results.iter().enumerate() {
-            let (li, si, seed) = self.indices(j);
+            let (_, si, _) = self.indices(j);
             let s = &self.scenarios[si];
             let log = &r.log;
-            if log.learner != self.config.learners[li]
-                || log.scenario != s.kind.name()
-                || log.preset != s.preset.name()
-                || log.seed != seed
+            let id = self.job(j).expect("j < jobs");
+            if log.learner != id.learner
+                || log.scenario != id.scenario
+                || log.preset != id.preset
+                || log.seed != id.seed
             {
                 return Err(LeaderboardError::Results {
                     job: j,
                     reason: format!(
-                        "it is {} / {} / {} / seed {}, but job {j} is {} / {} / {} / seed {seed}",
+                        "it is {} / {} / {} / seed {}, but job {j} is {} / {} / {} / seed {}",
                         log.learner,
                         log.scenario,
                         log.preset,
                         log.seed,
-                        self.config.learners[li],
-                        s.kind.name(),
-                        s.preset.name()
+                        id.learner,
+                        id.scenario,
+                        id.preset,
+                        id.seed
                     ),
                 });
             }
@@ -725,20 +727,7 @@ mod tests {
     fn deterministic_and_ranked() {
         let a = run(&small()).expect("run");
         let b = run(&small()).expect("run");
-        let strip = |l: &Leaderboard| {
-            l.cells
-                .iter()
-                .map(|c| {
-                    let mut c = c.clone();
-                    c.episode_millis = 0.0;
-                    for s in &mut c.segments {
-                        s.update_micros_median = 0.0;
-                    }
-                    c
-                })
-                .collect::<Vec<_>>()
-        };
-        assert_eq!(strip(&a), strip(&b));
+        assert_eq!(untimed(&a), untimed(&b));
         assert_eq!(a.cells[0].learner, "newton-ilc");
         assert_eq!(a.cells[0].rank, 1);
         assert!(a.to_markdown().contains("| 1 | `newton-ilc` |"));
