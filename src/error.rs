@@ -53,6 +53,12 @@ pub enum CliError {
         /// The text given.
         given: String,
     },
+    /// `--region` of `floor` is not four comma-separated numbers.
+    #[error("--region `{given}` is not x0,x1,y0,y1 in metres, e.g. 0.10,0.30,0.30,0.36")]
+    Region {
+        /// The text given.
+        given: String,
+    },
     /// `--seeds` of `tune` is not a range.
     #[error(
         "--seeds `{given}` is not a range A..B; give the first and last seed, e.g. `1000..1031`"

@@ -5,11 +5,12 @@
 
 use std::path::PathBuf;
 
-use throwlab::env::NoisePreset;
+use throwlab::env::{GoalRegion, STANDARD_GOAL_REGION};
 use throwlab::eval::figures;
 use throwlab::eval::floor::{FloorConfig, FloorMap, NoiseSource, noise_floor};
 
 use crate::error::CliError;
+use crate::load_config;
 
 /// Arguments of `throwlab floor`.
 #[derive(clap::Args)]
@@ -17,9 +18,18 @@ pub struct FloorArgs {
     /// Noise preset: ideal, paper, windy, drift, noisy-camera.
     #[arg(long, default_value = "paper")]
     pub preset: String,
-    /// Grid points over the standard goal region, NxM (N along x, M along y), e.g. 6x3.
+    /// An environment config file (TOML, as `throwlab throw --config`): its `preset` and
+    /// `[sim]` tables give the simulator that is mapped, e.g. the preset with a finer
+    /// encoder (its `preset` key, if any, wins over --preset).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Grid points over the goal region, NxM (N along x, M along y), e.g. 6x3.
     #[arg(long, default_value = "6x3")]
     pub grid: String,
+    /// The goal region the grid spans, m: `x0,x1,y0,y1`; default the standard region G
+    /// = 0.10,0.35,0.30,0.42.
+    #[arg(long, allow_hyphen_values = true)]
+    pub region: Option<String>,
     /// Repeats of the converged command per goal.
     #[arg(long, default_value_t = 300)]
     pub throws: u32,
@@ -52,9 +62,33 @@ fn parse_grid(text: &str) -> Result<[usize; 2], CliError> {
     ])
 }
 
+/// Parses `x0,x1,y0,y1` (m) into a goal region (validated by [`FloorConfig::validate`]).
+fn parse_region(text: &str) -> Result<GoalRegion, CliError> {
+    let bad = || CliError::Region {
+        given: text.to_owned(),
+    };
+    let v: Vec<f64> = text
+        .split(',')
+        .map(|t| t.trim().parse::<f64>().map_err(|_| bad()))
+        .collect::<Result<_, _>>()?;
+    match v[..] {
+        [x0, x1, y0, y1] => Ok(GoalRegion {
+            x: [x0, x1],
+            y: [y0, y1],
+        }),
+        _ => Err(bad()),
+    }
+}
+
 pub fn run(args: FloorArgs) -> Result<(), CliError> {
+    let env = load_config(&args.preset, args.config.as_ref())?;
     let config = FloorConfig {
-        preset: args.preset.parse::<NoisePreset>()?,
+        preset: env.preset,
+        sim: args.config.is_some().then_some(env.sim),
+        region: match &args.region {
+            Some(text) => parse_region(text)?,
+            None => STANDARD_GOAL_REGION,
+        },
         grid: parse_grid(&args.grid)?,
         learner: args.learner.clone(),
         learning_throws: args.learning_throws,
@@ -84,8 +118,22 @@ pub fn run(args: FloorArgs) -> Result<(), CliError> {
 fn print_table(map: &FloorMap) {
     let c = &map.config;
     println!(
-        "noise floor: preset {}, source {}, learner {} ({} learning throws), {} throws per goal, seed {}",
-        c.preset, c.source, c.learner, c.learning_throws, c.throws, c.seed
+        "noise floor: preset {}{}, source {}, learner {} ({} learning throws), {} throws per goal, seed {}",
+        c.preset,
+        if c.sim.is_some() {
+            " (simulator from --config)"
+        } else {
+            ""
+        },
+        c.source,
+        c.learner,
+        c.learning_throws,
+        c.throws,
+        c.seed
+    );
+    println!(
+        "region x [{:.3}, {:.3}] m, y [{:.3}, {:.3}] m",
+        c.region.x[0], c.region.x[1], c.region.y[0], c.region.y[1]
     );
     println!(
         "{:>12} {:>9} {:>8} {:>8} {:>9} {:>10} {:>9}",

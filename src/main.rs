@@ -173,14 +173,23 @@ fn read_settings(
     Ok(throwlab::eval::tuned::parse_settings_file(&text, &path.display().to_string())?.settings)
 }
 
-fn load_config(preset: &str, file: Option<&PathBuf>) -> Result<EnvConfig, CliError> {
-    match file {
-        Some(path) => {
-            let text = std::fs::read_to_string(path).map_err(CliError::io("read", path))?;
-            Ok(EnvConfig::from_toml_str(&text)?)
-        }
-        None => Ok(EnvConfig::preset(preset.parse::<NoisePreset>()?)),
-    }
+/// The environment config of `--preset` and `--config`: the file's keys override the
+/// preset's fields, and the file's own `preset` key, if any, wins over `--preset`.
+pub(crate) fn load_config(preset: &str, file: Option<&PathBuf>) -> Result<EnvConfig, CliError> {
+    let preset = preset.parse::<NoisePreset>()?;
+    let Some(path) = file else {
+        return Ok(EnvConfig::preset(preset));
+    };
+    let text = std::fs::read_to_string(path).map_err(CliError::io("read", path))?;
+    let mut table: toml::Table =
+        text.parse()
+            .map_err(|e: toml::de::Error| throwlab::env::ConfigError::Toml {
+                message: e.to_string(),
+            })?;
+    table
+        .entry("preset")
+        .or_insert_with(|| toml::Value::String(preset.to_string()));
+    Ok(EnvConfig::from_toml_str(&table.to_string())?)
 }
 
 fn throw(args: ThrowArgs) -> Result<(), CliError> {

@@ -443,3 +443,68 @@ fn errors_print_values_readably() {
     );
     assert!(line.len() < 200, "{line}");
 }
+
+#[test]
+fn floor_refuses_a_malformed_region_and_maps_the_simulator_of_a_config_file() {
+    let dir = workdir("floor");
+    for region in ["0.1,0.3,0.3", "0.1,0.3,0.3,x", "", "0.1;0.3;0.3;0.36"] {
+        let arg = format!("--region={region}");
+        let line = refused(&call(&dir, &["floor", &arg]), 1);
+        assert!(line.contains("--region"), "{line}");
+    }
+    let line = refused(&call(&dir, &["floor", "--region=nan,0.3,0.3,0.36"]), 1);
+    assert!(line.contains("region.x"), "{line}");
+    std::fs::write(
+        dir.join("fine.toml"),
+        "[sim.servo]\nencoder_counts_per_rev = 13107200\n",
+    )
+    .expect("write the config");
+    std::fs::write(dir.join("bad.toml"), "[sim.servo]\nkp = -1.0\n").expect("write");
+    let line = refused(&call(&dir, &["floor", "--config", "bad.toml"]), 1);
+    assert!(line.contains("servo.kp"), "{line}");
+    let small = [
+        "floor",
+        "--grid",
+        "2x1",
+        "--throws",
+        "20",
+        "--learning-throws",
+        "8",
+        "--region",
+        "0.10,0.20,0.30,0.30",
+    ];
+    let run = |extra: &[&str], out: &str| {
+        let mut args = small.to_vec();
+        args.extend_from_slice(extra);
+        args.extend_from_slice(&["--out", out]);
+        let o = call(&dir, &args);
+        assert_clean(&o);
+        assert_eq!(o.code, Some(0), "{:?}: {}", o.args, o.stderr);
+        std::fs::read_to_string(dir.join(out).join("floor.json")).expect("floor.json")
+    };
+    let preset = run(&[], "preset");
+    let fine = run(&["--config", "fine.toml"], "fine");
+    assert!(!preset.contains("encoder_counts_per_rev"));
+    assert!(
+        fine.contains("\"encoder_counts_per_rev\": 13107200"),
+        "{fine}"
+    );
+    let parsed = |json: &str| -> serde_json::Value {
+        serde_json::from_str(json).expect("floor.json parses")
+    };
+    assert_eq!(
+        parsed(&fine)["config"]["region"]["x"],
+        serde_json::json!([0.1, 0.2])
+    );
+    // A file without a `preset` key overrides --preset's fields.
+    std::fs::write(dir.join("plain.toml"), "max_throws = 5\n").expect("write");
+    let ideal = run(&["--preset", "ideal"], "ideal");
+    let ideal_file = run(
+        &["--preset", "ideal", "--config", "plain.toml"],
+        "ideal-file",
+    );
+    assert!(ideal_file.contains("\"preset\": \"ideal\""), "{ideal_file}");
+    let points = |json: &str| parsed(json)["points"].clone();
+    assert_eq!(points(&ideal), points(&ideal_file));
+    assert_ne!(points(&ideal), points(&preset));
+}

@@ -144,6 +144,12 @@ pub struct FloorConfig {
     pub seed: u64,
     /// Noise sources kept. Default [`NoiseSource::All`].
     pub source: NoiseSource,
+    /// The simulator to map instead of the preset's (for example the `paper` preset with
+    /// a finer encoder, to see what a physical change would do to the floor); `None`
+    /// (the default) maps `SimConfig::preset(preset)`. [`FloorConfig::source`] applies to
+    /// it all the same.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sim: Option<SimConfig>,
 }
 
 impl Default for FloorConfig {
@@ -157,6 +163,7 @@ impl Default for FloorConfig {
             throws: 300,
             seed: 0,
             source: NoiseSource::All,
+            sim: None,
         }
     }
 }
@@ -177,11 +184,12 @@ impl FloorConfig {
             }
         }
         for (field, r) in [("region.x", self.region.x), ("region.y", self.region.y)] {
-            if !(r[0].is_finite() && r[1].is_finite() && r[0] <= r[1]) {
+            if !(r[0].is_finite() && r[1].is_finite() && r[0] <= r[1] && (r[1] - r[0]).is_finite())
+            {
                 return invalid(
                     field,
                     format!("{r:?}"),
-                    "must be finite [min, max] with min <= max",
+                    "must be finite [min, max] with min <= max (and a finite span)",
                 );
             }
         }
@@ -198,6 +206,9 @@ impl FloorConfig {
                 self.learning_throws.to_string(),
                 "must be in 0..=10000",
             );
+        }
+        if let Some(sim) = &self.sim {
+            sim.validate().map_err(EnvError::from)?;
         }
         build_learner(&self.learner, ModelParams::default())?;
         Ok(())
@@ -221,9 +232,11 @@ impl FloorConfig {
             .collect()
     }
 
-    /// The simulator: the preset with only [`FloorConfig::source`] kept.
+    /// The simulator: [`FloorConfig::sim`] (else the preset's) with only
+    /// [`FloorConfig::source`] kept.
     pub fn sim(&self) -> SimConfig {
-        self.source.apply(SimConfig::preset(self.preset))
+        self.source
+            .apply(self.sim.unwrap_or_else(|| SimConfig::preset(self.preset)))
     }
 }
 
@@ -551,6 +564,17 @@ mod tests {
             }),
             "region.x"
         );
+        let overflowing = GoalRegion {
+            x: [0.10, 0.35],
+            y: [-1e308, 1e308],
+        };
+        assert_eq!(
+            field(FloorConfig {
+                region: overflowing,
+                ..d()
+            }),
+            "region.y"
+        );
         let e = noise_floor(&FloorConfig {
             learner: "nope".into(),
             ..d()
@@ -568,6 +592,48 @@ mod tests {
             "wind".parse::<NoiseSource>(),
             Err(FloorError::UnknownSource { .. })
         ));
+    }
+
+    #[test]
+    fn a_given_simulator_replaces_the_presets_and_is_validated() {
+        // The paper preset's encoder (2^20 counts) against one behind a 1:100 gear: the
+        // map changes, the config says which simulator it mapped, a bad one is refused.
+        let base = FloorConfig {
+            grid: [1, 1],
+            region: GoalRegion {
+                x: [0.30, 0.30],
+                y: [0.42, 0.42],
+            },
+            learning_throws: 20,
+            throws: 100,
+            ..FloorConfig::default()
+        };
+        let mut fine = SimConfig::preset(NoisePreset::Paper);
+        fine.servo.encoder_counts_per_rev = (1 << 17) * 100;
+        let with = FloorConfig {
+            sim: Some(fine),
+            ..base.clone()
+        };
+        assert_eq!(with.sim(), fine);
+        assert_eq!(base.sim(), SimConfig::preset(NoisePreset::Paper));
+        let (a, b) = (noise_floor(&base).unwrap(), noise_floor(&with).unwrap());
+        assert_ne!(a.points[0].command, b.points[0].command);
+        let json = serde_json::to_string(&b).unwrap();
+        assert!(
+            json.contains("\"encoder_counts_per_rev\":13107200"),
+            "{json}"
+        );
+        assert!(!serde_json::to_string(&a).unwrap().contains("\"sim\""));
+        let back: FloorMap = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, b);
+        let mut broken = fine;
+        broken.servo.kp = -1.0;
+        let e = noise_floor(&FloorConfig {
+            sim: Some(broken),
+            ..base
+        })
+        .unwrap_err();
+        assert!(e.to_string().contains("servo.kp"), "{e}");
     }
 
     #[test]
