@@ -27,7 +27,7 @@ pub struct FloorArgs {
     #[arg(long, default_value = "6x3")]
     pub grid: String,
     /// The goal region the grid spans, m: `x0,x1,y0,y1`; default the standard region G
-    /// = 0.10,0.35,0.30,0.42.
+    /// = 0.10,0.25,0.30,0.36.
     #[arg(long, allow_hyphen_values = true)]
     pub region: Option<String>,
     /// Repeats of the converged command per goal.

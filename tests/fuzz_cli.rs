@@ -456,7 +456,7 @@ fn floor_refuses_a_malformed_region_and_maps_the_simulator_of_a_config_file() {
     assert!(line.contains("region.x"), "{line}");
     std::fs::write(
         dir.join("fine.toml"),
-        "[sim.servo]\nencoder_counts_per_rev = 13107200\n",
+        "[sim.servo]\nencoder_counts_per_rev = 1048576\n",
     )
     .expect("write the config");
     std::fs::write(dir.join("bad.toml"), "[sim.servo]\nkp = -1.0\n").expect("write");
@@ -486,7 +486,7 @@ fn floor_refuses_a_malformed_region_and_maps_the_simulator_of_a_config_file() {
     let fine = run(&["--config", "fine.toml"], "fine");
     assert!(!preset.contains("encoder_counts_per_rev"));
     assert!(
-        fine.contains("\"encoder_counts_per_rev\": 13107200"),
+        fine.contains("\"encoder_counts_per_rev\": 1048576"),
         "{fine}"
     );
     let parsed = |json: &str| -> serde_json::Value {

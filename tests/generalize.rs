@@ -162,7 +162,7 @@ fn unmeasured_throws_carry_nothing_to_a_new_goal() {
         goal,
         observation: obs,
     };
-    let (a, b) = ([0.13, 0.32], [0.30, 0.40]);
+    let (a, b) = ([0.12, 0.31], [0.24, 0.35]);
     for name in ["virtual-goal-transfer", "newton-ilc-transfer"] {
         let mut l: Box<dyn Learner> = build_learner(name, params).unwrap();
         l.reset(0);

@@ -1,12 +1,13 @@
 //! The default action box `rl` (`throwlab_env::ActionBox::RL`, issue 13) against the model:
 //! it covers the commands the model inverse [paper, eq. 19] gives for a grid over the goal
-//! region G = [0.10, 0.35] × [0.30, 0.42] m and over G grown by the 2 cm margin, it is
+//! region [0.10, 0.35] × [0.30, 0.42] m (`REACHABLE_GOAL_REGION`, SPEC §7's G; issue #10
+//! shrank G inside it) and over that region grown by the 2 cm margin, it is
 //! that bounding box rounded outwards (so the constant is the model's, not a guess), and
 //! it lies inside the torque row of h_M [paper, eq. 12]. The env crate cannot depend on
 //! the agents crate, so the derivation is checked here, where both are at hand.
 
 use throwlab::agents::inverse::{InverseSettings, InverseSolver};
-use throwlab::env::{ActionBox, ArmCommand, EnvConfig, STANDARD_GOAL_REGION, SimConfig};
+use throwlab::env::{ActionBox, ArmCommand, EnvConfig, REACHABLE_GOAL_REGION, SimConfig};
 
 /// The margin of the box over G, m (documented on `ActionBox::RL`).
 const MARGIN: f64 = 0.02;
@@ -17,7 +18,7 @@ const STEPS: [f64; 3] = [100.0, 10.0, 0.05];
 /// `model-inverse` learner's cold solve (paper weights, actuator limits on).
 fn inverse_commands(grow: f64, n: usize) -> Vec<[f64; 3]> {
     let mut solver = InverseSolver::new(InverseSettings::default()).unwrap();
-    let g = STANDARD_GOAL_REGION;
+    let g = REACHABLE_GOAL_REGION;
     let mut out = Vec::new();
     for i in 0..n {
         for j in 0..n {

@@ -41,7 +41,8 @@
 //! [`MAX_WARM_START_SCALED`] scales) is treated as no warm start, and a warm solve that
 //! ends [`SolveStatus::Infeasible`] or with an SQP error falls back to the cold solve.
 //!
-//! **Reachability of the goal region** `G = [0.10, 0.35] × [0.30, 0.42]` m (tested in
+//! **Reachability of the goal region** `[0.10, 0.35] × [0.30, 0.42]` m (SPEC §7's G,
+//! `throwlab_env::REACHABLE_GOAL_REGION`; issue #10 shrank G inside it; tested in
 //! `reachability_of_goal_region`): with the actuator limits on, the cold solve with
 //! `wT = 1e-5` (wT = 0 is degenerate: a 1-D family of exact solutions) and the
 //! Gauss–Newton Hessian reaches every goal of a 6 × 4 grid over G with the model apex
@@ -622,7 +623,8 @@ fn uniform(rng: &mut SplitMix64, lo: f64, hi: f64) -> f64 {
 }
 
 /// `count` realistic warm-started instances of eq. 19 with our solutions, deterministic
-/// in `seed`: a goal uniform in G = [0.10, 0.35] × [0.30, 0.42] m is solved cold (the
+/// in `seed`: a goal uniform in [0.10, 0.35] × [0.30, 0.42] m (SPEC §7's G, larger than
+/// today's) is solved cold (the
 /// learner's first solve), and the virtual goal then moves by up to ±8 mm per axis (a
 /// learner update, eq. 18); the instance is the warm solve from the cold command. Every
 /// fifth instance drops the actuator-limit rows (the paper's ablation), still warm from

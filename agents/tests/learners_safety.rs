@@ -24,7 +24,7 @@ fn fake() -> impl Strategy<Value = Fake> {
     ]
 }
 
-const GOALS: [[f64; 2]; 3] = [[0.10, 0.30], [0.15, 0.35], [0.30, 0.40]];
+const GOALS: [[f64; 2]; 3] = [[0.10, 0.30], [0.15, 0.35], [0.25, 0.36]];
 
 fn drive(
     learner: &mut dyn Learner,

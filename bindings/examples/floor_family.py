@@ -8,11 +8,11 @@ throws' own mean is the floor at that goal *for that command* (``throwlab floor`
 it for the command a learner converges to). Issue #10 used it to ask whether a perfect
 learner could hold ε in the fast corner of G by choosing its command (README, noise
 floor). Members beyond the torque row of h_M (β > τmax/I) are not walked into. With the
-`paper` preset's 2^20-count encoder the throw is too jagged in the command for Newton's
-method (README); map a finer one with ``--config``.
+2^20-count encoder of before issue #10 (``--config docs/figures/floor/joint-encoder-2-20.toml``)
+the throw is too jagged in the command for Newton's method (README).
 
     python bindings/examples/floor_family.py --goal 0.30 0.42 \\
-        --start -2647.34 241.616 -1.01453 --config docs/figures/floor/motor-side-encoder.toml
+        --start -2647.34 241.616 -1.01453
 """
 
 from __future__ import annotations

@@ -2,13 +2,14 @@
 trained briefly on random goals in G with the RL-ready defaults (the ``rl`` action box,
 scaled observations, the ε reward), throws clearly better than the model alone.
 
-The model-alone floor is ~36 mm over G (the ``model-inverse`` learner, README's
-leaderboard: 36.4 mm median on the random-goal scenario). A regression in the RL interface
-(a box that clips into a corner, an observation or reward scale that stalls learning) sends
-the median error back to 50–300 mm. Measured with this recipe (2-core reference machine,
-60,000 training throws, ~40 s of training; evaluation on 256 goals of other seeds): median
-16.0 / 10.2 / 9.3 mm for training seeds 0 / 1 / 2, p90 25 / 21 / 21 mm, no misses, no
-command outside h_M (seed 0); the
+The model-alone floor is ~54 mm over G (the ``model-inverse`` learner, README's
+leaderboard: 54.1 mm median on the random-goal scenario since issue #10 shrank G; 36.4 mm
+on SPEC §7's larger G before). A regression in the RL interface (a box that clips into a
+corner, an observation or reward scale that stalls learning) sends the median error back
+to 50–300 mm. Measured with this recipe (2-core reference machine, 60,000 training
+throws; evaluation on 256 goals of other seeds): seed 0 median 6.1 mm, p90 10.4 mm, no
+misses, no command outside h_M, 14 s of training (today's G); before issue #10, 16.0 /
+10.2 / 9.3 mm for training seeds 0 / 1 / 2, p90 25 / 21 / 21 mm; the
 former forms (``action_box="wide", observation="raw", reward="metres"``) gave 223 mm with
 10 % misses after 30,000 throws where the defaults gave 21 mm. The recipe [ours]: γ = 0
 (one throw is a contextual bandit, SPEC §10), ``log_std_init = −1`` (issue 13), one throw
@@ -25,9 +26,10 @@ import numpy as np
 import throwlab
 from conftest import optional, sb3_vec_env
 
-#: The model-alone floor over G, m (model-inverse, random-goal scenario: 36.4 mm).
-MODEL_FLOOR = 0.036
-#: What "clearly below the floor" means here, m: measured 16 mm for this seed.
+#: The model-alone floor over G, m (model-inverse, random-goal scenario: 54.1 mm).
+MODEL_FLOOR = 0.054
+#: What "clearly below the floor" means here, m: measured 6.1 mm for this seed (16 mm on
+#: SPEC §7's larger G, before issue #10).
 THRESHOLD = 0.025
 TRAINING_THROWS = 60_000
 TRAINING_SEED = 0

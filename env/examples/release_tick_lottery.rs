@@ -1,13 +1,15 @@
 //! The release-tick lottery at the paper's second goal: 40 throws of the learner's goal-2
 //! command with only the placement jitter on, sorted by r_c, with the release time and the
 //! measured apex, under a pure zero-order hold (`--lag 0`) and under the default current
-//! loop. With the hold the release falls on a control-tick boundary, and which of two
-//! ticks does not follow r_c monotonically; one tick moves the apex by about 4 mm. With the
-//! current loop the torque never jumps: releases spread continuously (measured, 40 throws:
-//! 99.4–100.6 ms) and the apexes no longer fall into clusters one tick apart (x 150.8 to
-//! 156.4 mm). What is still not monotone in
-//! r_c is the servo's: the encoder-quantised velocity estimate (Kd × one count per tick,
-//! about 0.24 N m) makes the torque sequence, and so the release, depend on r_c in steps.
+//! loop. With the hold the release falls on a control-tick boundary; with the 2^20-count
+//! encoder of before issue #10 which of two ticks it was did not follow r_c monotonically
+//! (the encoder-quantised velocity, Kd × one count per tick ≈ 0.24 N m, made the torque
+//! sequence depend on r_c in steps), and one tick moved the apex by about 4 mm. With
+//! today's motor-side encoder (2^17 · 100 counts) and placement alone, all 40 releases of
+//! this command fall on the same tick (101.000 ms, apex x 149.3–149.9 mm): the lottery
+//! needs μ's spread too (`tests/paper_reproduction.rs` guards it with both). With the
+//! current loop the torque never jumps and the releases spread over the tick (measured, 40
+//! throws: 100.064–100.116 ms, 21 distinct times; apex x 152.9–153.6 mm).
 //! `cargo run --release -p throwlab-env --example release_tick_lottery [-- --lag SECONDS]`
 use throwlab_env::{ArmCommand, EnvConfig, SimConfig, ThrowEnv};
 fn main() {

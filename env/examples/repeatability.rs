@@ -1,6 +1,8 @@
 //! Apex repeatability of the `paper` preset: the spread of the measured apex over repeated
 //! identical commands, split by noise source. `cargo run --release -p throwlab-env
-//! --example repeatability`. The README's table comes from this program.
+//! --example repeatability`. The README's table comes from this program; the commands are
+//! the ones `virtual-goal` converges to on seed 0 of the paper scenario (throws 17 and 32
+//! of `throwlab reproduce`).
 
 use throwlab_env::{ArmCommand, EnvConfig, SimConfig, ThrowEnv};
 
@@ -40,11 +42,11 @@ fn main() {
     let commands = [
         (
             "goal 1 (0.10, 0.30)",
-            ArmCommand::new(-2547.0, 202.2, -0.277),
+            ArmCommand::new(-2546.0, 202.1, -0.276),
         ),
         (
             "goal 2 (0.15, 0.35)",
-            ArmCommand::new(-2710.0, 223.7, -0.553),
+            ArmCommand::new(-2708.8, 223.5, -0.550),
         ),
     ];
     println!("| command | sources | sd x (mm) | sd y (mm) | share within 5 mm of the mean |");

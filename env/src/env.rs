@@ -18,7 +18,8 @@
 //! | 2 | θs, start angle | [−1.0, −0.001] | [−1.5, −0.02] | rad |
 //!
 //! The `rl` box covers every command the model inverse [paper, eq. 19] gives for the
-//! goals of G = [0.10, 0.35] × [0.30, 0.42] m grown by a 2 cm margin, and its β stays
+//! goals of [0.10, 0.35] × [0.30, 0.42] m (G before issue #10 shrank it to [0.10, 0.25] ×
+//! [0.30, 0.36] m) grown by a 2 cm margin, and its β stays
 //! within τmax/I [paper, eq. 12]; the speed row of h_M [paper, eq. 14] cuts its corner of
 //! small |α| and large β ([`ActionBox::RL`] gives the derivation and why no covering box
 //! avoids that corner). The `wide` box is far wider than the actuator: β reaches

@@ -59,10 +59,22 @@ pub const PAPER_SEGMENTS: [GoalSegment; 2] = [
     },
 ];
 
-/// The standard goal region G = [0.10, 0.35] × [0.30, 0.42] m (SPEC §7). Every goal in it
-/// is reachable by the nominal model inside the actuator region (checked on a grid in
-/// `throwlab-agents`' inverse-problem tests).
+/// The standard goal region G = [0.10, 0.25] × [0.30, 0.36] m \[ours, issue #10\]: where a
+/// converged command holds ε on at least 95 % of identical throws at every point of a
+/// 6 × 3 grid (`throwlab floor`, 0.99 at worst on ten seeds; README, noise floor). The
+/// paper's two goals lie in it. SPEC §7's region, [`REACHABLE_GOAL_REGION`], was shrunk to
+/// it: in that region's fast corner the friction-governed release moves the apex by more
+/// than ε for every command of the goal's family.
 pub const STANDARD_GOAL_REGION: GoalRegion = GoalRegion {
+    x: [0.10, 0.25],
+    y: [0.30, 0.36],
+};
+
+/// SPEC §7's goal region [0.10, 0.35] × [0.30, 0.42] m, G before issue #10. Every goal in
+/// it is reachable by the nominal model inside the actuator region (checked on a grid in
+/// `throwlab-agents`' inverse-problem tests), and the `"rl"` action box covers its
+/// commands; a perfect learner cannot hold ε in its corner x ≥ 0.30, y ≥ 0.36.
+pub const REACHABLE_GOAL_REGION: GoalRegion = GoalRegion {
     x: [0.10, 0.35],
     y: [0.30, 0.42],
 };

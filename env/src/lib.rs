@@ -77,7 +77,7 @@ pub use env::{
 pub use error::{ActionError, ConfigError, EnvError, Readable};
 pub use goals::{
     GOAL_TOLERANCE, GoalRegion, GoalSchedule, GoalSegment, PAPER_SEGMENTS, PAPER_SWITCH_THROW,
-    PAPER_THROWS, STANDARD_GOAL_REGION,
+    PAPER_THROWS, REACHABLE_GOAL_REGION, STANDARD_GOAL_REGION,
 };
 pub use release::ReleaseState;
 pub use render::{RenderError, render_rgb, render_svg};

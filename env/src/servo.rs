@@ -230,8 +230,9 @@ mod tests {
 
     #[test]
     fn encoder_quantises_to_counts() {
-        let s = PdServo::new(&ServoConfig::default());
-        let q = TAU / f64::from(1u32 << 20);
+        let config = ServoConfig::default();
+        let s = PdServo::new(&config);
+        let q = TAU / config.encoder_counts_per_rev as f64;
         let r = s.quantise(0.123_456_789);
         assert!((r / q - (r / q).round()).abs() < 1e-6);
         assert!((r - 0.123_456_789).abs() <= q / 2.0 + 1e-15);

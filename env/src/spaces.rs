@@ -30,6 +30,8 @@ use serde::{Deserialize, Deserializer, Serialize};
 use crate::config::{bounded, invalid, range};
 use crate::error::{ActionError, ConfigError};
 use crate::goals::{GOAL_TOLERANCE, STANDARD_GOAL_REGION};
+#[cfg(doc)]
+use crate::goals::REACHABLE_GOAL_REGION;
 use crate::trajectory::ArmCommand;
 
 /// Largest |α| of an [`ActionBox`], rad/s³ \[ours\]: 12× the wide box's −8000.
@@ -82,12 +84,14 @@ impl ActionBox {
     /// Derived from the model (tested in `tests/rl_action_box.rs` of the workspace): it is
     /// the bounding box of the commands the model inverse [paper, eq. 19] (the
     /// `model-inverse` learner's cold solve, paper weights) gives for a 9 × 9 grid over
-    /// G = [0.10, 0.35] × [0.30, 0.42] m grown by 2 cm on each side, rounded outwards to
+    /// [`REACHABLE_GOAL_REGION`] = [0.10, 0.35] × [0.30, 0.42] m (G before issue #10, which
+    /// shrank G inside it: the box covers today's G with room) grown by 2 cm on each side,
+    /// rounded outwards to
     /// 100 rad/s³, 10 rad/s² and 0.05 rad. The 2 cm are the margin: room for the commands
     /// that correct the model's reality gap (the model alone misses by ~36 mm over G); the
     /// grown region's corner near the arm, (0.08, 0.28) m, is not reachable inside h_M, and
     /// the inverse gives its closest command there (7 mm short). Over
-    /// G itself the inverse commands span α [−4003, −2392], β [183, 243.24],
+    /// that region itself the inverse commands span α [−4003, −2392], β [183, 243.24],
     /// θs [−0.881, −0.001]. Two sides have no margin because the inverse commands lie on a
     /// boundary there: β = τmax/I, the torque row of h_M [paper, eq. 12] (most of G is
     /// thrown at full torque, as paper Fig. 12 shows for (0.15, 0.35)), and θs = −0.001, the
@@ -339,7 +343,7 @@ macro_rules! named_option {
 pub enum ObservationMode {
     /// Goal in m, error e = goal − apex in m clipped to ±[`RAW_ERROR_CLIP`] = ±1 m.
     Raw,
-    /// The default: goal mapped affinely to [−1, 1] over G = [0.10, 0.35] × [0.30, 0.42] m
+    /// The default: goal mapped affinely to [−1, 1] over G = [0.10, 0.25] × [0.30, 0.36] m
     /// ([`STANDARD_GOAL_REGION`], for every goal schedule, so that a goal has one
     /// observation whatever the schedule), error in units of ε = 5 mm
     /// ([`GOAL_TOLERANCE`], \[paper\]) clipped to ±[`SCALED_ERROR_CLIP`] = ±20.
@@ -507,7 +511,7 @@ mod tests {
         let r = STANDARD_GOAL_REGION;
         assert_eq!(s.goal([r.x[0], r.y[0]]), [-1.0, -1.0]);
         assert_eq!(s.goal([r.x[1], r.y[1]]), [1.0, 1.0]);
-        let mid = s.goal([0.225, 0.36]);
+        let mid = s.goal([0.175, 0.33]);
         assert!(mid[0].abs() < 1e-12 && mid[1].abs() < 1e-12, "{mid:?}");
         assert_eq!(s.error([0.005, -0.01]), [1.0, -2.0]);
         assert_eq!(

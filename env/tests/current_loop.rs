@@ -7,6 +7,9 @@ use throwlab_env::{ArmCommand, EnvConfig, GoalSchedule, NoisePreset, ThrowEnv, T
 fn env_with_lag(lag: f64) -> ThrowEnv {
     let mut config = EnvConfig::preset(NoisePreset::Paper);
     config.sim.motor.torque_lag = lag;
+    // The bits below were recorded with the encoder of that time (2^20 counts per joint
+    // revolution; issue #10 moved the default to 2^17 · 100).
+    config.sim.servo.encoder_counts_per_rev = 1 << 20;
     config.goals = GoalSchedule::Fixed { goal: [0.15, 0.35] };
     config.max_throws = 10_000;
     ThrowEnv::new(config).expect("valid config")

@@ -1,14 +1,16 @@
 //! The encoder's resolution and the noise floor (issue #10, item 3).
 //!
 //! The PD compensator differentiates the quantised joint angle (SPEC §4), so its velocity
-//! has a quantum of 2π/(counts · 1 ms) and the torque one of Kd times that: with the
-//! default 2^20 counts per joint revolution, 40 N m s/rad · 6.0e-3 rad/s = 0.24 N m. Near
+//! has a quantum of 2π/(counts · 1 ms) and the torque one of Kd times that: with 2^20
+//! counts per joint revolution (the default before issue #10), 40 N m s/rad · 6.0e-3
+//! rad/s = 0.24 N m. Near
 //! the top corner of G the throwing condition h(t) crosses zero slowly, and that torque
 //! quantum, which lands differently for every tiny change of the throw, moves the release
 //! by up to a millisecond. The throw is then a jagged function of the command, and a
 //! learner's converged command sits on a random tooth. With an encoder on the motor side
-//! of a 1:100 gear (2^17 · 100 counts per joint revolution) the teeth are a tenth as
-//! high. These tests guard that finding; the README's noise-floor section has the maps.
+//! of a 1:100 gear (2^17 · 100 counts per joint revolution, today's default) the teeth
+//! are a tenth as high. These tests guard that finding; the README's noise-floor section
+//! has the maps.
 
 use rand::SeedableRng;
 use rand::rngs::StdRng;

@@ -1,4 +1,5 @@
-//! The actuator-limit ablation (paper Fig. 13–14) on goals across G: how often does
+//! The actuator-limit ablation (paper Fig. 13–14) on second goals inside and beyond G (the
+//! last two lie in SPEC §7's larger region, outside the G of issue #10): how often does
 //! `virtual-goal-nolimits` leave the actuator region, and what does it cost?
 //! `cargo run --release -p throwlab-eval --example ablation`
 use throwlab_agents::learners::build_learner;

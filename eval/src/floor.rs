@@ -131,7 +131,7 @@ pub struct FloorConfig {
     pub grid: [usize; 2],
     /// The goals' box, m; the grid spans its corners inclusive (x_i = x0 + (x1 − x0)·i/(nx
     /// − 1), the same for y; one point on an axis sits at its midpoint). Default
-    /// [`STANDARD_GOAL_REGION`] = [0.10, 0.35] × [0.30, 0.42] m.
+    /// [`STANDARD_GOAL_REGION`] = [0.10, 0.25] × [0.30, 0.36] m.
     pub region: GoalRegion,
     /// Learner converged on each goal (a name of the registry). Default `newton-ilc`.
     pub learner: String,
@@ -494,11 +494,11 @@ mod tests {
         let g = c.goals();
         assert_eq!(g.len(), 18);
         assert_eq!(g[0], [0.10, 0.30]);
-        assert_eq!(g[5], [0.35, 0.30]);
-        assert_eq!(g[17], [0.35, 0.42]);
+        assert_eq!(g[5], [0.25, 0.30]);
+        assert_eq!(g[17], [0.25, 0.36]);
         let one = FloorConfig { grid: [1, 1], ..c };
         let mid = one.goals()[0];
-        assert!((mid[0] - 0.225).abs() < 1e-12 && (mid[1] - 0.36).abs() < 1e-12);
+        assert!((mid[0] - 0.175).abs() < 1e-12 && (mid[1] - 0.33).abs() < 1e-12);
     }
 
     #[test]
@@ -596,8 +596,9 @@ mod tests {
 
     #[test]
     fn a_given_simulator_replaces_the_presets_and_is_validated() {
-        // The paper preset's encoder (2^20 counts) against one behind a 1:100 gear: the
-        // map changes, the config says which simulator it mapped, a bad one is refused.
+        // The paper preset's encoder (2^17 · 100 counts) against the 2^20 one it had
+        // before issue #10: the map changes, the config says which simulator it mapped,
+        // a bad one is refused.
         let base = FloorConfig {
             grid: [1, 1],
             region: GoalRegion {
@@ -609,7 +610,7 @@ mod tests {
             ..FloorConfig::default()
         };
         let mut fine = SimConfig::preset(NoisePreset::Paper);
-        fine.servo.encoder_counts_per_rev = (1 << 17) * 100;
+        fine.servo.encoder_counts_per_rev = 1 << 20;
         let with = FloorConfig {
             sim: Some(fine),
             ..base.clone()
@@ -620,7 +621,7 @@ mod tests {
         assert_ne!(a.points[0].command, b.points[0].command);
         let json = serde_json::to_string(&b).unwrap();
         assert!(
-            json.contains("\"encoder_counts_per_rev\":13107200"),
+            json.contains("\"encoder_counts_per_rev\":1048576"),
             "{json}"
         );
         assert!(!serde_json::to_string(&a).unwrap().contains("\"sim\""));

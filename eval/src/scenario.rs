@@ -3,16 +3,16 @@
 //! | name | throws | goals | segments |
 //! |---|---|---|---|
 //! | `paper` | 32 | (0.10, 0.30) m, then (0.15, 0.35) m from throw 18 [paper, Sec. IV] | `goal-1` (1–17), `goal-2` (18–32) |
-//! | `random-goal` | 24 | one goal per episode, uniform in G = [0.10, 0.35] × [0.30, 0.42] m | `goal` |
-//! | `juggle` | 32 | A = (0.10, 0.30), B = (0.20, 0.38): 10 learning throws each, then 12 alternating [paper, video task 3] [ours: goals] | `learn-a`, `learn-b`, `alternate` |
-//! | `storage` | 42 | three boxes (0.12, 0.32), (0.20, 0.36), (0.30, 0.40): 10 learning throws each, then 12 in turn [paper, video task 2] [ours: goals] | `learn-1..3`, `in-turn` |
+//! | `random-goal` | 24 | one goal per episode, uniform in G = [0.10, 0.25] × [0.30, 0.36] m | `goal` |
+//! | `juggle` | 32 | A = (0.10, 0.30), B = (0.22, 0.35): 10 learning throws each, then 12 alternating [paper, video task 3] [ours: goals] | `learn-a`, `learn-b`, `alternate` |
+//! | `storage` | 42 | three boxes (0.12, 0.32), (0.18, 0.35), (0.24, 0.31): 10 learning throws each, then 12 in turn [paper, video task 2] [ours: goals] | `learn-1..3`, `in-turn` |
 //! | `budget` | 400 | one goal per episode from the fixed set [`BUDGET_GOALS`] (seed s throws at goal s mod 8), held for all 400 throws [ours] | `goal` |
 //! | `generalize` | 102 | the three [`GENERALIZE_LEARNED_GOALS`], 10 throws each, then 12 unseen goals ([`unseen_goals`], a function of the seed), 6 throws each [ours, issue #14] | `learn` (1–30), `unseen` (31–102) |
 //!
 //! `budget` is the long-horizon comparison: model-free learners need hundreds of throws
 //! where the model-based ones need a few, so its metrics add the error at each of
 //! [`BUDGETS`] ([`crate::metrics::SegmentMetrics::error_at_budget_mm`]). Its goal set is a
-//! 4 × 2 grid over G = [0.10, 0.35] × [0.30, 0.42] m, inset from G's edges by 0.02–0.03 m,
+//! 4 × 2 grid over G = [0.10, 0.25] × [0.30, 0.36] m, inset from G's edges by 0.01–0.02 m,
 //! and the goal is a function of the seed, so 32 seeds (or the tuning seeds 1000…1031)
 //! throw 4 times at each goal: the seeds are stratified over G.
 //!
@@ -23,10 +23,10 @@
 //!
 //! The learned goals are the corners of a triangle that spans G [ours]: two low goals near
 //! G's bottom corners and one high goal in the middle of the top edge, each inset from G's
-//! edges by 0.02–0.03 m (where the servo is well behaved). Three non-collinear goals
-//! determine an affine function of the goal exactly, so a regression on the features
-//! (1, x, y) is well posed; the triangle covers half of G, so most unseen goals are
-//! interpolated and the farthest (G's top corners) lie 0.11 m outside it.
+//! edges by 0.01–0.02 m. Three non-collinear goals determine an affine function of the
+//! goal exactly, so a regression on the features (1, x, y) is well posed; the triangle
+//! covers about a third of G, so about half of the unseen goals are interpolated and the
+//! farthest (G's top corners) lie about 0.06 m outside it.
 //!
 //! The unseen goals are stratified uniformly over G [ours]: G is cut into a 4 × 3 grid of
 //! cells, one goal is drawn uniformly in each cell, redrawn while it lies within
@@ -60,21 +60,21 @@ pub enum ScenarioKind {
     Generalize,
 }
 
-/// The goals of the `budget` scenario, m \[ours\]: x ∈ {0.12, 0.19, 0.26, 0.33} ×
-/// y ∈ {0.32, 0.40}, spread over G; the episode with seed s throws at `BUDGET_GOALS[s % 8]`.
+/// The goals of the `budget` scenario, m \[ours\]: x ∈ {0.12, 0.16, 0.20, 0.24} ×
+/// y ∈ {0.31, 0.35}, spread over G; the episode with seed s throws at `BUDGET_GOALS[s % 8]`.
 pub const BUDGET_GOALS: [[f64; 2]; 8] = [
-    [0.12, 0.32],
-    [0.19, 0.32],
-    [0.26, 0.32],
-    [0.33, 0.32],
-    [0.12, 0.40],
-    [0.19, 0.40],
-    [0.26, 0.40],
-    [0.33, 0.40],
+    [0.12, 0.31],
+    [0.16, 0.31],
+    [0.20, 0.31],
+    [0.24, 0.31],
+    [0.12, 0.35],
+    [0.16, 0.35],
+    [0.20, 0.35],
+    [0.24, 0.35],
 ];
 
 /// The goals learned first in the `generalize` scenario, m \[ours\] (see the module doc).
-pub const GENERALIZE_LEARNED_GOALS: [[f64; 2]; 3] = [[0.13, 0.32], [0.32, 0.32], [0.225, 0.40]];
+pub const GENERALIZE_LEARNED_GOALS: [[f64; 2]; 3] = [[0.12, 0.31], [0.23, 0.31], [0.175, 0.35]];
 
 /// Throws at each learned goal of `generalize` \[ours, issue #14\].
 pub const LEARNED_THROWS: usize = 10;
@@ -85,16 +85,17 @@ pub const UNSEEN_GOALS: usize = 12;
 /// Throws at each unseen goal of `generalize` \[ours, issue #14\].
 pub const UNSEEN_THROWS: usize = 6;
 
-/// Smallest distance of an unseen goal from every learned goal, m \[ours\]: 6 ε, so an
-/// unseen goal is never one the learner has effectively thrown at.
-pub const UNSEEN_MIN_DISTANCE: f64 = 0.03;
+/// Smallest distance of an unseen goal from every learned goal, m \[ours\]: 3 ε, so an
+/// unseen goal is never one the learner has effectively thrown at (6 ε before issue #10
+/// shrank G; its cells are now 0.0375 × 0.02 m).
+pub const UNSEEN_MIN_DISTANCE: f64 = 0.015;
 
 /// Salt of the generator of the unseen goals \[ours\].
 const UNSEEN_SALT: u64 = 0x6765_6E65_7261_6C69;
 
 /// The 12 unseen goals of the `generalize` episode with `seed`, in throwing order (see
 /// the module doc): one uniform draw per cell of a 4 × 3 grid over
-/// G = [0.10, 0.35] × [0.30, 0.42] m, at least [`UNSEEN_MIN_DISTANCE`] from every goal of
+/// G = [0.10, 0.25] × [0.30, 0.36] m, at least [`UNSEEN_MIN_DISTANCE`] from every goal of
 /// [`GENERALIZE_LEARNED_GOALS`], order shuffled. Deterministic in `seed`.
 pub fn unseen_goals(seed: u64) -> Vec<[f64; 2]> {
     use rand::seq::SliceRandom;
@@ -113,7 +114,7 @@ pub fn unseen_goals(seed: u64) -> Vec<[f64; 2]> {
         for i in 0..nx {
             let (x0, y0) = (g.x[0] + i as f64 * wx, g.y[0] + j as f64 * wy);
             // Every cell keeps a part farther than the minimum distance (its half-diagonal,
-            // 0.037 m, exceeds 0.03 m), so the redraws end; the cap is a guard.
+            // 0.021 m, exceeds 0.015 m), so the redraws end; the cap is a guard.
             let mut p = [x0 + 0.5 * wx, y0 + 0.5 * wy];
             for _ in 0..100_000 {
                 p = [x0 + wx * rng.random::<f64>(), y0 + wy * rng.random::<f64>()];
@@ -240,7 +241,7 @@ impl Scenario {
             ),
             ScenarioKind::RandomGoal => (GoalSchedule::random_standard(), vec![seg("goal", 0, 24)]),
             ScenarioKind::Juggle => {
-                let (a, b) = ([0.10, 0.30], [0.20, 0.38]);
+                let (a, b) = ([0.10, 0.30], [0.22, 0.35]);
                 let mut g = vec![a; 10];
                 g.extend([b; 10]);
                 for i in 0..12 {
@@ -256,7 +257,7 @@ impl Scenario {
                 )
             }
             ScenarioKind::Storage => {
-                let boxes = [[0.12, 0.32], [0.20, 0.36], [0.30, 0.40]];
+                let boxes = [[0.12, 0.32], [0.18, 0.35], [0.24, 0.31]];
                 let mut g = Vec::new();
                 for b in boxes {
                     g.extend([b; 10]);
@@ -378,8 +379,8 @@ mod tests {
                         "{p:?}"
                     );
                 }
-                let i = (((p[0] - g.x[0]) / 0.0625) as usize).min(3);
-                let j = (((p[1] - g.y[0]) / 0.04) as usize).min(2);
+                let i = ((4.0 * (p[0] - g.x[0]) / (g.x[1] - g.x[0])) as usize).min(3);
+                let j = ((3.0 * (p[1] - g.y[0]) / (g.y[1] - g.y[0])) as usize).min(2);
                 cells[j * 4 + i] += 1;
             }
             assert_eq!(cells, [1; 12], "one goal per cell");

@@ -173,7 +173,8 @@ fn bad_inputs_give_status_not_panic() {
 
 #[test]
 fn reachability_of_goal_region() {
-    // G = [0.10, 0.35] × [0.30, 0.42] m, 6 × 4 grid, limits on.
+    // REACHABLE_GOAL_REGION = [0.10, 0.35] × [0.30, 0.42] m (today's G lies inside), 6 × 4
+    // grid, limits on.
     let s = settings_pure_apex();
     let mut solver = InverseSolver::new(s.clone()).unwrap();
     let paper = InverseSettings::default();

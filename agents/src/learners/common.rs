@@ -401,8 +401,9 @@ impl<T> GoalSlots<T> {
 }
 
 /// Features φ(g) of a goal g = (x, y) for the transfer learners' regressions over goal
-/// space \[ours\], on ξ = (x − 0.225 m)/0.125 m and η = (y − 0.36 m)/0.06 m (the standard
-/// goal region G = [0.10, 0.35] × [0.30, 0.42] m mapped onto [−1, 1]², so every
+/// space \[ours\], on ξ = (x − 0.225 m)/0.125 m and η = (y − 0.36 m)/0.06 m (SPEC §7's goal
+/// region [0.10, 0.35] × [0.30, 0.42] m, [`throwlab_env::REACHABLE_GOAL_REGION`], which
+/// holds today's G, mapped onto [−1, 1]², so every
 /// coefficient is in the unit of the target and the ridge penalty treats them alike).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -427,8 +428,9 @@ impl GoalFeatures {
 
     /// φ(goal); the first [`GoalFeatures::count`] entries are used.
     pub fn of(self, goal: [f64; 2]) -> [f64; 6] {
-        let xi = (goal[0] - 0.225) / 0.125;
-        let eta = (goal[1] - 0.36) / 0.06;
+        let g = throwlab_env::REACHABLE_GOAL_REGION;
+        let xi = (2.0 * goal[0] - (g.x[0] + g.x[1])) / (g.x[1] - g.x[0]);
+        let eta = (2.0 * goal[1] - (g.y[0] + g.y[1])) / (g.y[1] - g.y[0]);
         [1.0, xi, eta, xi * xi, xi * eta, eta * eta]
     }
 }
@@ -742,7 +744,7 @@ mod tests {
     #[test]
     fn ridge_recovers_an_affine_offset_and_shrinks_toward_zero() {
         let truth = |g: [f64; 2]| [0.01 + 0.2 * (g[0] - 0.2), -0.03 + 0.1 * (g[1] - 0.35)];
-        let goals = [[0.13, 0.32], [0.32, 0.32], [0.225, 0.40]];
+        let goals = [[0.12, 0.31], [0.23, 0.31], [0.175, 0.35]];
         let data: Vec<_> = goals.iter().map(|g| (*g, truth(*g))).collect();
         let at = [0.30, 0.41];
         let exact = ridge_over_goals(&data, GoalFeatures::Affine, 1e-9, at);

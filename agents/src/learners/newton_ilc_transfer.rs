@@ -184,6 +184,9 @@ mod tests {
         let mut l = IlcTransfer::new(p, settings);
         l.reset(0);
         let mut i = 0;
+        // The learned goals of `generalize` before issue #10 shrank G (the mechanism, not
+        // G, is tested; inside today's smaller G the command carry misses interior goals
+        // by ~15 mm, the apex-image carry by 1–2 mm).
         for g in [[0.13, 0.32], [0.32, 0.32], [0.225, 0.40]] {
             for _ in 0..10 {
                 throw_at_biased_model(&mut l, &p, i, g, bias);

@@ -932,7 +932,7 @@ mod tests {
         learner.reset(0);
         let mut base = ResidualBase::default();
         let action_box = ActionBox::rl();
-        for goal in [[0.10, 0.30], [0.30, 0.40]] {
+        for goal in [[0.10, 0.30], [0.24, 0.35]] {
             let ctx = ThrowContext {
                 throw_index: 0,
                 goal,

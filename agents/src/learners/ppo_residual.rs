@@ -101,7 +101,7 @@ mod tests {
         let f = crate::learners::common::Feasible::new(&p);
         let action_box = ActionBox::rl();
         let mut base = ResidualBase::new(p);
-        for goal in [[0.10, 0.30], [0.225, 0.36], [0.35, 0.42]] {
+        for goal in [[0.10, 0.30], [0.175, 0.33], [0.25, 0.36]] {
             let model = base.command(goal);
             let zero = base.corrected(goal, &[0.0; 3], RESIDUAL_BOUND, &action_box);
             assert_eq!(zero, model);

@@ -43,7 +43,7 @@ def goal_schedule(goals: GoalsArg, goal: Any = None) -> dict[str, Any]:
     """The Rust ``GoalSchedule`` (as a dict) for the ``goals``/``goal`` arguments.
 
     ``"paper"``: (0.10, 0.30) m, then (0.15, 0.35) m from throw 18. ``"random"``: a goal
-    per episode drawn uniformly from G = [0.10, 0.35] × [0.30, 0.42] m. ``"fixed"`` (or
+    per episode drawn uniformly from G = [0.10, 0.25] × [0.30, 0.36] m. ``"fixed"`` (or
     ``goals=None``) with ``goal=(x, y)``. ``"cycle"`` with ``goal=[(x, y), ...]`` (one throw
     per goal, repeating). A mapping is passed through as the schedule itself, e.g.
     ``{"kind": "switch", "first": [...], "second": [...], "switch_at": 10}``.

@@ -81,7 +81,8 @@ class ThrowEnv(gym.Env[ObsArray, NDArray[np.float32]], NativeEnv):
     | 2 | θs, start angle | [-1.0, -0.001] | [-1.5, -0.02] | rad |
 
     ``"rl"`` [ours, issue 13] covers every command the model inverse [paper, eq. 19] gives
-    for the goal region G = [0.10, 0.35] × [0.30, 0.42] m grown by a 2 cm margin; its β
+    for [0.10, 0.35] × [0.30, 0.42] m (G before issue 10 shrank it to [0.10, 0.25] ×
+    [0.30, 0.36] m) grown by a 2 cm margin; its β
     stays within τmax/I [paper, eq. 12], and the speed row of the actuator region h_M
     [paper, eq. 14] cuts its corner of small |α| and large β (~19 % of the α–β rectangle).
     ``"wide"`` (the default before issue 13) reaches far beyond the actuator (β > τmax/I,

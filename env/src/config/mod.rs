@@ -196,7 +196,11 @@ pub struct ServoConfig {
     /// Bounds \[ours\]: [0, 7] ticks.
     pub delay_ticks: u32,
     /// Encoder resolution at the joint, counts per revolution; velocity is the backward
-    /// difference of the quantised angle. Default 2^20 \[ours\].
+    /// difference of the quantised angle. Default 2^17 · 100 = 13,107,200 \[ours\]: the
+    /// paper's arm is driven through a harmonic drive by an AC motor, whose encoder sits
+    /// on the motor shaft, so a 17-bit motor encoder behind a 1:100 gear (issue #10; it was
+    /// 2^20 at the joint, whose torque quantum Kd · 2π/(2^20 · 1 ms) = 0.24 N m made the
+    /// throw a jagged function of the command: README, noise floor).
     ///
     /// Bounds \[ours\]: [4, 2^40] counts/rev (exact in f64).
     pub encoder_counts_per_rev: u64,
@@ -212,7 +216,7 @@ impl Default for ServoConfig {
             kp: 2500.0,
             kd: 40.0,
             delay_ticks: 1,
-            encoder_counts_per_rev: 1 << 20,
+            encoder_counts_per_rev: (1 << 17) * 100,
             perfect_tracking: false,
         }
     }
