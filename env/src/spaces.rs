@@ -29,9 +29,9 @@ use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::config::{bounded, invalid, range};
 use crate::error::{ActionError, ConfigError};
-use crate::goals::{GOAL_TOLERANCE, STANDARD_GOAL_REGION};
 #[cfg(doc)]
 use crate::goals::REACHABLE_GOAL_REGION;
+use crate::goals::{GOAL_TOLERANCE, STANDARD_GOAL_REGION};
 use crate::trajectory::ArmCommand;
 
 /// Largest |α| of an [`ActionBox`], rad/s³ \[ours\]: 12× the wide box's −8000.
