@@ -95,7 +95,6 @@ pub fn run(args: FloorArgs) -> Result<(), CliError> {
         throws: args.throws,
         seed: args.seed,
         source: args.source.parse::<NoiseSource>()?,
-        ..FloorConfig::default()
     };
     config.validate()?;
     let map = noise_floor(&config)?;
