@@ -167,8 +167,14 @@ impl HermiteSegment {
     /// The position at offset τ from the step's start.
     #[inline]
     pub fn position(&self, tau: f64) -> [f64; 2] {
+        std::array::from_fn(|i| self.coordinate(i, tau))
+    }
+
+    /// [`HermiteSegment::position`]'s coordinate `axis` (0: x, 1: y) alone.
+    #[inline(always)]
+    pub fn coordinate(&self, axis: usize, tau: f64) -> f64 {
         let c = &self.coefficients;
-        std::array::from_fn(|i| c[0][i] + tau * (c[1][i] + tau * (c[2][i] + tau * c[3][i])))
+        c[0][axis] + tau * (c[1][axis] + tau * (c[2][axis] + tau * c[3][axis]))
     }
 }
 

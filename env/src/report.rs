@@ -133,6 +133,7 @@ impl ThrowTrace {
         self.report = None;
     }
 
+    #[inline(always)]
     pub(crate) fn push_tick(
         &mut self,
         t: f64,

@@ -574,10 +574,10 @@ impl Simulator {
         let measurement = self.camera.measure(&mut self.frames, rng);
         if let Some(tr) = trace {
             self.camera.noise_frames_for_display(&mut self.frames);
-            for i in 0..self.frames.time.len() {
-                tr.camera_frames
-                    .push([self.frames.time[i], self.frames.x[i], self.frames.y[i]]);
-            }
+            let f = &self.frames;
+            let frames = f.time.iter().zip(&f.x).zip(&f.y);
+            tr.camera_frames
+                .extend(frames.map(|((&t, &x), &y)| [t, x, y]));
         }
         match measurement {
             Ok(fit) => {

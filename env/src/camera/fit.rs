@@ -1,11 +1,10 @@
 //! The least-squares apex fit (SPEC §6) [paper, Sec. III step 6]: the running sums of the
 //! normal equations (frame by frame, or a run of frames in closed form), the quadratic fits
-//! of x(t) and y(t), the apex time t* = −b1/(2 b2), and the robust re-weighted fit. See the
-//! parent module's doc for why the noise can be drawn on these sums.
+//! of x(t) and y(t) and the apex time t* = −b1/(2 b2); the robust fit is in
+//! [`super::robust`]. See the parent module's doc for why the noise can be drawn on these
+//! sums.
 
 use nalgebra::{Cholesky, Matrix3, U3, Vector3};
-
-use super::CameraFrames;
 
 /// Running sums of the normal equations of the quadratic fit, in the time τ = t − t_ref:
 /// Σw τᵏ (k = 0..4) and Σw (x, y) τᵏ (k = 0..2), the two coordinates side by side so that
@@ -165,8 +164,8 @@ pub enum FitFailure {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ParabolaFit {
     /// Centre t̄ of the time axis, s: the middle of the observation window for the plain
-    /// fit, the mean frame time for the robust fit (conditioning only; the fitted
-    /// curves do not depend on it).
+    /// fit, the middle of the kept frames for the robust fit (conditioning only; the
+    /// fitted curves do not depend on it).
     pub time_offset: f64,
     /// (a0, a1, a2).
     pub x: [f64; 3],
@@ -201,156 +200,4 @@ pub(super) fn check_apex(fit: ParabolaFit) -> Result<ParabolaFit, FitFailure> {
         return Err(FitFailure::BadFit);
     }
     Ok(fit)
-}
-
-/// The robust fit (module doc of the parent): iteratively re-weighted least squares with
-/// Tukey's biweight on the 2-d residual, the scale from the median absolute residual,
-/// until no weight moves by more than 1e-9 (at most 20 re-weightings).
-///
-/// Written for speed, with the same answer as the textbook loop (a test compares the
-/// apex with a plain reference implementation to 1e-9 m; they agree to about 1e-15 m):
-///
-/// * the time is centred once, on the mean frame time, and τ, τ² are kept per frame
-///   (the fitted curves do not depend on the centre);
-/// * the weight is a function of the squared residual, (1 − r²/c²)², so one pass computes
-///   r² and a second computes the new weights, their change and the normal equations'
-///   sums together;
-/// * the median of r² (√ of it is the median of r) is selected among the few residuals
-///   within ±10 % of the last median (counted in the first pass); only when the median has
-///   left that band (the first re-weightings) is the whole set partially sorted. A
-///   non-negative f64 sorts like its bit pattern, so the selection compares integers;
-/// * the iteration's linear convergence is sped up by Anderson mixing of depth one on the
-///   six fitted coefficients (time scaled to the frames' spread); a mixed step that
-///   does not shrink the fixed-point residual falls back to the plain step. This roughly
-///   halves the number of re-weightings.
-pub(super) fn robust_fit(f: &mut CameraFrames) -> Result<ParabolaFit, FitFailure> {
-    let n = f.len();
-    if n == 0 {
-        return Err(FitFailure::BadFit);
-    }
-    let t_ref = f.time.iter().sum::<f64>() / n as f64;
-    f.tau.clear();
-    f.tau2.clear();
-    for &t in &f.time {
-        let tau = t - t_ref;
-        f.tau.push(tau);
-        f.tau2.push(tau * tau);
-    }
-    f.weight.clear();
-    f.weight.resize(n, 1.0);
-    f.residual.clear();
-    f.residual.resize(n, 0.0);
-    f.scratch.clear();
-    f.scratch.resize(n, 0);
-    let mut sums = FitSums::new(t_ref);
-    for i in 0..n {
-        sums.add_centred(f.tau[i], f.tau2[i], f.x[i], f.y[i], 1.0);
-    }
-    let mut fit = sums.solve(&sums.cholesky()?)?;
-    // Coefficients in the scaled time τ/s, for the mixing's inner products.
-    let spread = (sums.moments[2] / sums.moments[0]).sqrt().max(1e-12);
-    let scaled = |fit: &ParabolaFit| -> [f64; 6] {
-        let (s, s2) = (spread, spread * spread);
-        [
-            fit.x[0],
-            fit.x[1] * s,
-            fit.x[2] * s2,
-            fit.y[0],
-            fit.y[1] * s,
-            fit.y[2] * s2,
-        ]
-    };
-    let mid = n / 2;
-    let mut last_median: Option<f64> = None;
-    // The last plain map's input and output (for the mixing), scaled.
-    let mut previous: Option<([f64; 6], [f64; 6])> = None;
-    for _ in 0..20 {
-        let median_r2 = median_squared_residual(f, &fit, mid, last_median);
-        last_median = Some(median_r2);
-        // For a 2-d Gaussian residual norm (Rayleigh), median = σ √(2 ln 2) ≈ 1.1774 σ.
-        let sigma = (median_r2.sqrt() / 1.1774).max(1e-9);
-        let c = 4.685 * sigma;
-        let inverse_c2 = 1.0 / (c * c);
-        let mut next = FitSums::new(t_ref);
-        let mut change: f64 = 0.0;
-        let frames = f.tau.iter().zip(&f.tau2).zip(f.x.iter().zip(&f.y));
-        for ((w, &r2), ((&tau, &tau2), (&x, &y))) in
-            f.weight.iter_mut().zip(&f.residual).zip(frames)
-        {
-            let q = (1.0 - r2 * inverse_c2).max(0.0);
-            let new = q * q;
-            change = change.max((new - *w).abs());
-            *w = new;
-            next.add_centred(tau, tau2, x, y, new);
-        }
-        if change <= 1e-9 {
-            break;
-        }
-        let mapped = next.solve(&next.cholesky()?)?;
-        // Anderson mixing of depth one: g(β) the plain step, r = g(β) − β.
-        let (b, g) = (scaled(&fit), scaled(&mapped));
-        let r: [f64; 6] = std::array::from_fn(|k| g[k] - b[k]);
-        let mut chosen = mapped;
-        if let Some((b_old, g_old)) = previous {
-            let r_old: [f64; 6] = std::array::from_fn(|k| g_old[k] - b_old[k]);
-            let dr: [f64; 6] = std::array::from_fn(|k| r[k] - r_old[k]);
-            let dd: f64 = dr.iter().map(|d| d * d).sum();
-            let rr: f64 = r.iter().map(|d| d * d).sum();
-            let rr_old: f64 = r_old.iter().map(|d| d * d).sum();
-            if dd > 0.0 && rr < rr_old {
-                let gamma = dr.iter().zip(&r).map(|(d, r)| d * r).sum::<f64>() / dd;
-                if gamma.is_finite() && gamma.abs() < 10.0 {
-                    let mixed: [f64; 6] = std::array::from_fn(|k| g[k] - gamma * (g[k] - g_old[k]));
-                    let (s, s2) = (spread, spread * spread);
-                    chosen = ParabolaFit {
-                        time_offset: t_ref,
-                        x: [mixed[0], mixed[1] / s, mixed[2] / s2],
-                        y: [mixed[3], mixed[4] / s, mixed[5] / s2],
-                    };
-                }
-            }
-        }
-        previous = Some((b, g));
-        fit = chosen;
-    }
-    Ok(fit)
-}
-
-/// Fills `f.residual` with the squared residuals r² about `fit` and returns their
-/// `mid`-th smallest, selected within ±10 % of `guess` when it is still there.
-fn median_squared_residual(
-    f: &mut CameraFrames,
-    fit: &ParabolaFit,
-    mid: usize,
-    guess: Option<f64>,
-) -> f64 {
-    let n = f.residual.len();
-    let (x, y) = (fit.x, fit.y);
-    let (lo, hi) = match guess {
-        Some(g) => (g * (1.0 / 1.1), g * 1.1),
-        None => (f64::INFINITY, f64::NEG_INFINITY),
-    };
-    let (mut below, mut band) = (0usize, 0usize);
-    let scratch = &mut f.scratch[..n];
-    let frames = f.tau.iter().zip(&f.tau2).zip(f.x.iter().zip(&f.y));
-    for (r, ((&tau, &tau2), (&fx, &fy))) in f.residual.iter_mut().zip(frames) {
-        let dx = fx - (x[0] + x[1] * tau + x[2] * tau2);
-        let dy = fy - (y[0] + y[1] * tau + y[2] * tau2);
-        let r2 = dx * dx + dy * dy;
-        *r = r2;
-        // Branch-free compaction of the residuals in the band [lo, hi] (`band` < n
-        // until the last frame is written).
-        scratch[band.min(n - 1)] = r2.to_bits();
-        band += usize::from(r2 >= lo && r2 <= hi);
-        below += usize::from(r2 < lo);
-    }
-    if below <= mid && mid < below + band {
-        let (_, m, _) = f.scratch[..band].select_nth_unstable(mid - below);
-        return f64::from_bits(*m);
-    }
-    for (s, r) in f.scratch.iter_mut().zip(&f.residual) {
-        *s = r.to_bits();
-    }
-    let (_, m, _) = f.scratch.select_nth_unstable(mid);
-    f64::from_bits(*m)
 }

@@ -9,8 +9,9 @@
 //! The apex is estimated as the paper does: least-squares fits x(t) = a0 + a1 t + a2 t² and
 //! y(t) = b0 + b1 t + b2 t² over the kept frames (times centred for conditioning), apex
 //! time t* = −b1/(2 b2), measured apex (x(t*), y(t*)). With `robust_fit` the fit is
-//! iteratively re-weighted with Tukey's biweight on the 2-d residual (scale from the
-//! median absolute residual), which rejects outliers. Fewer than
+//! re-weighted with Tukey's biweight on the 2-d residual (scale from the median absolute
+//! residual), which rejects outliers; its fixed point is found by Newton's method
+//! (`robust.rs`, whose doc says what makes it fast). Fewer than
 //! `min_frames` frames give `OutOfView`; a singular fit or b2 ≥ 0 gives `BadFit`: no
 //! measurement is ever made up.
 //!
@@ -51,9 +52,11 @@ use crate::config::CameraConfig;
 use crate::flight::HermiteSegment;
 
 mod fit;
+mod robust;
 
 pub use fit::{FitFailure, ParabolaFit};
-use fit::{FitSums, check_apex, robust_fit};
+use fit::{FitSums, check_apex};
+use robust::RobustScratch;
 
 /// The frames kept during one throw, in a buffer allocated once (its `Clone` keeps the
 /// capacity, so a cloned environment does not allocate in its step either).
@@ -67,15 +70,8 @@ pub struct CameraFrames {
     pub x: Vec<f64>,
     /// Measured y, m.
     pub y: Vec<f64>,
-    /// Robust-fit weights (scratch).
-    weight: Vec<f64>,
-    /// Residuals of the robust fit (scratch).
-    residual: Vec<f64>,
-    /// Squared residuals' bit patterns, reordered by the median selection (scratch).
-    scratch: Vec<u64>,
-    /// Frame times minus the robust fit's time centre, and their squares (scratch).
-    tau: Vec<f64>,
-    tau2: Vec<f64>,
+    /// Scratch of the robust fit.
+    robust: RobustScratch,
     /// Sums of the plain fit over the kept frames.
     sums: FitSums,
     /// The noise [`Camera::measure`] added to the x and y sums (sufficient-statistics
@@ -95,11 +91,7 @@ impl CameraFrames {
             time: Vec::with_capacity(capacity),
             x: Vec::with_capacity(capacity),
             y: Vec::with_capacity(capacity),
-            weight: Vec::with_capacity(capacity),
-            residual: Vec::with_capacity(capacity),
-            scratch: Vec::with_capacity(capacity),
-            tau: Vec::with_capacity(capacity),
-            tau2: Vec::with_capacity(capacity),
+            robust: RobustScratch::with_capacity(capacity),
             sums: FitSums::new(0.0),
             sums_noise: None,
             count: 0,
@@ -159,11 +151,12 @@ impl CameraFrames {
             return;
         }
         if self.store_runs {
-            for j in 0..n {
-                let dt = j as f64 * period;
-                let p = run.position(dt);
-                self.store(t0 + dt, p[0], p[1]);
-            }
+            // Coordinate by coordinate, which the compiler vectorises (same values as
+            // `run.position`).
+            let offset = |j: usize| j as f64 * period;
+            self.time.extend((0..n).map(|j| t0 + offset(j)));
+            self.x.extend((0..n).map(|j| run.coordinate(0, offset(j))));
+            self.y.extend((0..n).map(|j| run.coordinate(1, offset(j))));
         }
         self.sums.add_run(t0, period, n, run.coefficients());
         self.count += n;
@@ -176,11 +169,7 @@ impl Clone for CameraFrames {
         c.time.extend_from_slice(&self.time);
         c.x.extend_from_slice(&self.x);
         c.y.extend_from_slice(&self.y);
-        c.weight.extend_from_slice(&self.weight);
-        c.residual.extend_from_slice(&self.residual);
-        c.scratch.extend_from_slice(&self.scratch);
-        c.tau.extend_from_slice(&self.tau);
-        c.tau2.extend_from_slice(&self.tau2);
+        c.robust = self.robust.clone_with_capacity(self.limit);
         c.sums = self.sums;
         c.sums_noise = self.sums_noise;
         c.count = self.count;
@@ -406,13 +395,14 @@ impl Camera {
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
         let t_ref = frames.sums.reference_time;
         let mut atw = [[0.0f64; 3]; 2];
-        for i in 0..frames.time.len() {
-            let tau = frames.time[i] - t_ref;
+        let (time, xs, ys) = (&frames.time, &mut frames.x, &mut frames.y);
+        for ((&t, x), y) in time.iter().zip(xs.iter_mut()).zip(ys.iter_mut()) {
+            let tau = t - t_ref;
             let basis = [1.0, tau, tau * tau];
             let wx = sigma * Distribution::<f64>::sample(&StandardNormal, &mut rng);
             let wy = sigma * Distribution::<f64>::sample(&StandardNormal, &mut rng);
-            frames.x[i] += wx;
-            frames.y[i] += wy;
+            *x += wx;
+            *y += wy;
             for k in 0..3 {
                 atw[0][k] += basis[k] * wx;
                 atw[1][k] += basis[k] * wy;
@@ -420,10 +410,10 @@ impl Camera {
         }
         let cx = chol.solve(&Vector3::from(std::array::from_fn(|k| ex[k] - atw[0][k])));
         let cy = chol.solve(&Vector3::from(std::array::from_fn(|k| ey[k] - atw[1][k])));
-        for i in 0..frames.time.len() {
-            let tau = frames.time[i] - t_ref;
-            frames.x[i] += cx[0] + tau * (cx[1] + tau * cx[2]);
-            frames.y[i] += cy[0] + tau * (cy[1] + tau * cy[2]);
+        for ((&t, x), y) in time.iter().zip(xs.iter_mut()).zip(ys.iter_mut()) {
+            let tau = t - t_ref;
+            *x += cx[0] + tau * (cx[1] + tau * cx[2]);
+            *y += cy[0] + tau * (cy[1] + tau * cy[2]);
         }
     }
 
@@ -438,7 +428,27 @@ impl Camera {
             let fit = frames.sums.solve(&frames.sums.cholesky()?)?;
             return check_apex(fit);
         }
-        check_apex(robust_fit(frames)?)
+        let f = &mut *frames;
+        // Frames added as runs without storing them are not in `time`: then the stored
+        // frames' own sums.
+        let stored;
+        let sums = if f.time.len() == n {
+            &f.sums
+        } else {
+            let mut s = FitSums::new(f.sums.reference_time);
+            for ((&t, &x), &y) in f.time.iter().zip(&f.x).zip(&f.y) {
+                s.add(t, x, y, 1.0);
+            }
+            stored = s;
+            &stored
+        };
+        check_apex(robust::robust_fit(
+            &f.time,
+            &f.x,
+            &f.y,
+            sums,
+            &mut f.robust,
+        )?)
     }
 }
 
@@ -508,6 +518,23 @@ mod tests {
             velocity: [-0.7, vy],
         };
         HermiteSegment::new(&a, &b.rk4_step(a, 0.04), 0.04)
+    }
+
+    #[test]
+    fn stored_runs_are_the_segment_positions_bit_for_bit() {
+        // For traces: the stored frames of a run are exactly `run.position(j T)`.
+        let seg = flight_segment(1.3).shifted(0.004);
+        let mut f = CameraFrames::with_capacity(64);
+        f.clear(0.2, true);
+        f.push(0.1, 0.5, 0.6);
+        f.add_run(0.123, 1e-3, 41, &seg);
+        assert_eq!((f.len(), f.time.len()), (42, 42));
+        for j in 0..41 {
+            let dt = j as f64 * 1e-3;
+            let p = seg.position(dt);
+            let got = [f.time[j + 1], f.x[j + 1], f.y[j + 1]].map(f64::to_bits);
+            assert_eq!(got, [0.123 + dt, p[0], p[1]].map(f64::to_bits), "frame {j}");
+        }
     }
 
     #[test]
