@@ -1,6 +1,9 @@
 //! One throw of the `paper` preset without a trace (target: median ≤ 20 µs on the 2-core
 //! reference machine, and in Python no more than one Gymnasium `Pendulum-v1` step, which
-//! is about 9.5 µs there), and one with the full trace.
+//! is about 9.5 µs there), the other presets, and traced throws: `paper-traced` with the
+//! default trace (the arm drawn 50 ms past the release; issue #10's target ≤ 3× `paper`),
+//! `paper-traced-full` with the arm drawn to the command's settling
+//! (`arm_after_release = ∞`).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -40,14 +43,22 @@ fn throw(c: &mut Criterion) {
     };
     let mut env = ThrowEnv::new(config).unwrap();
     env.reset(Some(1));
-    let mut trace = ThrowTrace::default();
     let cmd = ArmCommand::new(-2400.0, 184.0, -0.1);
-    group.bench_function("paper-traced", |b| {
-        b.iter(|| {
-            let s = env.step_traced(black_box(cmd), &mut trace).unwrap();
-            black_box(restart_if_over(&mut env, s))
-        })
-    });
+    for (name, arm_after_release) in [
+        ("paper-traced", ThrowTrace::default().arm_after_release),
+        ("paper-traced-full", f64::INFINITY),
+    ] {
+        let mut trace = ThrowTrace {
+            arm_after_release,
+            ..ThrowTrace::default()
+        };
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                let s = env.step_traced(black_box(cmd), &mut trace).unwrap();
+                black_box(restart_if_over(&mut env, s))
+            })
+        });
+    }
     group.finish();
 }
 

@@ -89,6 +89,16 @@ pub struct GoalRegion {
     pub y: [f64; 2],
 }
 
+impl GoalRegion {
+    /// `goal` mapped affinely onto [−1, 1]² (the region's corners to the square's): the
+    /// scaled goal of the observation ([`crate::ObservationMode::Scaled`]) and the
+    /// transfer learners' goal features. Goals outside the region map outside the square.
+    pub fn to_unit_square(&self, goal: [f64; 2]) -> [f64; 2] {
+        let unit = |v: f64, [lo, hi]: [f64; 2]| 2.0 * (v - lo) / (hi - lo) - 1.0;
+        [unit(goal[0], self.x), unit(goal[1], self.y)]
+    }
+}
+
 /// Which goal each throw aims at. Bounds \[ours\]: every goal inside |x|, |y| ≤
 /// [`MAX_GOAL_COORDINATE`] = 10 m, lists of at most [`MAX_GOALS`] goals, throw counts in
 /// [1, [`MAX_GOAL_THROWS`]] ([`GoalSchedule::validate`]).
@@ -265,6 +275,19 @@ impl GoalSchedule {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn unit_square_maps_corners_and_centre_of_both_regions() {
+        for r in [STANDARD_GOAL_REGION, REACHABLE_GOAL_REGION] {
+            assert_eq!(r.to_unit_square([r.x[0], r.y[0]]), [-1.0, -1.0]);
+            assert_eq!(r.to_unit_square([r.x[1], r.y[1]]), [1.0, 1.0]);
+            let c = r.to_unit_square([0.5 * (r.x[0] + r.x[1]), 0.5 * (r.y[0] + r.y[1])]);
+            assert!(c[0].abs() < 1e-12 && c[1].abs() < 1e-12, "{c:?}");
+        }
+        // Outside the region, outside the square.
+        let [xi, eta] = STANDARD_GOAL_REGION.to_unit_square([0.30, 0.42]);
+        assert!(xi > 1.0 && eta > 1.0);
+    }
 
     #[test]
     fn paper_schedule_switches_at_throw_18() {

@@ -81,7 +81,7 @@ pub use goals::{
 };
 pub use release::ReleaseState;
 pub use render::{RenderError, render_rgb, render_svg};
-pub use report::{ThrowReport, ThrowStatus, ThrowTrace};
+pub use report::{DEFAULT_ARM_AFTER_RELEASE, ThrowReport, ThrowStatus, ThrowTrace};
 pub use simulator::{Simulator, ThrowDisturbance};
 pub use spaces::{
     MAX_REWARD_CLIP, ObservationMode, RAW_ERROR_CLIP, REWARD_CLIP, RewardMode, SCALED_ERROR_CLIP,

@@ -93,10 +93,26 @@ impl ThrowReport {
     }
 }
 
+/// How long a trace draws the arm after the release by default, s \[ours\]: the
+/// follow-through (the arm turns about 0.4 rad more at the paper's goals); the throw is
+/// decided at the release.
+pub const DEFAULT_ARM_AFTER_RELEASE: f64 = 0.05;
+
+fn default_arm_after_release() -> f64 {
+    DEFAULT_ARM_AFTER_RELEASE
+}
+
 /// A full record of one throw, for plots and rendering. Filled only on request; its
 /// buffers are reused from throw to throw.
-#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ThrowTrace {
+    /// How long the arm is drawn after the release, s. Default
+    /// [`DEFAULT_ARM_AFTER_RELEASE`] (50 ms) \[ours\]; `f64::INFINITY` draws it to 0.1 s
+    /// past the command's end, as a throw without release is drawn (at most that long in
+    /// any case); 0 (or NaN) stops at the release. Kept by [`ThrowTrace::clear`]. Each
+    /// arm tick drawn costs about 60 ns, so the default keeps a traced throw cheap.
+    #[serde(default = "default_arm_after_release")]
+    pub arm_after_release: f64,
     /// Control tick times, s.
     pub tick_time: Vec<f64>,
     /// Arm angle at each tick, rad.
@@ -119,8 +135,26 @@ pub struct ThrowTrace {
     pub report: Option<ThrowReport>,
 }
 
+impl Default for ThrowTrace {
+    fn default() -> Self {
+        ThrowTrace {
+            arm_after_release: DEFAULT_ARM_AFTER_RELEASE,
+            tick_time: Vec::new(),
+            arm_angle: Vec::new(),
+            desired_angle: Vec::new(),
+            arm_velocity: Vec::new(),
+            torque: Vec::new(),
+            object_time: Vec::new(),
+            object_path: Vec::new(),
+            camera_frames: Vec::new(),
+            arm_radius: 0.0,
+            report: None,
+        }
+    }
+}
+
 impl ThrowTrace {
-    /// Empties all buffers, keeping their allocation.
+    /// Empties all buffers, keeping their allocation (and [`ThrowTrace::arm_after_release`]).
     pub fn clear(&mut self) {
         self.tick_time.clear();
         self.arm_angle.clear();
@@ -131,6 +165,16 @@ impl ThrowTrace {
         self.object_path.clear();
         self.camera_frames.clear();
         self.report = None;
+    }
+
+    /// [`ThrowTrace::arm_after_release`] as the simulator uses it: NaN and negative
+    /// values are 0.
+    pub(crate) fn arm_after_release_or_zero(&self) -> f64 {
+        if self.arm_after_release > 0.0 {
+            self.arm_after_release
+        } else {
+            0.0
+        }
     }
 
     #[inline(always)]

@@ -33,7 +33,9 @@ use crate::report::{ThrowReport, ThrowStatus, ThrowTrace};
 use crate::servo::{MotorEnvelope, PdServo};
 use crate::trajectory::ArmCommand;
 
-/// How long the arm is traced after the command ends (trace only), s \[ours\].
+/// How long the arm is traced after the command ends when the object never left it
+/// (trace only), s \[ours\]. After a release the trace ends sooner:
+/// [`ThrowTrace::arm_after_release`].
 const TRACE_SETTLE_TIME: f64 = 0.1;
 
 /// Longest interval between two traced points of the object's path, s \[ours\].
@@ -208,8 +210,9 @@ impl Simulator {
     }
 
     /// The arm under the PD servo, with torque limits, until the release (or a failure, or
-    /// the end of the command). With a trace the arm is drawn on for
-    /// [`TRACE_SETTLE_TIME`] after the command, observed only: nothing after the command's
+    /// the end of the command). With a trace the arm is drawn on, observed only, for
+    /// [`ThrowTrace::arm_after_release`] after the release, or for [`TRACE_SETTLE_TIME`]
+    /// after the command when there was none: nothing after the release or the command's
     /// end changes the throw (SPEC §5: no release before 2 t_stop is `NoRelease`).
     fn arm_servo(
         &self,
@@ -245,6 +248,16 @@ impl Simulator {
             command_ticks
         };
         let tol = c.integrator.release_time_tolerance;
+        // A trace stops drawing the arm at this tick once the object has left it.
+        let arm_after_release = trace
+            .as_deref()
+            .map_or(0.0, ThrowTrace::arm_after_release_or_zero);
+        let mut trace_end_tick = total_ticks;
+        let trace_end = |left: &ContactOutcome| match left {
+            // A saturating cast: +inf keeps every tick.
+            ContactOutcome::Released(r) => ((r.time + arm_after_release) / period).ceil() as usize,
+            _ => usize::MAX,
+        };
 
         let mut out = ArmPhase {
             release: None,
@@ -262,6 +275,9 @@ impl Simulator {
         let mut carried: Option<(f64, f64)> = None;
         let (mut sin, mut cos) = state.angle.sin_cos();
         for k in 0..total_ticks {
+            if k >= trace_end_tick {
+                break;
+            }
             if k == command_ticks {
                 // The command ended with the object on the arm (`NoRelease`); a trace goes
                 // on drawing the arm with the object still on it.
@@ -309,6 +325,7 @@ impl Simulator {
                     ) {
                         // Released (or slipped) exactly at the substep's start.
                         let left = watch.leave(t0, state.angle, (sin, cos), state.velocity, a0);
+                        trace_end_tick = trace_end_tick.min(trace_end(&left));
                         out.record(left);
                         watching = false;
                         if trace.is_none() {
@@ -360,6 +377,7 @@ impl Simulator {
                         }
                     };
                     if let Some(left) = left {
+                        trace_end_tick = trace_end_tick.min(trace_end(&left));
                         out.record(left);
                         watching = false;
                         if trace.is_none() {
@@ -387,13 +405,35 @@ impl Simulator {
         out
     }
 
-    /// The `ideal` arm: it follows θd exactly, so only the release is computed.
+    /// The `ideal` arm: it follows θd exactly, so only the release is computed. A trace
+    /// draws θd for as long as [`Simulator::arm_servo`] draws the arm.
     fn arm_perfect_tracking(
         &self,
         command: &ArmCommand,
         d: &ThrowDisturbance,
         trace: Option<&mut ThrowTrace>,
     ) -> ArmPhase {
+        let out = self.perfect_tracking_release(command, d);
+        if let Some(tr) = trace {
+            let period = self.config.servo.control_period;
+            let end = match out.release {
+                Some(r) => r.time + tr.arm_after_release_or_zero(),
+                None => 2.0 * command.stop_time() + TRACE_SETTLE_TIME,
+            };
+            // A saturating cast, as in `arm_servo`; never past the command and its settling.
+            let limit = 2.0 * command.stop_time() + TRACE_SETTLE_TIME;
+            let ticks = (end.min(limit) / period).ceil() as usize;
+            for k in 0..ticks {
+                let t = k as f64 * period;
+                let s = command.desired(t);
+                tr.push_tick(t, s.angle, s.angle, s.velocity, f64::NAN);
+            }
+        }
+        out
+    }
+
+    /// The release (or failure) of the `ideal` arm.
+    fn perfect_tracking_release(&self, command: &ArmCommand, d: &ThrowDisturbance) -> ArmPhase {
         let c = &self.config;
         let watch = self.contact_watch(d);
         let period = c.servo.control_period;
@@ -406,14 +446,6 @@ impl Simulator {
             max_tracking_error: 0.0,
             saturated_ticks: 0,
         };
-        if let Some(tr) = trace {
-            let ticks = ((t_end + TRACE_SETTLE_TIME) / period).ceil() as usize;
-            for k in 0..ticks {
-                let t = k as f64 * period;
-                let s = command.desired(t);
-                tr.push_tick(t, s.angle, s.angle, s.velocity, f64::NAN);
-            }
-        }
         let check_at = |t: f64| {
             let s = command.desired(t);
             let (si, co) = s.angle.sin_cos();

@@ -361,13 +361,7 @@ impl ObservationMode {
     pub fn goal(self, g: [f64; 2]) -> [f64; 2] {
         match self {
             ObservationMode::Raw => g,
-            ObservationMode::Scaled => {
-                let r = STANDARD_GOAL_REGION;
-                [
-                    2.0 * (g[0] - r.x[0]) / (r.x[1] - r.x[0]) - 1.0,
-                    2.0 * (g[1] - r.y[0]) / (r.y[1] - r.y[0]) - 1.0,
-                ]
-            }
+            ObservationMode::Scaled => STANDARD_GOAL_REGION.to_unit_square(g),
         }
     }
 

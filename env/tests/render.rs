@@ -15,8 +15,9 @@ fn traced() -> ThrowTrace {
 fn trace_holds_the_whole_throw() {
     let t = traced();
     let r = t.report.unwrap();
-    // The arm is traced past the end of the command, the object until it leaves.
-    assert!(t.tick_time.len() > 300);
+    // The arm is traced past the release (env/tests/trace_length.rs), the object until it
+    // leaves.
+    assert!(t.tick_time.len() > 100);
     assert!(t.object_path.len() > 30);
     assert_eq!(t.camera_frames.len() as u32, r.camera_frames);
     // A traced throw reports exactly what an untraced one does.

@@ -428,9 +428,7 @@ impl GoalFeatures {
 
     /// φ(goal); the first [`GoalFeatures::count`] entries are used.
     pub fn of(self, goal: [f64; 2]) -> [f64; 6] {
-        let g = throwlab_env::REACHABLE_GOAL_REGION;
-        let xi = (2.0 * goal[0] - (g.x[0] + g.x[1])) / (g.x[1] - g.x[0]);
-        let eta = (2.0 * goal[1] - (g.y[0] + g.y[1])) / (g.y[1] - g.y[0]);
+        let [xi, eta] = throwlab_env::REACHABLE_GOAL_REGION.to_unit_square(goal);
         [1.0, xi, eta, xi * xi, xi * eta, eta * eta]
     }
 }
