@@ -533,8 +533,10 @@ impl Simulator {
             t_release + cam.start_delay + 0.5 * cam.window,
             trace.is_some(),
         );
-        // Runs of frames go in closed form when nothing random happens per frame.
-        let runs = self.camera.samples_sufficient_statistics() && cam.dropout_probability <= 0.0;
+        // Runs of frames go in closed form when nothing random happens per frame, else with
+        // their positions evaluated at once (`Camera::observe_run`).
+        let closed_form =
+            self.camera.samples_sufficient_statistics() && cam.dropout_probability <= 0.0;
         let mut rising = s.velocity[1] > 0.0;
         loop {
             let h = step.min(t_max - t);
@@ -556,17 +558,10 @@ impl Simulator {
             // Camera frames inside (t, t_end] (and the window): one by one, or as a run.
             let (mut run_start, mut run_len) = (0.0, 0usize);
             for t_frame in clock.frames_between(t, t_end) {
-                if runs {
-                    if run_len == 0 {
-                        run_start = t_frame;
-                    }
-                    run_len += 1;
-                    continue;
+                if run_len == 0 {
+                    run_start = t_frame;
                 }
-                let p = segment.position(t_frame - t);
-                if self.camera.in_view(p) {
-                    self.camera.observe(t_frame, p, rng, &mut self.frames);
-                }
+                run_len += 1;
             }
             if run_len > 0 {
                 let run = segment.shifted(run_start - t);
@@ -574,7 +569,13 @@ impl Simulator {
                     .camera
                     .contains_run(&run, (run_len - 1) as f64 * period)
                 {
-                    self.frames.add_run(run_start, period, run_len, &run);
+                    if closed_form {
+                        self.frames.add_run(run_start, period, run_len, &run);
+                    } else {
+                        let frames = &mut self.frames;
+                        self.camera
+                            .observe_run(run_start, period, run_len, &run, rng, frames);
+                    }
                 } else {
                     for k in 0..run_len {
                         let t_frame = run_start + k as f64 * period;

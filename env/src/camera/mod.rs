@@ -9,8 +9,8 @@
 //! The apex is estimated as the paper does: least-squares fits x(t) = a0 + a1 t + a2 t² and
 //! y(t) = b0 + b1 t + b2 t² over the kept frames (times centred for conditioning), apex
 //! time t* = −b1/(2 b2), measured apex (x(t*), y(t*)). With `robust_fit` the fit is
-//! re-weighted with Tukey's biweight on the 2-d residual (scale from the median absolute
-//! residual), which rejects outliers; its fixed point is found by Newton's method
+//! re-weighted with Tukey's biweight on the 2-d residual (a preliminary scale: the median
+//! absolute residual of the plain fit, held fixed), which rejects outliers; its fixed point is found by Newton's method
 //! (`robust.rs`, whose doc says what makes it fast). Fewer than
 //! `min_frames` frames give `OutOfView`; a singular fit or b2 ≥ 0 gives `BadFit`: no
 //! measurement is ever made up.
@@ -34,7 +34,10 @@
 //! ≤ 5 over j = 0..n: [`CameraFrames::add_run`] adds them in closed form from the power
 //! sums Σ jᵐ (Faulhaber), when the whole run is provably inside the field of view
 //! ([`Camera::contains_run`]; otherwise frame by frame). A test checks it against the
-//! frame-by-frame sums.
+//! frame-by-frame sums. With per-frame noise (drop-outs, outliers, the robust fit) a run's
+//! true positions are still evaluated at once and only the random part goes frame by
+//! frame ([`Camera::observe_run`]); one uniform number decides a frame's drop-out and
+//! outlier (`Camera::take_frame`).
 //!
 //! A traced throw shows noisy frames that are consistent with that measurement: per-frame
 //! noise w drawn from a second generator (seeded from the sums' noise, so the
@@ -72,7 +75,8 @@ pub struct CameraFrames {
     pub y: Vec<f64>,
     /// Scratch of the robust fit.
     robust: RobustScratch,
-    /// Sums of the plain fit over the kept frames.
+    /// Sums of the plain fit over the kept frames (those of a run are left out for a
+    /// robust fit, which sums the stored frames itself).
     sums: FitSums,
     /// The noise [`Camera::measure`] added to the x and y sums (sufficient-statistics
     /// sampling), for the traced frames.
@@ -160,6 +164,57 @@ impl CameraFrames {
         }
         self.sums.add_run(t0, period, n, run.coefficients());
         self.count += n;
+    }
+}
+
+impl CameraFrames {
+    /// Stores the true positions of `n` frames at t₀ + j·`period` on `run` (as
+    /// [`CameraFrames::add_run`] stores them, without their sums), at most as many as the
+    /// buffer holds; returns the index of the first.
+    fn store_run_positions(
+        &mut self,
+        t0: f64,
+        period: f64,
+        n: usize,
+        run: &HermiteSegment,
+    ) -> usize {
+        let start = self.time.len();
+        let n = n.min(self.limit - self.count);
+        let offset = |j: usize| j as f64 * period;
+        self.time.extend((0..n).map(|j| t0 + offset(j)));
+        self.x.extend((0..n).map(|j| run.coordinate(0, offset(j))));
+        self.y.extend((0..n).map(|j| run.coordinate(1, offset(j))));
+        start
+    }
+
+    /// Keeps the stored frames from `start` on for which `keep` (called in frame order with
+    /// the frame's true position, which it may change) returns true, and adds them to the
+    /// sums if `add_sums` (a robust fit sums its frames itself).
+    fn keep_from(
+        &mut self,
+        start: usize,
+        add_sums: bool,
+        mut keep: impl FnMut(&mut f64, &mut f64) -> bool,
+    ) {
+        let mut kept = start;
+        for i in start..self.time.len() {
+            let (mut x, mut y) = (self.x[i], self.y[i]);
+            if keep(&mut x, &mut y) {
+                self.time[kept] = self.time[i];
+                self.x[kept] = x;
+                self.y[kept] = y;
+                kept += 1;
+            }
+        }
+        self.time.truncate(kept);
+        self.x.truncate(kept);
+        self.y.truncate(kept);
+        if add_sums {
+            for i in start..kept {
+                self.sums.add(self.time[i], self.x[i], self.y[i], 1.0);
+            }
+        }
+        self.count += kept - start;
     }
 }
 
@@ -321,28 +376,65 @@ impl Camera {
         rng: &mut R,
         frames: &mut CameraFrames,
     ) {
+        let (mut x, mut y) = (p[0], p[1]);
+        if self.take_frame(&mut x, &mut y, rng) {
+            frames.push(t, x, y);
+        }
+    }
+
+    /// The fate of one frame at the true position (`x`, `y`): false if it is lost, else
+    /// the position it is seen at (noise and outlier added unless the noise goes onto the
+    /// sums). One uniform number decides both the drop-out and the outlier: lost if
+    /// u < p_d, an outlier if p_d ≤ u < p_d + p_o (1 − p_d), which are independent events
+    /// of probabilities p_d and p_o, as two draws would give; then the two normals, then
+    /// the outlier's direction.
+    #[inline(always)]
+    fn take_frame<R: Rng + ?Sized>(&self, x: &mut f64, y: &mut f64, rng: &mut R) -> bool {
         let c = &self.config;
-        if c.dropout_probability > 0.0 && rng.random::<f64>() < c.dropout_probability {
-            return;
+        let (dropout, outlier) = (c.dropout_probability, c.outlier_probability);
+        let u = if dropout > 0.0 || outlier > 0.0 {
+            rng.random::<f64>()
+        } else {
+            1.0
+        };
+        if u < dropout {
+            return false;
         }
         if self.samples_sufficient_statistics() {
-            frames.push(t, p[0], p[1]);
-            return;
+            return true;
         }
-        let (mut x, mut y) = (p[0], p[1]);
         if c.noise_std > 0.0 {
             let nx: f64 = StandardNormal.sample(rng);
             let ny: f64 = StandardNormal.sample(rng);
-            x += c.noise_std * nx;
-            y += c.noise_std * ny;
+            *x += c.noise_std * nx;
+            *y += c.noise_std * ny;
         }
-        if c.outlier_probability > 0.0 && rng.random::<f64>() < c.outlier_probability {
+        if u < dropout + outlier * (1.0 - dropout) {
             let phi = rng.random::<f64>() * std::f64::consts::TAU;
             let (s, co) = phi.sin_cos();
-            x += c.outlier_distance * co;
-            y += c.outlier_distance * s;
+            *x += c.outlier_distance * co;
+            *y += c.outlier_distance * s;
         }
-        frames.push(t, x, y);
+        true
+    }
+
+    /// Takes the `n` frames at t₀ + j·`period` of the path `run` (shifted to the first
+    /// frame), all inside the window and the field of view ([`Camera::contains_run`]): as
+    /// [`Camera::observe`] frame after frame, with the same random draws in the same order,
+    /// but with the true positions evaluated for the whole run at once.
+    pub fn observe_run<R: Rng + ?Sized>(
+        &self,
+        t0: f64,
+        period: f64,
+        n: usize,
+        run: &HermiteSegment,
+        rng: &mut R,
+        frames: &mut CameraFrames,
+    ) {
+        let start = frames.store_run_positions(t0, period, n, run);
+        frames.keep_from(start, !self.config.robust_fit, |x, y| {
+            self.take_frame(x, y, rng)
+        });
     }
 
     /// The apex measurement from the frames taken by [`Camera::observe`]: with
@@ -429,26 +521,7 @@ impl Camera {
             return check_apex(fit);
         }
         let f = &mut *frames;
-        // Frames added as runs without storing them are not in `time`: then the stored
-        // frames' own sums.
-        let stored;
-        let sums = if f.time.len() == n {
-            &f.sums
-        } else {
-            let mut s = FitSums::new(f.sums.reference_time);
-            for ((&t, &x), &y) in f.time.iter().zip(&f.x).zip(&f.y) {
-                s.add(t, x, y, 1.0);
-            }
-            stored = s;
-            &stored
-        };
-        check_apex(robust::robust_fit(
-            &f.time,
-            &f.x,
-            &f.y,
-            sums,
-            &mut f.robust,
-        )?)
+        check_apex(robust::robust_fit(&f.time, &f.x, &f.y, &mut f.robust)?)
     }
 }
 
@@ -534,6 +607,88 @@ mod tests {
             let p = seg.position(dt);
             let got = [f.time[j + 1], f.x[j + 1], f.y[j + 1]].map(f64::to_bits);
             assert_eq!(got, [0.123 + dt, p[0], p[1]].map(f64::to_bits), "frame {j}");
+        }
+    }
+
+    #[test]
+    fn a_noisy_run_takes_the_frames_observe_takes_one_by_one() {
+        // Drop-outs, noise and outliers with the same draws in the same order: the same
+        // frames, and the same sums, as frame-by-frame observation of the run's positions.
+        let seg = flight_segment(1.3).shifted(0.002);
+        let config = CameraConfig {
+            noise_std: 0.003,
+            dropout_probability: 0.2,
+            outlier_probability: 0.1,
+            // (A robust fit would sum the frames itself: then the run keeps no sums.)
+            robust_fit: false,
+            ..CameraConfig::default()
+        };
+        let cam = Camera::new(config);
+        let (t0, period, n) = (0.11, 1e-3, 37);
+        let mut by_frame = CameraFrames::with_capacity(128);
+        let mut as_run = CameraFrames::with_capacity(128);
+        for f in [&mut by_frame, &mut as_run] {
+            f.clear(0.13, true);
+            f.push(0.1, 0.5, 0.6);
+        }
+        let mut rng_by_frame = Xoshiro256PlusPlus::seed_from_u64(11);
+        for j in 0..n {
+            let dt = j as f64 * period;
+            let p = seg.position(dt);
+            cam.observe(t0 + dt, p, &mut rng_by_frame, &mut by_frame);
+        }
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(11);
+        cam.observe_run(t0, period, n, &seg, &mut rng, &mut as_run);
+        assert_eq!(as_run.len(), by_frame.len());
+        assert!(
+            as_run.len() > 10 && as_run.len() < n,
+            "{} kept",
+            as_run.len()
+        );
+        assert_eq!(as_run.time.len(), as_run.len());
+        let close = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(a, b)| (a - b).abs() < 1e-15);
+        assert!(close(&as_run.time, &by_frame.time));
+        assert!(close(&as_run.x, &by_frame.x));
+        assert!(close(&as_run.y, &by_frame.y));
+        let (a, b) = (as_run.sums, by_frame.sums);
+        for (a, b) in a.xy.iter().flatten().zip(b.xy.iter().flatten()) {
+            assert!((a - b).abs() < 1e-12, "{a} vs {b}");
+        }
+        // The generators are in the same state after both.
+        assert_eq!(rng.random::<u64>(), rng_by_frame.random::<u64>());
+    }
+
+    #[test]
+    fn one_draw_gives_independent_drop_outs_and_outliers_at_their_rates() {
+        // Drop-out p_d and outlier p_o from one uniform number: lost with p_d, and a kept
+        // frame is an outlier with p_o, whatever p_d.
+        for (p_d, p_o) in [(0.3, 0.2), (0.02, 0.01), (0.0, 0.1), (0.1, 0.0)] {
+            let cam = Camera::new(CameraConfig {
+                noise_std: 0.0,
+                dropout_probability: p_d,
+                outlier_probability: p_o,
+                outlier_distance: 0.05,
+                ..CameraConfig::default()
+            });
+            let mut rng = Xoshiro256PlusPlus::seed_from_u64(7);
+            let n = 200_000;
+            let (mut kept, mut outliers) = (0usize, 0usize);
+            for _ in 0..n {
+                let (mut x, mut y) = (0.0, 0.0);
+                if cam.take_frame(&mut x, &mut y, &mut rng) {
+                    kept += 1;
+                    outliers += usize::from(x.hypot(y) > 0.049);
+                }
+            }
+            let lost = 1.0 - kept as f64 / n as f64;
+            let outlier_share = outliers as f64 / kept as f64;
+            // Four standard errors at most.
+            let tol = |p: f64, m: usize| 4.0 * (p * (1.0 - p) / m as f64).sqrt() + 1e-12;
+            assert!((lost - p_d).abs() < tol(p_d, n), "{p_d} {p_o}: lost {lost}");
+            assert!(
+                (outlier_share - p_o).abs() < tol(p_o, kept),
+                "{p_d} {p_o}: outliers {outlier_share}"
+            );
         }
     }
 

@@ -405,7 +405,8 @@ pub struct CameraConfig {
     ///
     /// Bounds \[ours\]: [0, 10] m.
     pub outlier_distance: f64,
-    /// Use the robust (Tukey-biweight re-weighted) fit instead of plain least squares.
+    /// Use the robust fit (Tukey's biweight with a preliminary scale, the median absolute
+    /// residual of the plain fit; `camera/robust.rs`) instead of plain least squares.
     /// Default false (`noisy-camera`: true) \[ours\].
     pub robust_fit: bool,
     /// Fewer kept frames than this give no measurement (`OutOfView`). Default 20 \[ours\].

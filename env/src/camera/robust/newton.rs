@@ -1,7 +1,6 @@
 //! The robust fit's Newton step ([`super`]): the 6×6 Jacobian H from its moment sums,
 //! factored once per full pass (by hand: a fixed 6×6 Cholesky is a few dozen lines and
-//! several times faster than the generic one), and the step with the scale's rank-one term
-//! by Sherman–Morrison.
+//! several times faster than the generic one), and the step H⁻¹g.
 
 use super::Coefficients;
 use super::passes::Jacobian;
@@ -57,22 +56,12 @@ impl Cholesky6 {
     }
 }
 
-/// The Jacobian of a full pass, factored: H = L Lᵀ and H⁻¹p.
-pub(super) struct Factored {
-    chol: Cholesky6,
-    hp: [f64; 6],
-}
-
 fn flat(c: &Coefficients) -> [f64; 6] {
     [c[0][0], c[0][1], c[0][2], c[1][0], c[1][1], c[1][2]]
 }
 
-fn dot6(a: &[f64; 6], b: &[f64; 6]) -> f64 {
-    a.iter().zip(b).map(|(a, b)| a * b).sum()
-}
-
-/// H factored, or `None` when it is not positive definite.
-pub(super) fn factor(jac: &Jacobian) -> Option<Factored> {
+/// H of a full pass, factored, or `None` when it is not positive definite.
+pub(super) fn factor(jac: &Jacobian) -> Option<Cholesky6> {
     let [hxx, hyy, hxy] = &jac.moments;
     let h: [[f64; 6]; 6] = std::array::from_fn(|u| {
         std::array::from_fn(|v| {
@@ -84,27 +73,12 @@ pub(super) fn factor(jac: &Jacobian) -> Option<Factored> {
             }
         })
     });
-    let chol = Cholesky6::new(&h)?;
-    let hp = chol.solve(flat(&jac.scale));
-    Some(Factored { chol, hp })
+    Cholesky6::new(&h)
 }
 
-/// The Newton step δ solving (H − p mᵀ) δ = g (Sherman–Morrison), m = ∂k/∂β.
-pub(super) fn newton_step(
-    f: &Factored,
-    g: &Coefficients,
-    dk_dbeta: Option<[f64; 6]>,
-) -> Option<Coefficients> {
-    let mut delta = f.chol.solve(flat(g));
-    if let Some(m) = dk_dbeta {
-        let den = 1.0 - dot6(&m, &f.hp);
-        let scale = dot6(&m, &delta) / den;
-        if den > 0.5 && scale.is_finite() && f.hp.iter().all(|v| v.is_finite()) {
-            for (d, hp) in delta.iter_mut().zip(&f.hp) {
-                *d += hp * scale;
-            }
-        }
-    }
+/// The Newton step δ = H⁻¹ g (`None` if it is not finite).
+pub(super) fn newton_step(h: &Cholesky6, g: &Coefficients) -> Option<Coefficients> {
+    let delta = h.solve(flat(g));
     delta.iter().all(|v| v.is_finite()).then(|| {
         [
             [delta[0], delta[1], delta[2]],

@@ -1,14 +1,14 @@
 //! Tests of the robust fit's parts against plain references: the passes' sums, the exact
-//! median after a step, the 6×6 solve, independence from the scratch's state, and inputs
-//! that must give an answer or an error but never a panic.
+//! median whatever its band, the 6×6 solve, independence from the scratch's state, and
+//! inputs that must give an answer or an error but never a panic.
 
 use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, StandardNormal};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
-use super::median::{Candidates, median, median_after_step};
+use super::median::{Candidates, median};
 use super::newton::Cholesky6;
-use super::passes::{gradient_pass, newton_pass};
+use super::passes::{gradient_pass, newton_pass, plain_sums, squared_residuals};
 use super::*;
 
 /// Noisy frames of a parabola with a few 5 cm outliers, `n` of them.
@@ -33,14 +33,6 @@ fn centred(t: &[f64]) -> (Vec<f64>, Vec<f64>) {
     (tau, tau2)
 }
 
-fn plain_sums(t: &[f64], x: &[f64], y: &[f64]) -> FitSums {
-    let mut sums = FitSums::new(0.5 * (t[0] + t[t.len() - 1]));
-    for i in 0..t.len() {
-        sums.add(t[i], x[i], y[i], 1.0);
-    }
-    sums
-}
-
 const BETA: Coefficients = [[0.02, -0.41, 0.01], [0.55, 0.05, -4.9]];
 
 fn close(a: f64, b: f64, scale: f64) -> bool {
@@ -61,24 +53,23 @@ fn passes_equal_one_frame_at_a_time_sums() {
         let k = 1.0 / (0.014f64 * 0.014);
         let mut r2 = vec![0.0; n];
         let mut hw = vec![0.0; 3 * n];
-        let g = gradient_pass(&fr, &BETA, k, &mut r2);
-        let (g_full, jac) = newton_pass(&fr, &BETA, k, &mut r2, &mut hw);
+        squared_residuals(&fr, &BETA, &mut r2);
+        let g = gradient_pass(&fr, &BETA, k);
+        let (g_full, jac) = newton_pass(&fr, &BETA, k, &mut hw);
         // The reference: each frame's terms summed one after the other.
-        let (mut g_ref, mut p_ref) = ([[0.0; 3]; 2], [[0.0; 3]; 2]);
+        let mut g_ref = [[0.0; 3]; 2];
         let mut h_ref = [[0.0; 5]; 3];
         for i in 0..n {
             let (dx, dy) = fr.residual(&BETA, i);
             let s = dx * dx + dy * dy;
             assert_eq!(r2[i].to_bits(), s.to_bits(), "n {n} frame {i}");
             let q = (1.0 - s * k).max(0.0);
-            let (w, w2, dk) = (q * q, -4.0 * q * k, -2.0 * q * s);
+            let (w, w2) = (q * q, -4.0 * q * k);
             let c = [w + w2 * dx * dx, w + w2 * dy * dy, w2 * dx * dy];
             let a = [1.0, tau[i], tau2[i]];
             for m in 0..3 {
                 g_ref[0][m] += w * dx * a[m];
                 g_ref[1][m] += w * dy * a[m];
-                p_ref[0][m] += dk * dx * a[m];
-                p_ref[1][m] += dk * dy * a[m];
             }
             for (h, c) in h_ref.iter_mut().zip(c) {
                 for (m, h) in h.iter_mut().enumerate() {
@@ -90,7 +81,6 @@ fn passes_equal_one_frame_at_a_time_sums() {
             for m in 0..3 {
                 assert!(close(g[axis][m], g_ref[axis][m], 1e-3), "n {n}");
                 assert_eq!(g[axis][m].to_bits(), g_full[axis][m].to_bits());
-                assert!(close(jac.scale[axis][m], p_ref[axis][m], 1e-5), "n {n}");
             }
         }
         for (h, h_ref) in jac.moments.iter().zip(&h_ref) {
@@ -98,68 +88,52 @@ fn passes_equal_one_frame_at_a_time_sums() {
                 assert!(close(*a, *b, n as f64), "n {n}: {a} vs {b}");
             }
         }
+        // The plain sums, against FitSums::add frame by frame in the same centred time.
+        let mut sums_ref = FitSums::new(0.0);
+        for i in 0..n {
+            sums_ref.add(tau[i], x[i], y[i], 1.0);
+        }
+        let sums = plain_sums(&fr);
+        for (a, b) in sums.moments.iter().zip(&sums_ref.moments) {
+            assert!(close(*a, *b, n as f64), "n {n}: {a} vs {b}");
+        }
+        for (a, b) in sums.xy.iter().flatten().zip(sums_ref.xy.iter().flatten()) {
+            assert!(close(*a, *b, n as f64), "n {n}: {a} vs {b}");
+        }
     }
 }
 
 #[test]
-fn median_after_a_step_is_the_median() {
+fn median_is_exact_whatever_its_band() {
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(3);
-    let (t, x, y) = frames(301, 9);
-    let (tau, tau2) = centred(&t);
-    let fr = Frames {
-        tau: &tau,
-        tau2: &tau2,
-        x: &x,
-        y: &y,
-    };
-    let mut s = Candidates::with_capacity(t.len());
-    let sorted_median = |beta: &Coefficients| {
-        let mut v: Vec<f64> = (0..t.len())
+    let mut s = Candidates::with_capacity(401);
+    for trial in 0..400 {
+        let n = 1 + trial % 401;
+        let r2: Vec<f64> = (0..n)
             .map(|i| {
-                let (dx, dy) = fr.residual(beta, i);
-                dx * dx + dy * dy
+                // Ties too: every seventh value repeats the one before.
+                let v: f64 = rng.random_range(0.0..1e-5);
+                if i % 7 == 6 { 1e-5 } else { v }
             })
             .collect();
-        v.sort_by(f64::total_cmp);
-        v[v.len() / 2]
-    };
-    let (mut settled, mut nested) = (0, 0);
-    for _ in 0..300 {
-        let mut beta = BETA;
-        let mut r2 = vec![0.0; t.len()];
-        let mut nested_ok = false;
-        let mut size = 10f64.powf(rng.random_range(-9.0..-3.0));
-        for _ in 0..4 {
-            squared_residuals(&fr, &beta, &mut r2);
-            let m = sorted_median(&beta);
-            if !nested_ok {
-                // A fresh start (this forgets the last band).
-                let (m_band, _) = median(&r2, 0.9 * m, 1.1 * m, &mut s);
-                assert_eq!(m_band.to_bits(), m.to_bits());
-            }
-            let step: Coefficients = std::array::from_fn(|_| {
-                std::array::from_fn(|p| size * rng.random_range(-1.0..1.0) / 0.1f64.powi(p as i32))
-            });
-            let d = displacement_bound(&step, 0.15);
-            let before = nested_ok;
-            let next: Coefficients =
-                std::array::from_fn(|a| std::array::from_fn(|p| beta[a][p] + step[a][p]));
-            if let Some((m_next, j)) = median_after_step(&fr, &next, &r2, m, d, &mut s) {
-                assert_eq!(m_next.to_bits(), sorted_median(&next).to_bits());
-                let (dx, dy) = fr.residual(&next, j);
-                assert_eq!((dx * dx + dy * dy).to_bits(), m_next.to_bits());
-                settled += 1;
-                nested += usize::from(before);
-                nested_ok = true;
-            } else {
-                nested_ok = false;
-            }
-            beta = next;
-            size *= 0.01;
+        let mut sorted = r2.clone();
+        sorted.sort_by(f64::total_cmp);
+        let exact = sorted[n / 2];
+        // Bands that hold it, miss it below or above, are empty or inverted.
+        let guess = exact * rng.random_range(0.5..1.5);
+        for (lo, hi) in [
+            (0.9 * guess, 1.1 * guess),
+            (0.0, 1e-7 * exact),
+            (2.0 * exact, 3.0 * exact),
+            (guess, guess),
+            (1.1 * guess, 0.9 * guess),
+            (f64::NAN, f64::NAN),
+        ] {
+            let m = median(&r2, lo, hi, &mut s);
+            assert_eq!(m.to_bits(), exact.to_bits(), "n {n} band [{lo}, {hi}]");
         }
     }
-    // Small steps are settled by the band, later ones from the last band.
-    assert!(settled > 900 && nested > 500, "{settled} {nested}");
+    assert!(median(&[], 0.0, 1.0, &mut s).is_nan());
 }
 
 #[test]
@@ -187,11 +161,10 @@ fn cholesky_solves_like_nalgebra() {
 fn result_does_not_depend_on_the_scratch() {
     // The first median guess comes from the last fit: the answer must not.
     let (t, x, y) = frames(293, 4);
-    let sums = plain_sums(&t, &x, &y);
     let fit = |guess: f64| {
         let mut s = RobustScratch::with_capacity(t.len());
         s.last_median = guess;
-        robust_fit(&t, &x, &y, &sums, &mut s).unwrap()
+        robust_fit(&t, &x, &y, &mut s).unwrap()
     };
     let reference = fit(0.0);
     for guess in [1e-12, 1e-5, 1.4e-5, 2e-5, 1.0, f64::NAN] {
@@ -207,7 +180,7 @@ fn result_does_not_depend_on_the_scratch() {
 fn odd_inputs_give_an_answer_or_an_error_not_a_panic() {
     let check = |t: &[f64], x: &[f64], y: &[f64]| {
         let mut s = RobustScratch::with_capacity(t.len());
-        let r = robust_fit(t, x, y, &plain_sums(t, x, y), &mut s);
+        let r = robust_fit(t, x, y, &mut s);
         if let Ok(f) = r {
             assert!(f.x.iter().chain(&f.y).all(|v| v.is_finite()));
         }
@@ -231,13 +204,7 @@ fn odd_inputs_give_an_answer_or_an_error_not_a_panic() {
     check(&t[..3], &x[..3], &y[..3]);
     check(&[0.1; 5], &x[..5], &y[..5]);
     assert_eq!(
-        robust_fit(
-            &[],
-            &[],
-            &[],
-            &FitSums::new(0.0),
-            &mut RobustScratch::default()
-        ),
+        robust_fit(&[], &[], &[], &mut RobustScratch::default()),
         Err(FitFailure::BadFit)
     );
 }
