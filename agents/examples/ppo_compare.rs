@@ -1,7 +1,7 @@
 //! Our PPO (tch) on the footing of SB3's (issue 13, part 3): the same environment defaults
 //! (the `rl` action box, scaled observations, the ε reward, one throw per episode), the
-//! SB3 hand recipe ([`PpoConfig::default`]; `bindings/hyperparams/ppo.yml`'s tuned recipe
-//! is `--linear-lr --learning-rate 0.00237 --log-std-init -2.4`) and the
+//! SB3 recipe of `bindings/hyperparams/ppo.yml` ([`PpoConfig::default`]; the hand recipe
+//! it was tuned from is `--constant-lr --learning-rate 0.001 --log-std-init -1`) and the
 //! same evaluation as `bindings/examples/sb3_compare.py` (one deterministic throw at each
 //! of 512 random goals in G, seeds disjoint from training; see
 //! [`PolicyEvaluation`](throwlab_agents::learners::ppo::PolicyEvaluation)).
@@ -10,7 +10,7 @@
 //! # with the environment of scripts/test-torch.sh (libtorch from the venv's torch wheel)
 //! cargo run --release -p throwlab-agents --features torch --example ppo_compare -- \
 //!     [--timesteps 200000] [--eval-throws 512] [--seed 0] [--residual] \
-//!     [--residual-bound B] [--linear-lr] [--learning-rate X] [--epochs N] \
+//!     [--residual-bound B] [--linear-lr | --constant-lr] [--learning-rate X] [--epochs N] \
 //!     [--minibatch N] [--log-std-init X] [--num-envs N] [--horizon N] [--clip X] \
 //!     [--hidden N] [--eval-seed S] [--json]
 //! ```
@@ -18,7 +18,8 @@
 //! `--residual` trains `ppo-residual` instead ([`PpoConfig::residual`], issue 14: the
 //! policy's bounded correction added to the `model-inverse` command); `--residual-bound B`
 //! (in (0, 1]) does so with the correction bound B instead of the default; `--linear-lr`
-//! decays the learning rate linearly to 0 (the zoo's `lin_` schedule); `--learning-rate`,
+//! decays the learning rate linearly to 0 (the zoo's `lin_` schedule, the default) and
+//! `--constant-lr` keeps it constant; `--learning-rate`,
 //! `--epochs`, `--minibatch`, `--log-std-init`, `--num-envs`, `--horizon` (steps per env per
 //! update), `--clip` and `--hidden` (units per hidden layer) override the recipe's values
 //! (for ablations and tuning); `--eval-seed S` evaluates at the goals of seed S instead of
@@ -44,7 +45,7 @@ struct Args {
     seed: u64,
     residual: bool,
     residual_bound: Option<f64>,
-    linear_lr: bool,
+    linear_lr: Option<bool>,
     learning_rate: Option<f64>,
     epochs: Option<u64>,
     minibatch: Option<u64>,
@@ -76,7 +77,7 @@ fn parse() -> Result<Args, String> {
         seed: 0,
         residual: false,
         residual_bound: None,
-        linear_lr: false,
+        linear_lr: None,
         learning_rate: None,
         epochs: None,
         minibatch: None,
@@ -106,7 +107,8 @@ fn parse() -> Result<Args, String> {
             "--seed" => a.seed = value("--seed", 0, 9_999)?,
             "--json" => a.json = true,
             "--residual" => a.residual = true,
-            "--linear-lr" => a.linear_lr = true,
+            "--linear-lr" => a.linear_lr = Some(true),
+            "--constant-lr" => a.linear_lr = Some(false),
             "--learning-rate" => a.learning_rate = Some(fraction(&mut it, "--learning-rate")?),
             "--epochs" => a.epochs = Some(value("--epochs", 1, 100)?),
             "--minibatch" => a.minibatch = Some(value("--minibatch", 1, 65_536)?),
@@ -132,7 +134,7 @@ fn parse() -> Result<Args, String> {
             other => {
                 return Err(format!(
                     "unknown argument `{other}`: use --timesteps N, --eval-throws N, --seed N, \
-                     --residual, --residual-bound B, --linear-lr, --learning-rate X, --epochs N, \
+                     --residual, --residual-bound B, --linear-lr, --constant-lr, --learning-rate X, --epochs N, \
                      --minibatch N, --log-std-init X, --num-envs N, --horizon N, --clip X, \
                      --hidden N, --eval-seed S, --json"
                 ));
@@ -173,7 +175,7 @@ fn main() -> ExitCode {
         clip: args.clip.unwrap_or(shaped.clip),
         hidden: args.hidden.map_or(shaped.hidden, |h| h as i64),
         residual_bound: args.residual_bound.or(base.residual_bound),
-        linear_lr_decay: args.linear_lr || base.linear_lr_decay,
+        linear_lr_decay: args.linear_lr.unwrap_or(base.linear_lr_decay),
         learning_rate: args.learning_rate.unwrap_or(base.learning_rate),
         epochs: args.epochs.map_or(base.epochs, |e| e as usize),
         minibatch: args.minibatch.map_or(base.minibatch, |m| m as usize),

@@ -32,7 +32,8 @@ from pathlib import Path
 
 BINARY = Path(__file__).resolve().parents[2] / "target/release/examples/ppo_compare"
 
-#: The committed recipe (bindings/hyperparams/ppo.yml), trial 0.
+#: The hand recipe of issue 13 (bindings/hyperparams/ppo.yml before its full-budget study),
+#: trial 0; every trial keeps the learning rate constant (``--constant-lr``), as the study did.
 RECIPE = {
     "learning-rate": 1e-3,
     "log-std-init": -1.0,
@@ -64,7 +65,7 @@ def draw(rng: random.Random) -> dict[str, float | int]:
 
 def run(setting: dict[str, float | int], seed: int, eval_seed: int, timesteps: int, throws: int) -> dict[str, object]:
     args = [str(BINARY), "--timesteps", str(timesteps), "--eval-throws", str(throws)]
-    args += ["--seed", str(seed), "--eval-seed", str(eval_seed), "--json"]
+    args += ["--seed", str(seed), "--eval-seed", str(eval_seed), "--json", "--constant-lr"]
     for k, v in setting.items():
         if k == "n-steps":
             # SB3's n_steps counts throws per env and update; our horizon counts steps,

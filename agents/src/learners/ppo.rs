@@ -2,19 +2,20 @@
 //! over random goals in G, on the vector env (cargo feature `torch`, libtorch via tch).
 //!
 //! Reference: Schulman et al., *Proximal Policy Optimization Algorithms* (2017), with
-//! generalised advantage estimation (Schulman et al. 2016). Defaults: the hand recipe of
-//! stable-baselines3's PPO (issue 13, part 3: the same footing; trial 0 of the study in
-//! `bindings/hyperparams/ppo.yml.trials.csv`, on which the `ppo` and `ppo-residual`
-//! leaderboard rows were measured; `ppo.yml` itself now adds a linear learning-rate decay
-//! from 2.37e-3 and log σ₀ = −2.4, i.e. `linear_lr_decay`, `learning_rate` and
-//! `log_std_init` overridden), on the same environment defaults (the `rl` action box, scaled observations,
-//! the ε reward of `throwlab_env::spaces`): one throw per episode and γ = 0 (a throw is a
-//! contextual bandit, SPEC §10; GAE λ is then irrelevant), clipped ratio ε = 0.2, Adam
-//! lr 1e-3, 10 epochs of minibatches of 256, value-loss coefficient 0.5, no entropy bonus,
-//! gradient norm clipped at 0.5, initial log σ = −1, 16 environments and 512 throws per
-//! update (64 steps each: every second step is a `NEXT_STEP` reset), 391 updates
-//! (200,192 training throws, SB3's count at 200k). Where ours differs from SB3's:
-//! advantages are normalised per update (SB3: per minibatch), Adam ε = 1e-8 (SB3: 1e-5).
+//! generalised advantage estimation (Schulman et al. 2016). Defaults: the recipe of
+//! stable-baselines3's PPO in `bindings/hyperparams/ppo.yml` (issue 13, part 3: the same
+//! footing), tuned there with Optuna on tuning seeds: a learning rate decayed linearly
+//! from 2.37e-3 to 0 and initial log σ = −2.4; the hand recipe it replaced (constant lr
+//! 1e-3, log σ₀ = −1, trial 0 of `ppo.yml.trials.csv`) ended 2.6–3.9 mm on the evaluation
+//! goals against 1.6–1.9 mm (seeds 0–2, `ppo_compare`, CHANGELOG). On the same
+//! environment defaults (the `rl` action box, scaled observations, the ε reward of
+//! `throwlab_env::spaces`): one throw per episode and γ = 0 (a throw is a contextual
+//! bandit, SPEC §10; GAE λ is then irrelevant), clipped ratio ε = 0.2, Adam, 10 epochs of
+//! minibatches of 256, value-loss coefficient 0.5, no entropy bonus, gradient norm clipped
+//! at 0.5, 16 environments and 512 throws per update (64 steps each: every second step is
+//! a `NEXT_STEP` reset), 391 updates (200,192 training throws, SB3's count at 200k).
+//! Where ours differs from SB3's: advantages are normalised per update (SB3: per
+//! minibatch), Adam ε = 1e-8 (SB3: 1e-5).
 //!
 //! Policy: observation (8, layout of `throwlab_env::env`) → 64 → 64 (tanh) → mean of the
 //! normalised action (unbounded; the env's action is clipped to [−1, 1]³), with a
@@ -63,10 +64,11 @@ pub struct PpoConfig {
     pub gae_lambda: f64,
     /// Discount γ. Default 0 (one throw per episode, SPEC §10).
     pub gamma: f64,
-    /// Adam learning rate. Default 1e-3 (the SB3 recipe).
+    /// Adam learning rate (the initial one with `linear_lr_decay`). Default 2.37e-3
+    /// (`ppo.yml`'s `lin_0.00237`; the hand recipe: 1e-3, constant).
     pub learning_rate: f64,
     /// Decay the learning rate linearly to 0 over the updates (update u of U uses
-    /// lr · (1 − u/U), the zoo's `lin_<lr>` schedule). Default false.
+    /// lr · (1 − u/U), the zoo's `lin_<lr>` schedule). Default true (`ppo.yml`).
     pub linear_lr_decay: bool,
     /// Epochs per update. Default 10 (the SB3 recipe).
     pub epochs: usize,
@@ -94,8 +96,9 @@ pub struct PpoConfig {
     pub reward: RewardMode,
     /// Scale applied to that reward. Default 1.
     pub reward_scale: f64,
-    /// Initial log σ of the Gaussian policy (normalised action units). Default −1
-    /// (issue 13: SB3's `log_std_init = −1`; SB3's own default 0 explores the whole box).
+    /// Initial log σ of the Gaussian policy (normalised action units). Default −2.4
+    /// (`ppo.yml`'s `log_std_init`, σ₀ ≈ 0.09 of the half-box; the hand recipe of issue 13:
+    /// −1; SB3's own default 0 explores the whole box).
     pub log_std_init: f64,
     /// Noise preset of the training environment. Default `paper`.
     pub preset: NoisePreset,
@@ -115,8 +118,8 @@ impl Default for PpoConfig {
             clip: 0.2,
             gae_lambda: 1.0,
             gamma: 0.0,
-            learning_rate: 1e-3,
-            linear_lr_decay: false,
+            learning_rate: 2.37e-3,
+            linear_lr_decay: true,
             epochs: 10,
             minibatch: 256,
             value_coef: 0.5,
@@ -129,7 +132,7 @@ impl Default for PpoConfig {
             hidden: 64,
             reward: RewardMode::Epsilon,
             reward_scale: 1.0,
-            log_std_init: -1.0,
+            log_std_init: -2.4,
             preset: NoisePreset::Paper,
             seed: 0,
             residual_bound: None,
@@ -139,10 +142,16 @@ impl Default for PpoConfig {
 
 impl PpoConfig {
     /// The recipe of `ppo-residual`: [`PpoConfig::default`] with the correction bound
-    /// [`RESIDUAL_BOUND`].
+    /// [`RESIDUAL_BOUND`] and the hand recipe's constant learning rate 1e-3 and log σ₀ = −1,
+    /// on which it was measured for issue 14. `ppo.yml`'s tuned values, tuned for plain PPO,
+    /// were tried and kept out: seeds 0–2, 512 evaluation goals, 200,192 throws, median
+    /// 3.5 / 3.1 / 7.2 mm, p90 20–23 mm, against 3.5 / 3.0 / 2.9 mm, p90 12–13 mm with these.
     pub fn residual() -> Self {
         PpoConfig {
             residual_bound: Some(RESIDUAL_BOUND),
+            learning_rate: 1e-3,
+            linear_lr_decay: false,
+            log_std_init: -1.0,
             ..PpoConfig::default()
         }
     }
@@ -889,6 +898,49 @@ mod tests {
             ..c
         };
         assert_eq!(long.throws_per_update(), 32);
+    }
+
+    #[test]
+    fn ppo_defaults_are_the_sb3_recipe_of_ppo_yml() {
+        // Issue 13, part 3: our PPO's defaults are SB3's recipe; a re-tuned ppo.yml must
+        // move them too (or this fails).
+        let yml = include_str!("../../../bindings/hyperparams/ppo.yml");
+        let value = |key: &str| -> String {
+            yml.lines()
+                .map(str::trim)
+                .find_map(|l| l.strip_prefix(&format!("{key}:")))
+                .unwrap_or_else(|| panic!("ppo.yml has no `{key}`"))
+                .trim()
+                .to_string()
+        };
+        let number = |key: &str| -> f64 { value(key).parse().unwrap() };
+        let c = PpoConfig::default();
+        let lr = value("learning_rate");
+        assert_eq!(lr.strip_prefix("lin_").is_some(), c.linear_lr_decay, "{lr}");
+        let lr: f64 = lr.trim_start_matches("lin_").parse().unwrap();
+        assert_eq!(lr, c.learning_rate);
+        assert_eq!(number("gamma"), c.gamma);
+        assert_eq!(number("gae_lambda"), c.gae_lambda);
+        assert_eq!(number("clip_range"), c.clip);
+        assert_eq!(number("n_epochs") as usize, c.epochs);
+        assert_eq!(number("batch_size") as usize, c.minibatch);
+        assert_eq!(number("n_envs") as usize, c.num_envs);
+        // SB3 counts throws per env and update; our horizon counts the reset steps too.
+        assert_eq!(number("n_steps") as usize * 2, c.horizon);
+        assert_eq!(number("max_throws") as u32, c.episode_throws);
+        assert!(
+            (c.updates as u64 * c.throws_per_update()).div_ceil(512) * 512
+                >= number("n_timesteps") as u64
+        );
+        let kwargs = value("policy_kwargs");
+        assert!(
+            kwargs.contains(&format!("log_std_init={}", c.log_std_init)),
+            "{kwargs}"
+        );
+        assert!(
+            kwargs.contains(&format!("net_arch=[{h}, {h}]", h = c.hidden)),
+            "{kwargs}"
+        );
     }
 
     #[test]
