@@ -928,9 +928,15 @@ mod tests {
         // SB3 counts throws per env and update; our horizon counts the reset steps too.
         assert_eq!(number("n_steps") as usize * 2, c.horizon);
         assert_eq!(number("max_throws") as u32, c.episode_throws);
+        // The budget in whole rollouts, as SB3 rounds it up: at least n_timesteps, less
+        // than one rollout more.
+        let (ours, budget) = (
+            c.updates as u64 * c.throws_per_update(),
+            number("n_timesteps") as u64,
+        );
         assert!(
-            (c.updates as u64 * c.throws_per_update()).div_ceil(512) * 512
-                >= number("n_timesteps") as u64
+            ours >= budget && ours < budget + c.throws_per_update(),
+            "{ours} vs {budget}"
         );
         let kwargs = value("policy_kwargs");
         assert!(

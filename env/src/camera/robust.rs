@@ -269,7 +269,8 @@ pub(super) fn robust_fit(
         }
         let size = scaled_size(&step);
         // The error left: the step, or what a linear contraction at the ratio of the last
-        // two steps still has to go (only once there are two steps).
+        // two steps still has to go (only once there are two steps; never more than the
+        // step).
         let ratio = size / last;
         let left = if pass > 0 && ratio < 0.5 {
             size * ratio / (1.0 - ratio)
@@ -277,7 +278,7 @@ pub(super) fn robust_fit(
             size
         };
         last = size;
-        if size < STEP_TOLERANCE || left < STEP_TOLERANCE {
+        if left < STEP_TOLERANCE {
             break;
         }
     }
