@@ -61,9 +61,9 @@ pub use evaluation::PolicyEvaluation;
 /// Settings of PPO training.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PpoConfig {
-    /// Clipped-ratio ε. Default 0.2 [Schulman].
+    /// Clipped-ratio ε. Default 0.2 \[Schulman\].
     pub clip: f64,
-    /// GAE λ. Default 1 (irrelevant at γ = 0; [Schulman]: 0.95).
+    /// GAE λ. Default 1 (irrelevant at γ = 0; \[Schulman\]: 0.95).
     pub gae_lambda: f64,
     /// Discount γ. Default 0 (one throw per episode, SPEC §10).
     pub gamma: f64,
