@@ -15,7 +15,7 @@ use crate::error::CliError;
 #[derive(clap::Args)]
 #[command(allow_negative_numbers = true)]
 pub struct TuneArgs {
-    /// Learner: spsa, fdsa, cmaes, cem, pgpe, newton-ilc, broyden-ilc.
+    /// Learner: spsa, fdsa, cmaes, cem, pgpe, newton-ilc, broyden-ilc, secant-ilc, rls-ilc.
     #[arg(long)]
     pub learner: String,
     /// Scenario: paper, random-goal, juggle, storage, budget, generalize.

@@ -100,6 +100,8 @@ fn every_new_learner_is_safe_and_deterministic() {
     for name in [
         "newton-ilc",
         "broyden-ilc",
+        "secant-ilc",
+        "rls-ilc",
         "spsa",
         "fdsa",
         "cmaes",
@@ -113,7 +115,7 @@ fn every_new_learner_is_safe_and_deterministic() {
         assert_eq!(ra, rb, "{name} is not deterministic");
         let again = drive(a.as_mut(), 7, &goals, &outcomes);
         assert_eq!(ra, again, "{name}: reset does not restore the start");
-        if matches!(name, "spsa" | "cmaes" | "cem" | "pgpe") {
+        if matches!(name, "spsa" | "cmaes" | "cem" | "pgpe" | "rls-ilc") {
             let rc = drive(a.as_mut(), 8, &goals, &outcomes);
             assert_ne!(ra, rc, "{name} ignores the seed");
         }

@@ -143,6 +143,36 @@ const BROYDEN_SPACE: &[Knob] = &[
     knob("min_step", 0.0005, 0.02, Log),
 ];
 
+/// `secant-ilc` \[ours\]: the probe from below the apex noise (~2 mm) to far beyond
+/// the local region, the trust radius as `newton-ilc`'s, the gain from a damped to an
+/// over-relaxed step, the Broyden threshold and the acceptance margin around the noise,
+/// the anchor from a slow pull to most of the way per step, and which axes to probe (a
+/// draw with fewer than two is redrawn).
+const SECANT_SPACE: &[Knob] = &[
+    knob("probe_size", 0.001, 0.08, Log),
+    knob("gain", 0.3, 1.2, Linear),
+    knob("max_step", 0.02, 0.5, Log),
+    knob("min_update", 0.0005, 0.02, Log),
+    knob("accept_margin", 0.0005, 0.02, Log),
+    knob("max_failures", 1.0, 6.0, Integer),
+    knob("anchor_weight", 0.01, 3.0, Log),
+    knob("probe_alpha", 0.0, 1.0, Flag),
+    knob("probe_beta", 0.0, 1.0, Flag),
+    knob("probe_theta", 0.0, 1.0, Flag),
+];
+
+/// `rls-ilc` \[ours\]: memories from 2 to 100 throws, the dither as `secant-ilc`'s probe,
+/// the prior on J over four decades.
+const RLS_SPACE: &[Knob] = &[
+    knob("forgetting", 0.5, 0.99, Linear),
+    knob("dither", 0.001, 0.05, Log),
+    knob("dither_min", 0.00001, 0.001, Log),
+    knob("prior_variance", 0.01, 100.0, Log),
+    knob("gain", 0.3, 1.2, Linear),
+    knob("max_step", 0.02, 0.5, Log),
+    knob("anchor_weight", 0.01, 3.0, Log),
+];
+
 /// The search space of `learner` (`None`: it has none, e.g. the paper's learners).
 pub fn search_space(learner: &str) -> Option<&'static [Knob]> {
     Some(match learner {
@@ -152,6 +182,8 @@ pub fn search_space(learner: &str) -> Option<&'static [Knob]> {
         "pgpe" => PGPE_SPACE,
         "newton-ilc" => NEWTON_SPACE,
         "broyden-ilc" => BROYDEN_SPACE,
+        "secant-ilc" => SECANT_SPACE,
+        "rls-ilc" => RLS_SPACE,
         _ => return None,
     })
 }
@@ -231,7 +263,7 @@ pub enum TuneError {
     /// A learner without a search space.
     #[error(
         "learner `{0}` has no search space; tune one of spsa, fdsa, cmaes, cem, pgpe, \
-         newton-ilc, broyden-ilc (the paper's learners keep the paper's settings)"
+         newton-ilc, broyden-ilc, secant-ilc, rls-ilc (the paper's learners keep the paper's settings)"
     )]
     NoSearchSpace(String),
     /// Trials out of range.
@@ -614,6 +646,8 @@ mod tests {
             "pgpe",
             "newton-ilc",
             "broyden-ilc",
+            "secant-ilc",
+            "rls-ilc",
         ] {
             let space = search_space(learner).unwrap();
             for _ in 0..200 {

@@ -5,6 +5,8 @@
 //! | `virtual-goal`, `virtual-goal-nolimits`, `model-inverse` | [`virtual_goal`] | the paper's learner, its ablation, the floor |
 //! | `newton-ilc` | [`newton_ilc`] | task-level Newton on the model Jacobian |
 //! | `broyden-ilc` | [`broyden_ilc`] | the same, Jacobian refined by Broyden's good update |
+//! | `secant-ilc` | [`secant_ilc`] | model-free: task-level Newton on a probed secant Jacobian of the measured apex, Broyden updates, trust-region steps inside F |
+//! | `rls-ilc` | [`rls_ilc`] | model-free: Newton steps on a local affine model of the apex fitted by recursive least squares, with a decaying dither |
 //! | `spsa` | [`spsa`] | simultaneous-perturbation SA (Spall) |
 //! | `fdsa` | [`fdsa`] | finite-difference SA (Kiefer–Wolfowitz) |
 //! | `cmaes` | [`cmaes`] | CMA-ES (Hansen's defaults) |
@@ -31,8 +33,11 @@ pub mod pgpe;
 pub mod ppo;
 #[cfg(feature = "torch")]
 pub mod ppo_residual;
+pub mod rls_ilc;
+pub mod secant_ilc;
 pub mod settings;
 pub mod spsa;
+pub mod trust_region;
 pub mod virtual_goal;
 pub mod virtual_goal_transfer;
 
@@ -48,6 +53,8 @@ pub const LEARNER_NAMES: &[&str] = &[
     "model-inverse",
     "newton-ilc",
     "broyden-ilc",
+    "secant-ilc",
+    "rls-ilc",
     "spsa",
     "fdsa",
     "cmaes",
@@ -133,6 +140,8 @@ pub fn build_learner_with(
             };
             ilc(config, s.gain, s.max_step)
         }
+        LearnerSettings::SecantIlc(s) => Box::new(secant_ilc::SecantIlc::new(params, s)?),
+        LearnerSettings::RlsIlc(s) => Box::new(rls_ilc::RlsIlc::new(params, s)?),
         LearnerSettings::Spsa(c) => Box::new(spsa::spsa_with(params, c)),
         LearnerSettings::Fdsa(c) => Box::new(fdsa::fdsa_with(params, c)),
         LearnerSettings::Cmaes(c) => Box::new(cmaes::cmaes_with(params, c)),
@@ -158,6 +167,8 @@ pub fn build_learner(name: &str, params: ModelParams) -> Result<Box<dyn Learner>
         "model-inverse" => vg(VirtualGoalConfig::model_inverse(params)),
         "newton-ilc" => Box::new(newton_ilc::newton_ilc(params)),
         "broyden-ilc" => Box::new(broyden_ilc::broyden_ilc(params)),
+        "secant-ilc" => Box::new(secant_ilc::secant_ilc(params)),
+        "rls-ilc" => Box::new(rls_ilc::rls_ilc(params)),
         "spsa" => Box::new(spsa::spsa(params)),
         "fdsa" => Box::new(fdsa::fdsa(params)),
         "cmaes" => Box::new(cmaes::cmaes(params)),

@@ -18,6 +18,8 @@
 //! | `model-inverse` | none (`[model-inverse]` empty) | — |
 //! | `newton-ilc` | [`IlcSettings`] | `gain`, `max_step` |
 //! | `broyden-ilc` | [`BroydenSettings`] | `gain`, `max_step`, `min_step` |
+//! | `secant-ilc` | [`SecantIlcSettings`] | `probe_size`, `gain`, `max_step`, `min_update`, `accept_margin`, `max_failures`, `damping` |
+//! | `rls-ilc` | [`RlsIlcSettings`] | `forgetting`, `apex_noise`, `prior_variance`, `dither`, `dither_min`, `gain`, `max_step`, `damping` |
 //! | `spsa` | [`SpsaConfig`] | `a`, `big_a`, `c`, `alpha`, `gamma`, `max_step` |
 //! | `fdsa` | [`FdsaConfig`] | the same as `spsa` |
 //! | `cmaes` | [`CmaesConfig`] | `sigma0`, `population`, `sigma_max` |
@@ -38,6 +40,8 @@ pub use super::cmaes::CmaesConfig;
 pub use super::common::GoalFeatures;
 pub use super::fdsa::FdsaConfig;
 pub use super::pgpe::PgpeConfig;
+pub use super::rls_ilc::RlsIlcSettings;
+pub use super::secant_ilc::SecantIlcSettings;
 pub use super::spsa::SpsaConfig;
 
 /// Settings of the `virtual-goal` learners.
@@ -194,6 +198,10 @@ pub enum LearnerSettings {
     NewtonIlc(IlcSettings),
     /// `broyden-ilc`.
     BroydenIlc(BroydenSettings),
+    /// `secant-ilc`.
+    SecantIlc(SecantIlcSettings),
+    /// `rls-ilc`.
+    RlsIlc(RlsIlcSettings),
     /// `spsa`.
     Spsa(SpsaConfig),
     /// `fdsa`.
@@ -255,7 +263,7 @@ pub enum SettingsError {
     NoSettingsFor(String),
 }
 
-fn check(
+pub(super) fn check(
     learner: &'static str,
     field: &'static str,
     value: f64,
@@ -299,6 +307,8 @@ impl LearnerSettings {
             "model-inverse" => LearnerSettings::ModelInverse(NoSettings {}),
             "newton-ilc" => LearnerSettings::NewtonIlc(IlcSettings::default()),
             "broyden-ilc" => LearnerSettings::BroydenIlc(BroydenSettings::default()),
+            "secant-ilc" => LearnerSettings::SecantIlc(SecantIlcSettings::default()),
+            "rls-ilc" => LearnerSettings::RlsIlc(RlsIlcSettings::default()),
             "spsa" => LearnerSettings::Spsa(SpsaConfig::default()),
             "fdsa" => LearnerSettings::Fdsa(FdsaConfig::default()),
             "cmaes" => LearnerSettings::Cmaes(CmaesConfig::default()),
@@ -322,6 +332,8 @@ impl LearnerSettings {
             LearnerSettings::ModelInverse(_) => "model-inverse",
             LearnerSettings::NewtonIlc(_) => "newton-ilc",
             LearnerSettings::BroydenIlc(_) => "broyden-ilc",
+            LearnerSettings::SecantIlc(_) => "secant-ilc",
+            LearnerSettings::RlsIlc(_) => "rls-ilc",
             LearnerSettings::Spsa(_) => "spsa",
             LearnerSettings::Fdsa(_) => "fdsa",
             LearnerSettings::Cmaes(_) => "cmaes",
@@ -349,6 +361,8 @@ impl LearnerSettings {
                 check(l, "max_step", s.max_step, 1e-6, 1.0)?;
                 check(l, "min_step", s.min_step, 0.0, 1.0)
             }
+            LearnerSettings::SecantIlc(s) => s.validate(),
+            LearnerSettings::RlsIlc(s) => s.validate(),
             LearnerSettings::Spsa(s) => {
                 check_sa(l, [s.a, s.big_a, s.c, s.alpha, s.gamma, s.max_step])
             }
