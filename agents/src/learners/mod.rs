@@ -21,6 +21,7 @@
 
 pub mod broyden_ilc;
 pub mod cem;
+pub mod class;
 pub mod cmaes;
 pub mod common;
 pub mod fdsa;
@@ -38,6 +39,7 @@ pub mod virtual_goal_transfer;
 
 use crate::learner::Learner;
 use crate::model::ModelParams;
+pub use class::{LearnerClass, class_of};
 pub use settings::{LearnerSettings, SettingsError};
 pub use virtual_goal::{VirtualGoalConfig, VirtualGoalLearner};
 
