@@ -2,13 +2,15 @@
 //! rankable episode is a typed error naming the line and the field, never a panic and
 //! never a ranked row. A proptest mutates real episode logs at random; the regression
 //! tests guard each reported defect. `THROWLAB_FUZZ_CASES` sets the number of proptest
-//! cases (default 64).
+//! cases (default 64). External learners are classed (SPEC §10, issue #23) by their
+//! `learner_class` field or their name, else refused with a typed error.
 
 use proptest::prelude::*;
 use serde_json::Value;
-use throwlab::agents::learners::build_learner;
+use throwlab::agents::learners::{LearnerClass, build_learner};
 use throwlab::agents::model::ModelParams;
 use throwlab::env::NoisePreset;
+use throwlab::eval::leaderboard::classes::external_classes;
 use throwlab::eval::leaderboard::{
     LeaderboardConfig, LeaderboardError, MAX_SEEDS, parse_external_episodes, run,
 };
@@ -158,6 +160,105 @@ fn external_non_finite_values_are_rejected() {
     ));
 }
 
+/// The run of `one_seed_paper_run` beside `model-inverse`'s seed-0 episode named `name`,
+/// its episode edited by `edit`.
+fn run_beside(
+    name: &str,
+    edit: impl Fn(&mut Value),
+) -> Result<throwlab::eval::leaderboard::Leaderboard, LeaderboardError> {
+    let mut v = episode(0);
+    v["learner"] = name.into();
+    edit(&mut v);
+    let external = parse_external_episodes(&format!("{v}\n"), "a.jsonl")?;
+    run(&one_seed_paper_run(external))
+}
+
+#[test]
+fn external_learner_without_a_class_is_a_typed_error_asking_for_learner_class() {
+    match run_beside("my-agent", |_| {}) {
+        Err(e @ LeaderboardError::ExternalUnclassed { .. }) => {
+            let m = e.to_string();
+            assert!(
+                m.contains("`my-agent`") && m.contains("\"learner_class\""),
+                "{m}"
+            );
+        }
+        other => panic!("want ExternalUnclassed, got {other:?}"),
+    }
+    // A class that is not one: not an episode, naming the line.
+    let e = run_beside("my-agent", |v| v["learner_class"] = "robot".into()).unwrap_err();
+    assert!(
+        matches!(e, LeaderboardError::ExternalNotAnEpisode { line: 1, .. }),
+        "{e:?}"
+    );
+}
+
+#[test]
+fn external_learner_class_field_places_it_in_its_class() {
+    let board = run_beside("my-agent", |v| v["learner_class"] = "model-free".into()).unwrap();
+    let cell = board.cell("my-agent", "paper", "paper").unwrap();
+    assert_eq!(cell.learner_class, LearnerClass::ModelFree);
+    // On the run's seed 0: it is the best model-free learner, paired with model-inverse.
+    let row = board.model_worth_row("paper", "paper", "goal-1").unwrap();
+    assert_eq!(row.model_free.as_ref().unwrap().learner, "my-agent");
+    let d = row.model_free_minus_model_based.as_ref().unwrap();
+    // The same episode as model-inverse's seed 0: no difference.
+    assert_eq!((d.iqm, d.ci95, d.seeds), (0.0, [0.0, 0.0], 1));
+    assert!(board.to_csv().contains("my-agent,model-free,paper,paper,"));
+    // The field wins over the name.
+    let board = run_beside("ext-newton-ilc", |v| v["learner_class"] = "rl".into()).unwrap();
+    let cell = board.cell("ext-newton-ilc", "paper", "paper").unwrap();
+    assert_eq!(cell.learner_class, LearnerClass::Rl);
+}
+
+#[test]
+fn external_episodes_of_one_learner_with_two_classes_are_refused() {
+    let mut first = episode(0);
+    first["learner_class"] = "rl".into();
+    let mut second = episode(1);
+    second["learner_class"] = "black-box".into();
+    let external = parse_external_episodes(&format!("{first}\n{second}\n"), "a.jsonl").unwrap();
+    let config = LeaderboardConfig {
+        seeds: 2,
+        ..one_seed_paper_run(external)
+    };
+    match run(&config) {
+        Err(e @ LeaderboardError::ExternalClassConflict { .. }) => {
+            let m = e.to_string();
+            assert!(m.contains("rl and black-box"), "{m}");
+        }
+        other => panic!("want ExternalClassConflict, got {other:?}"),
+    }
+}
+
+#[test]
+fn committed_sb3_episodes_are_classed_without_the_field() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/docs/sb3/episodes.jsonl");
+    let text = std::fs::read_to_string(path).expect("docs/sb3/episodes.jsonl");
+    let external = parse_external_episodes(&text, path).expect("parse");
+    let mut names: Vec<String> = Vec::new();
+    for log in &external {
+        if !names.contains(&log.learner) {
+            names.push(log.learner.clone());
+        }
+    }
+    let config = LeaderboardConfig {
+        external,
+        ..LeaderboardConfig::default()
+    };
+    let classes = external_classes(&config, &names).expect("every committed learner is classed");
+    for (name, class) in names.iter().zip(classes) {
+        let want = if name.starts_with("sb3-") {
+            LearnerClass::Rl
+        } else {
+            assert!(name.starts_with("py-"), "{name}");
+            LearnerClass::ModelBased
+        };
+        assert_eq!(class, want, "{name}");
+    }
+    assert!(names.iter().any(|n| n == "sb3-sac"), "{names:?}");
+}
+
 #[test]
 fn leaderboard_refuses_seeds_beyond_the_limit_in_the_library() {
     let config = LeaderboardConfig {
@@ -219,6 +320,7 @@ proptest! {
             "learner", "scenario", "preset", "seed", "training_throws", "throws", "throw",
             "segment", "goal", "command", "u", "delta_u", "status", "measured_apex",
             "error_norm", "reward", "saturated_ticks", "violation", "update_micros",
+            "learner_class",
         ]),
         value in any_value(),
     ) {

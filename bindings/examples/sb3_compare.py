@@ -37,8 +37,9 @@ SB3 or Rust, seeds the env's Rust RNG with 10000 + seed (``reset(options={"rust_
 ``EpisodeLog`` (one JSON object per line, per-throw records as ``run_scenario`` returns
 them), which ``throwlab leaderboard --external FILE`` ranks beside the Rust learners with
 the leaderboard's own metrics (``training_throws`` counted). The Rust learners' episodes
-are renamed ``py-<name>`` there (the leaderboard runs its own ``<name>``); for SB3 episodes
-the record's ``u`` is the command with the simulated release time (there is no model), and
+are renamed ``py-<name>`` there (the leaderboard runs its own ``<name>``, and classes
+``py-<name>`` as ``<name>``). SB3 episodes carry ``"learner_class": "rl"`` (SPEC §10), and
+their record's ``u`` is the command with the simulated release time (there is no model),
 ``delta_u`` the change of the scaled command.
 
 The policies are goal-conditioned and do not learn during an evaluation. A recipe trained
@@ -130,10 +131,18 @@ def evaluate(
 
 
 def episode_log(
-    learner: str, preset: str, seed: int, training_throws: int, throws: list[dict[str, Any]]
+    learner: str,
+    preset: str,
+    seed: int,
+    training_throws: int,
+    throws: list[dict[str, Any]],
+    learner_class: str | None = None,
 ) -> dict[str, Any]:
-    """An evaluation episode in the Rust runner's `EpisodeLog` form."""
-    return {
+    """An evaluation episode in the Rust runner's `EpisodeLog` form. `learner_class`
+    (SPEC §10: "model-based", "model-free", "black-box" or "rl") tells the leaderboard how
+    to group a learner it does not know; left out when None, as the runner leaves it out
+    (a `py-<name>` Rust learner is classed by its name)."""
+    log: dict[str, Any] = {
         "learner": learner,
         "scenario": "paper",
         "preset": preset,
@@ -141,6 +150,9 @@ def episode_log(
         "training_throws": training_throws,
         "throws": throws,
     }
+    if learner_class is not None:
+        log["learner_class"] = learner_class
+    return log
 
 
 def segment_metrics(errors: list[float | None]) -> tuple[list[int | None], list[float | None]]:
@@ -271,7 +283,9 @@ def main() -> None:
             learner = f"sb3-{algo}"
             paper_errors, records = evaluate(model, args.preset, seed, zero_shot)
             logs.append(
-                episode_log(learner, args.preset, seed, int(model.num_timesteps), records)
+                episode_log(
+                    learner, args.preset, seed, int(model.num_timesteps), records, "rl"
+                )
             )
             to_eps, final = segment_metrics(paper_errors)
             rows.append(

@@ -2,6 +2,7 @@
 //! [`EpisodeLog`] per episode, the input of the metrics, figures, logs and leaderboard.
 
 use serde::{Deserialize, Serialize};
+use throwlab_agents::learners::LearnerClass;
 use throwlab_env::{ArmCommand, ThrowStatus};
 
 /// One throw as logged (CSV and JSON lines, and the figures).
@@ -49,6 +50,12 @@ pub struct EpisodeLog {
     pub preset: String,
     /// Seed.
     pub seed: u64,
+    /// The learner's class (SPEC §10), for episodes run outside the leaderboard
+    /// (`throwlab leaderboard --external`): it says how the leaderboard groups a learner
+    /// the registry does not know ([`crate::leaderboard::classes`]). The runner leaves it
+    /// `None` (its learners are the registry's); absent from JSON when `None`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub learner_class: Option<LearnerClass>,
     /// Training throws the learner spent before the episode.
     pub training_throws: u64,
     /// The throws.

@@ -129,6 +129,7 @@ impl Runner {
             scenario: scenario.kind.name().to_owned(),
             preset: scenario.preset.name().to_owned(),
             seed,
+            learner_class: None,
             training_throws: learner.training_throws(),
             throws: Vec::with_capacity(scenario.throws()),
         };

@@ -8,6 +8,8 @@
 //! | what to run, the results' types, errors | this module |
 //! | the run: the plan and its jobs ([`LeaderboardPlan`], which `throwlab.sweep` runs on Ray tasks), episodes, external episodes, cells and costs | [`run`](mod@run) |
 //! | ranking within a (scenario, preset) and overall | [`rank`] |
+//! | the class of every learner, the run's and the external ones (SPEC §10) | [`classes`] |
+//! | what the model is worth: best model-free (and black-box) minus best model-based throws to ε, paired over seeds | [`model_worth`] |
 //! | IQM with bootstrap intervals over all cells, probability of improvement, performance profile | [`statistics`] |
 //! | Markdown, CSV, figures, the output folder | [`report`] |
 //! | threshold rows, the check, the CI command | [`thresholds`] |
@@ -18,7 +20,9 @@
 //! the bootstrap intervals, whose generators are seeded from their cell and scores.
 
 use serde::{Deserialize, Serialize};
-use throwlab_agents::learners::{BuildError, LEARNER_NAMES, LearnerSettings, UnknownLearner};
+use throwlab_agents::learners::{
+    BuildError, LEARNER_NAMES, LearnerClass, LearnerSettings, UnknownLearner,
+};
 use throwlab_agents::model::ModelParams;
 use throwlab_env::NoisePreset;
 
@@ -28,12 +32,15 @@ use crate::record::EpisodeLog;
 use crate::runner::RunError;
 use crate::scenario::ScenarioKind;
 
+pub mod classes;
+pub mod model_worth;
 pub mod rank;
 pub mod report;
 pub mod run;
 pub mod statistics;
 pub mod thresholds;
 
+pub use model_worth::{ClassBest, ModelWorthRow, PairedDifference, SeedThrows};
 pub use report::figure_stem;
 pub use run::{EpisodeResult, JobId, LeaderboardPlan, check_episode, parse_external_episodes, run};
 pub use statistics::{ImprovementTable, StatisticsRow};
@@ -176,6 +183,39 @@ pub enum LeaderboardError {
         /// What is wrong and what it must be.
         reason: String,
     },
+    /// A learner of the run has no class (SPEC §10).
+    #[error(
+        "learner `{learner}` has no class; add it to LEARNER_CLASSES in \
+         agents/src/learners/class.rs"
+    )]
+    Unclassed {
+        /// The learner.
+        learner: String,
+    },
+    /// External episodes whose learner has no class: no `learner_class` field and a name
+    /// that gives none ([`classes`]).
+    #[error(
+        "external episodes of `{learner}` carry no `learner_class` and the name gives none; \
+         add \"learner_class\": \"model-based\", \"model-free\", \"black-box\" or \"rl\" to \
+         each of its episodes"
+    )]
+    ExternalUnclassed {
+        /// The learner.
+        learner: String,
+    },
+    /// External episodes of one learner with two different `learner_class` values.
+    #[error(
+        "external episodes of `{learner}` carry two classes, {first} and {second}; give all \
+         of its episodes one `learner_class`"
+    )]
+    ExternalClassConflict {
+        /// The learner.
+        learner: String,
+        /// The class of its first episode that has one.
+        first: LearnerClass,
+        /// Another class.
+        second: LearnerClass,
+    },
     /// External episodes carry the name of a learner of the run.
     #[error(
         "external episodes are named `{learner}`, like a learner of this run; give them \
@@ -273,6 +313,8 @@ pub enum LeaderboardError {
 pub struct Cell {
     /// Learner.
     pub learner: String,
+    /// The learner's class (SPEC §10; [`classes`]).
+    pub learner_class: LearnerClass,
     /// Scenario.
     pub scenario: String,
     /// Preset.
@@ -292,6 +334,10 @@ pub struct Cell {
     pub settings: String,
     /// Mean wall time of one episode (learner + simulator), ms (timing).
     pub episode_millis: f64,
+    /// Throws to ε per seed and segment, for the paired comparisons of
+    /// [`model_worth`]; not serialised.
+    #[serde(skip)]
+    pub per_seed: Vec<SeedThrows>,
 }
 
 /// Cost of one learner over the whole run.
@@ -322,6 +368,8 @@ pub struct OverallRow {
     pub rank: usize,
     /// Learner.
     pub learner: String,
+    /// The learner's class (SPEC §10; [`classes`]).
+    pub learner_class: LearnerClass,
     /// Mean over cells of the cell score (mean median throws to ε).
     pub throws_to_epsilon: f64,
     /// Mean over cells and segments of the success rate.
@@ -359,6 +407,11 @@ pub struct Leaderboard {
     /// [`statistics::IMPROVEMENT_LEARNERS`] learners of the overall ranking.
     #[serde(default)]
     pub probability_of_improvement: ImprovementTable,
+    /// What the model is worth (SPEC §11): per (scenario, preset, segment), the best
+    /// model-free and the best black-box learner against the best model-based one
+    /// ([`model_worth`]).
+    #[serde(default)]
+    pub model_worth: Vec<ModelWorthRow>,
     /// Per-learner cost.
     pub costs: Vec<LearnerCost>,
     /// Learners whose episodes came from outside the run ([`LeaderboardConfig::external`]),

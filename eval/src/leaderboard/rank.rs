@@ -5,6 +5,8 @@
 
 use std::cmp::Ordering;
 
+use throwlab_agents::learners::LearnerClass;
+
 use super::{Cell, OverallRow};
 use crate::metrics::SegmentSummary;
 use crate::scenario::Scenario;
@@ -74,18 +76,24 @@ pub fn rank_cells(scenarios: &[Scenario], cells: &[Cell]) -> Vec<Cell> {
     grouped
 }
 
-/// The overall ranking of `learners` over their ranked cells: means over cells of the
-/// cell scores, ranked by [`by_score`].
-pub fn overall_rows(learners: &[String], cells: &[Cell]) -> Vec<OverallRow> {
+/// The overall ranking of `learners` (of classes `classes`, same order) over their
+/// ranked cells: means over cells of the cell scores, ranked by [`by_score`].
+pub fn overall_rows(
+    learners: &[String],
+    classes: &[LearnerClass],
+    cells: &[Cell],
+) -> Vec<OverallRow> {
     let mut rows: Vec<OverallRow> = learners
         .iter()
-        .map(|name| {
+        .zip(classes)
+        .map(|(name, &learner_class)| {
             let mine: Vec<&Cell> = cells.iter().filter(|c| &c.learner == name).collect();
             let n = mine.len().max(1) as f64;
             let segs: Vec<&SegmentSummary> = mine.iter().flat_map(|c| c.segments.iter()).collect();
             OverallRow {
                 rank: 0,
                 learner: name.clone(),
+                learner_class,
                 throws_to_epsilon: mine.iter().map(|c| c.score_throws_to_epsilon).sum::<f64>() / n,
                 success_rate: segs.iter().map(|s| s.success_rate).sum::<f64>()
                     / segs.len().max(1) as f64,

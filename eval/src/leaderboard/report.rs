@@ -1,6 +1,9 @@
 //! The leaderboard's outputs (SPEC §11): the ranked Markdown tables, one CSV row per
 //! segment, one error-per-throw figure per (scenario, preset) (SPEC §12), and the output
-//! folder with all of them.
+//! folder with all of them. The overall and per-(scenario, preset) tables group their
+//! rows by learner class (SPEC §10: model-based, model-free, black-box, rl), each group
+//! in rank order (the rank column stays the rank among all learners); the CSV carries the
+//! class of every row; "What the model is worth" is [`super::model_worth`]'s.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -60,10 +63,11 @@ impl Leaderboard {
             .find(|c| c.learner == learner && c.scenario == scenario && c.preset == preset)
     }
 
-    /// The ranked Markdown table of one (scenario, preset); values per segment joined
-    /// by " / " in segment order.
+    /// The ranked Markdown table of one (scenario, preset), rows grouped by class and in
+    /// rank order within a class; values per segment joined by " / " in segment order.
     pub fn markdown_cell_table(&self, scenario: &str, preset: &str) -> String {
-        let group = self.cell_group(scenario, preset);
+        let mut group = self.cell_group(scenario, preset);
+        group.sort_by_key(|c| (c.learner_class, c.rank));
         let mut s = String::new();
         let segs = group
             .first()
@@ -78,19 +82,20 @@ impl Leaderboard {
         let _ = writeln!(s, "Segments: {segs}.\n");
         let _ = writeln!(
             s,
-            "| rank | learner | throws to ε, median | p90 | throws to ε, IQM [95 % CI] | success rate | held fraction | first-throw error mm, median | final error mm, median | final error mm, IQM [95 % CI] | violations | failed throws | update µs |"
+            "| rank | learner | class | throws to ε, median | p90 | throws to ε, IQM [95 % CI] | success rate | held fraction | first-throw error mm, median | final error mm, median | final error mm, IQM [95 % CI] | violations | failed throws | update µs |"
         );
         let _ = writeln!(
             s,
-            "|---:|---|---|---|---|---|---|---|---|---|---:|---:|---|"
+            "|---:|---|---|---|---|---|---|---|---|---|---|---:|---:|---|"
         );
         for c in group {
             let g = &c.segments;
             let _ = writeln!(
                 s,
-                "| {} | `{}` | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                "| {} | `{}` | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 c.rank,
                 c.learner,
+                c.learner_class,
                 join(g, |x| f1(x.throws_to_epsilon_median)),
                 join(g, |x| f1(x.throws_to_epsilon_p90)),
                 join(g, |x| iqm_ci(
@@ -162,7 +167,10 @@ impl Leaderboard {
              (commands outside h_M, all seeds), failed throws (no measurement, all seeds), \
              median learner update time. Rank: mean over segments of the median throws to ε, \
              then of the final error. Every throw counts, including the exploratory throws of \
-             the model-free learners.\n"
+             the model-free learners. Tables group learners by class (SPEC §10: `model-based` \
+             use the throwing model, `model-free` the measured apex without a model, \
+             `black-box` only ‖e‖, `rl` a policy trained on a reward), rank order within a \
+             class.\n"
         );
         let _ = writeln!(
             s,
@@ -171,15 +179,18 @@ impl Leaderboard {
         );
         let _ = writeln!(
             s,
-            "| rank | learner | throws to ε (mean of medians) | success rate | final error mm | violations | failed throws |"
+            "| rank | learner | class | throws to ε (mean of medians) | success rate | final error mm | violations | failed throws |"
         );
-        let _ = writeln!(s, "|---:|---|---:|---:|---:|---:|---:|");
-        for r in &self.overall {
+        let _ = writeln!(s, "|---:|---|---|---:|---:|---:|---:|---:|");
+        let mut overall: Vec<_> = self.overall.iter().collect();
+        overall.sort_by_key(|r| (r.learner_class, r.rank));
+        for r in overall {
             let _ = writeln!(
                 s,
-                "| {} | `{}` | {:.1} | {:.2} | {:.1} | {} | {} |",
+                "| {} | `{}` | {} | {:.1} | {:.2} | {:.1} | {} | {} |",
                 r.rank,
                 r.learner,
+                r.learner_class,
                 r.throws_to_epsilon,
                 r.success_rate,
                 r.final_error_mm,
@@ -187,6 +198,8 @@ impl Leaderboard {
                 r.failed_throws
             );
         }
+        let _ = writeln!(s);
+        s.push_str(&self.markdown_model_worth());
         let _ = writeln!(s);
         self.markdown_statistics(&mut s);
         for sc in &self.scenarios {
@@ -391,14 +404,15 @@ impl Leaderboard {
     /// One CSV row per (learner, scenario, preset, segment).
     pub fn to_csv(&self) -> String {
         let mut s = String::from(
-            "learner,scenario,preset,rank,segment,seeds,throws_to_epsilon_median,throws_to_epsilon_p90,success_rate,held_fraction_median,final_error_mm_median,final_error_mm_p90,violations,saturated_ticks_per_throw,failed_throws,update_micros_median,first_throw_error_mm_median\n",
+            "learner,learner_class,scenario,preset,rank,segment,seeds,throws_to_epsilon_median,throws_to_epsilon_p90,success_rate,held_fraction_median,final_error_mm_median,final_error_mm_p90,violations,saturated_ticks_per_throw,failed_throws,update_micros_median,first_throw_error_mm_median\n",
         );
         for c in &self.cells {
             for g in &c.segments {
                 let _ = writeln!(
                     s,
-                    "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.1},{}",
+                    "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.1},{}",
                     c.learner,
+                    c.learner_class,
                     c.scenario,
                     c.preset,
                     c.rank,

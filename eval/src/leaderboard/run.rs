@@ -9,9 +9,11 @@ use std::time::Instant;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use throwlab_agents::learners::{LearnerSettings, build_learner_with};
+use throwlab_agents::learners::{LearnerClass, LearnerSettings, build_learner_with};
 use throwlab_env::Readable;
 
+use super::classes::{class_of_run_learner, external_classes};
+use super::model_worth::{model_worth_rows, seed_throws};
 use super::rank::{cell_scores, overall_rows, rank_cells};
 use super::statistics::{IMPROVEMENT_LEARNERS, improvement_table, statistics_rows};
 use super::{
@@ -221,6 +223,8 @@ pub struct LeaderboardPlan {
     settings: Vec<(Option<LearnerSettings>, String)>,
     scenarios: Vec<Scenario>,
     external_learners: Vec<String>,
+    /// The class of every learner: the run's, then the external ones ([`super::classes`]).
+    classes: Vec<LearnerClass>,
 }
 
 impl LeaderboardPlan {
@@ -247,11 +251,22 @@ impl LeaderboardPlan {
             .flat_map(|&k| config.presets.iter().map(move |&p| Scenario::new(k, p)))
             .collect();
         let external_learners = check_external(config, &scenarios)?;
+        let classes = config
+            .learners
+            .iter()
+            .map(|l| class_of_run_learner(l))
+            .chain(
+                external_classes(config, &external_learners)?
+                    .into_iter()
+                    .map(Ok),
+            )
+            .collect::<Result<_, _>>()?;
         Ok(LeaderboardPlan {
             config: config.clone(),
             settings,
             scenarios,
             external_learners,
+            classes,
         })
     }
 
@@ -436,6 +451,7 @@ impl LeaderboardPlan {
                 let secs: f64 = chunk(li, si).iter().map(|(_, s)| s).sum();
                 let mut cell = cell_of(
                     &config.learners[li],
+                    self.classes[li],
                     &scenarios[si],
                     &logs,
                     secs,
@@ -459,7 +475,8 @@ impl LeaderboardPlan {
             }
             costs.push(cost_of(name, &episodes, total));
         }
-        for name in &external_learners {
+        for (ei, name) in external_learners.iter().enumerate() {
+            let class = self.classes[config.learners.len() + ei];
             let mut episodes: Vec<&EpisodeLog> = Vec::new();
             for (si, scenario) in scenarios.iter().enumerate() {
                 let logs: Vec<&EpisodeLog> = config
@@ -474,7 +491,7 @@ impl LeaderboardPlan {
                 if logs.is_empty() {
                     continue;
                 }
-                let mut cell = cell_of(name, scenario, &logs, 0.0, config.statistics);
+                let mut cell = cell_of(name, class, scenario, &logs, 0.0, config.statistics);
                 cell.settings = "external".into();
                 cells.push(cell);
                 curves[si].1.push((name.clone(), error_curves(&logs)));
@@ -489,11 +506,17 @@ impl LeaderboardPlan {
             .chain(&external_learners)
             .cloned()
             .collect();
-        let overall = overall_rows(&everyone, &grouped);
+        let overall = overall_rows(&everyone, &self.classes, &grouped);
         let ranked: Vec<String> = overall.iter().map(|r| r.learner.clone()).collect();
         let overall_statistics = statistics_rows(&ranked, &grouped, config.statistics);
         let top = &ranked[..ranked.len().min(IMPROVEMENT_LEARNERS)];
         let probability_of_improvement = improvement_table(top, &grouped);
+        let groups: Vec<(String, String)> = scenarios
+            .iter()
+            .map(|s| (s.kind.name().to_owned(), s.preset.name().to_owned()))
+            .collect();
+        let run_seeds: Vec<u64> = (0..config.seeds).collect();
+        let model_worth = model_worth_rows(&groups, &grouped, &run_seeds, config.statistics);
         Leaderboard {
             seeds: config.seeds,
             learners: config.learners.clone(),
@@ -508,6 +531,7 @@ impl LeaderboardPlan {
             overall,
             overall_statistics,
             probability_of_improvement,
+            model_worth,
             costs,
             external_learners,
             wall_seconds: 0.0,
@@ -646,10 +670,11 @@ fn check_external(
     Ok(names)
 }
 
-/// The cell of `name` on `scenario` from its episodes; `seconds` is their wall time;
-/// `intervals`: with the bootstrap intervals.
+/// The cell of `name` (of class `class`) on `scenario` from its episodes; `seconds` is
+/// their wall time; `intervals`: with the bootstrap intervals.
 fn cell_of(
     name: &str,
+    class: LearnerClass,
     scenario: &Scenario,
     logs: &[&EpisodeLog],
     seconds: f64,
@@ -663,6 +688,7 @@ fn cell_of(
     let (score_throws_to_epsilon, score_final_error_mm) = cell_scores(&segments);
     Cell {
         learner: name.to_owned(),
+        learner_class: class,
         scenario: scenario.kind.name().into(),
         preset: scenario.preset.name().into(),
         rank: 0,
@@ -672,6 +698,7 @@ fn cell_of(
         training_throws: logs.first().map_or(0, |l| l.training_throws),
         settings: String::new(),
         episode_millis: seconds / logs.len().max(1) as f64 * 1e3,
+        per_seed: seed_throws(logs, &per_seed),
     }
 }
 
