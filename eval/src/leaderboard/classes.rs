@@ -3,14 +3,15 @@
 //! learner of one class with the best of another.
 //!
 //! * **The run's learners** are registry learners: their class is
-//!   [`class_of`](throwlab_agents::learners::class_of) of their name. A registry learner
+//!   [`class_of`] of their name. A registry learner
 //!   without one is a [`LeaderboardError::Unclassed`] (a test in `agents` keeps that from
 //!   happening).
 //! * **External learners** (episodes run elsewhere, `--external`) are classed by the first
 //!   rule that applies:
 //!   1. the `learner_class` field of their episodes
-//!      ([`EpisodeLog::learner_class`]); all episodes of one learner that carry it must
-//!      agree ([`LeaderboardError::ExternalClassConflict`]);
+//!      ([`EpisodeLog::learner_class`](crate::record::EpisodeLog::learner_class)); all
+//!      episodes of one learner that carry it must agree
+//!      ([`LeaderboardError::ExternalClassConflict`]);
 //!   2. the name, or the name without one of [`RENAMING_PREFIXES`] (`ext-`, `py-`: how the
 //!      leaderboard's own error message and `bindings/examples/sb3_compare.py` rename a
 //!      registry learner's episodes run elsewhere), is a registry name: its class;

@@ -93,6 +93,30 @@ fn a_constant_per_seed_difference_of_3_gives_delta_3_with_interval_3_3() {
     )
     .unwrap();
     assert_eq!((d.iqm, d.ci95), (-3.0, [-3.0, -3.0]));
+    // A seed one of them lacks: no pairs, no number.
+    let with_99: Vec<u64> = SEEDS.iter().copied().chain([99]).collect();
+    assert!(
+        paired_difference(
+            &model_free.per_seed,
+            &model_based.per_seed,
+            0,
+            &with_99,
+            "t",
+            true
+        )
+        .is_none()
+    );
+    assert!(
+        paired_difference(
+            &model_free.per_seed,
+            &model_based.per_seed,
+            0,
+            &[],
+            "t",
+            true
+        )
+        .is_none()
+    );
     // Through the rows: the same numbers, beside the two IQMs.
     let rows = model_worth_rows(&paper(), &[model_based, model_free], &SEEDS, true);
     assert_eq!(rows.len(), 1);
