@@ -22,7 +22,9 @@
 //! P₀ = diag(`prior_variance` ·I₃, 1 m²) (a vague prior: nothing is known of J, and the
 //! offset is set by the first throw). After every measured throw the base command moves by
 //! the constrained Gauss–Newton step on the fitted model, r = k (g − ŷ(z_base)), inside F
-//! and ‖Δz‖ ≤ `max_step`; the command thrown is the base plus a Gaussian dither of
+//! and ‖Δz‖ ≤ `max_step`, cautious (it minimises the expected miss under the fit's
+//! covariance of J, so it asks little of a J not yet identified); the command thrown is
+//! the base plus a Gaussian dither of
 //! per-coordinate standard deviation
 //!
 //! ```text
@@ -37,18 +39,19 @@
 //! F. The J estimate of the last goal is the prior mean of J at the next one (its
 //! covariance reset to the prior). A throw without measurement teaches nothing.
 //!
-//! Defaults \[ours; `throwlab tune` chooses them on seeds 1000–1031 of `budget`, see
-//! `eval/tuned/budget/rls-ilc.toml`]: the fields of [`RlsIlcSettings`]. Deterministic
+//! Defaults \[ours\]: the fields of [`RlsIlcSettings`], the values `throwlab tune` chose on
+//! seeds 1000–1031 of `budget` (256 trials; `eval/tuned/budget/rls-ilc.toml` and its
+//! trials CSV hold the search), so every scenario runs the tuned learner. Deterministic
 //! given the episode seed (the dither comes from the learner's own seeded generator).
 
-use nalgebra::{Matrix2x3, Matrix4, SMatrix, Vector4};
+use nalgebra::{Matrix2x3, Matrix3, Matrix4, SMatrix, Vector4};
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 use throwlab_env::ArmCommand;
 
 use super::common::{GoalSlots, Prior, Rng, rng_from_seed};
 use super::settings::{SettingsError, check};
-use super::trust_region::{StepStatus, trust_region_step};
+use super::trust_region::{StepProblem, StepStatus, trust_region_step};
 use crate::learner::{Learner, ThrowContext, ThrowOutcome};
 use crate::model::ModelParams;
 
@@ -56,42 +59,43 @@ use crate::model::ModelParams;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct RlsIlcSettings {
-    /// Forgetting factor λ, in [0.5, 1]. Default 0.95 (an effective memory of ~20 throws).
+    /// Forgetting factor λ, in [0.5, 1]. Default 0.8 (an effective memory of ~5 throws).
     pub forgetting: f64,
     /// Apex noise σ of the fit, m, in [1e-5, 0.05]. Default 0.0015 (one throw's spread).
     pub apex_noise: f64,
-    /// Prior variance of each entry of J, (m per scaled unit)², in [1e-4, 1e4]. Default 1.
+    /// Prior variance of each entry of J, (m per scaled unit)², in [1e-4, 1e4]. Default 91.2
+    /// (vague: the entries are of order 1).
     pub prior_variance: f64,
     /// Dither standard deviation while J is unknown, scaled units, in [1e-5, 0.2].
-    /// Default 0.01.
+    /// Default 0.0336.
     pub dither: f64,
-    /// Smallest dither, scaled units, in [0, 0.2], ≤ `dither`. Default 0.0005.
+    /// Smallest dither, scaled units, in [0, 0.2], ≤ `dither`. Default 0.000525.
     pub dither_min: f64,
-    /// Step gain k, in [0.05, 1.5]. Default 1.
+    /// Step gain k, in [0.05, 1.5]. Default 0.991.
     pub gain: f64,
-    /// Largest step ‖Δz‖, scaled units, in [1e-4, 1]. Default 0.1.
+    /// Largest step ‖Δz‖, scaled units, in [1e-4, 1]. Default 0.102.
     pub max_step: f64,
     /// Levenberg–Marquardt damping μ of the step, relative to tr JᵀJ / 3, in [1e-6, 1].
     /// Default 1e-3.
     pub damping: f64,
     /// Weight w of the anchor, the goal's start command, against the damping, in
     /// [0, 100]: each step moves w / (1 + w) of the way along the estimated null direction
-    /// toward the family member nearest the start ([`super::trust_region`]). Default 0.1.
+    /// toward the family member nearest the start ([`super::trust_region`]). Default 0.027.
     pub anchor_weight: f64,
 }
 
 impl Default for RlsIlcSettings {
     fn default() -> Self {
         RlsIlcSettings {
-            forgetting: 0.95,
+            forgetting: 0.8,
             apex_noise: 0.0015,
-            prior_variance: 1.0,
-            dither: 0.01,
-            dither_min: 0.0005,
-            gain: 1.0,
-            max_step: 0.1,
+            prior_variance: 91.2,
+            dither: 0.0336,
+            dither_min: 0.000525,
+            gain: 0.991,
+            max_step: 0.102,
             damping: 1e-3,
-            anchor_weight: 0.1,
+            anchor_weight: 0.027,
         }
     }
 }
@@ -197,6 +201,11 @@ impl AffineFit {
             self.theta = theta;
         }
         self.measured = true;
+    }
+
+    /// The covariance of each row of J: the J block of P (both outputs share it).
+    fn jacobian_covariance(&self) -> Matrix3<f64> {
+        self.p.fixed_view::<3, 3>(0, 0).into_owned()
     }
 
     /// tr P_J (the J block of P).
@@ -306,15 +315,18 @@ impl Learner for RlsIlc {
             s.gain * (goal[1] - predicted[1]),
         ];
         let anchor = state.fit.center;
-        let (next, status) = trust_region_step(
-            &j,
-            r,
-            &state.base,
-            (&anchor, s.anchor_weight),
-            &f,
-            s.max_step,
-            s.damping,
-        );
+        let covariance = state.fit.jacobian_covariance();
+        let problem = StepProblem {
+            jacobian: &j,
+            jacobian_covariance: &covariance,
+            wanted: r,
+            from: &state.base,
+            anchor: &anchor,
+            anchor_weight: s.anchor_weight,
+            max_step: s.max_step,
+            damping: s.damping,
+        };
+        let (next, status) = trust_region_step(&problem, &f);
         if status == StepStatus::Solved {
             state.base = next;
         }

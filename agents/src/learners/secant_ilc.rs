@@ -16,8 +16,9 @@
 //! 1. **Probe** (at a goal when the learner has no Jacobian): throw the base command z₀,
 //!    then z₀ + h eᵢ for the probed coordinates i (all three, or two of them: the apex is
 //!    2-d, so two columns make the step's system square and save a throw; which ones is a
-//!    setting), one at a time; a probe that would leave
-//!    F goes the other way (−h), so every probe stays inside h_M. The columns
+//!    setting), one at a time, each in the direction of the step the learner's carried
+//!    Jacobian would take (+ without one); a probe that would leave F goes the other way,
+//!    so every probe stays inside h_M. The columns
 //!    Jᵢ = (yᵢ − y₀)/(±h) are the forward-difference Jacobian. `probe_size` h is chosen
 //!    against the apex noise (~1–2 mm per throw): large enough that a probe moves the apex
 //!    by many noise widths, small enough that the difference stays local.
@@ -40,23 +41,27 @@
 //!    its own record as the best (one lucky throw is not the best for ever).
 //! 5. **Goals**: the Jacobian is the learner's, not the goal's: at a new goal it throws the
 //!    goal's start command and steps with the carried Jacobian at once (no probes), which
-//!    is what makes the paper's goal switch cheap. (Measured and dropped: starting a new
-//!    goal with a secant step from the previous goal's best throw instead; on `paper`,
-//!    32 seeds, the second goal then took a median of 13–14.5 throws, not 5.) Each goal keeps its own command and
+//!    is what makes the paper's goal switch cheap. Measured on `paper`, tuning seeds
+//!    1000–1031, and dropped: starting a new goal with a secant step from the previous
+//!    goal's best throw (second goal: median 13–14.5 throws to ε, not 5); probing anew at
+//!    every new goal (median 5, mean 5.03 against 4.97); a cross-goal Broyden update from
+//!    the last throw at the previous goal (median 7). Each goal keeps its own command and
 //!    resumes it when the goal comes back.
 //!
-//! Defaults \[ours, chosen by `throwlab tune` on seeds 1000–1031 of `budget`, see
-//! `eval/tuned/budget/secant-ilc.toml` for the tuned values]: the fields of
-//! [`SecantIlcSettings`]. Deterministic (no randomness).
+//! Defaults \[ours\]: the fields of [`SecantIlcSettings`], the values `throwlab tune` chose
+//! on seeds 1000–1031 of `budget` (256 trials; `eval/tuned/budget/secant-ilc.toml` and its
+//! trials CSV hold the search), so every scenario runs the tuned learner; the tuning also
+//! chose the design of probing two axes (α, θs) instead of three. Deterministic (no
+//! randomness).
 
-use nalgebra::Matrix2x3;
+use nalgebra::{Matrix2x3, Matrix3};
 use serde::{Deserialize, Serialize};
 use throwlab_env::ArmCommand;
 
 use super::common::{Feasible, GoalSlots, Prior};
 use super::newton_ilc::broyden_update;
 use super::settings::{SettingsError, check};
-use super::trust_region::{StepStatus, trust_region_step};
+use super::trust_region::{StepProblem, StepStatus, trust_region_step};
 use crate::learner::{Learner, ThrowContext, ThrowOutcome};
 use crate::model::ModelParams;
 
@@ -64,28 +69,29 @@ use crate::model::ModelParams;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SecantIlcSettings {
-    /// Probe size h per coordinate of z, scaled units, in [1e-4, 0.2]. Default 0.01
-    /// (about 40 rad/s³, 2.4 rad/s², 0.016 rad: 5–25 mm of apex).
+    /// Probe size h per coordinate of z, scaled units, in [1e-4, 0.2]. Default 0.0468
+    /// (about 190 rad/s³ or 0.073 rad: 30–60 mm of apex, 20–40 noise widths).
     pub probe_size: f64,
-    /// Step gain k (the step asks J Δz = k e), in [0.05, 1.5]. Default 1 (a full step).
+    /// Step gain k (the step asks J Δz = k e), in [0.05, 1.5]. Default 0.797.
     pub gain: f64,
     /// Largest step ‖Δz‖ (the trust radius after an accepted step), scaled units, in
-    /// [1e-4, 1]. Default 0.1.
+    /// [1e-4, 1]. Default 0.195.
     pub max_step: f64,
     /// Smallest ‖Δz‖ that updates J by Broyden's rule, scaled units, in [0, 0.1].
-    /// Default 0.002.
+    /// Default 0.00555 (a step that moves the apex by several noise widths).
     pub min_update: f64,
     /// How much worse than its start a step's error may be and still be accepted, m, in
-    /// [0, 0.1]. Default 0.003 (about two noise widths).
+    /// [0, 0.1]. Default 0.00418 (about two noise widths).
     pub accept_margin: f64,
-    /// Failed steps in a row before probing again, in [1, 16]. Default 2.
+    /// Failed steps in a row before probing again, in [1, 16]. Default 6.
     pub max_failures: u32,
     /// Levenberg–Marquardt damping μ of the step, relative to tr JᵀJ / 3, in [1e-6, 1].
     /// Default 1e-3.
     pub damping: f64,
     /// Probe α (the first coordinate of z). Default true.
     pub probe_alpha: bool,
-    /// Probe β. Default true.
+    /// Probe β. Default false (the tuning probes α and θs: β starts at its bound
+    /// τmax/I at most goals of G, where its probe can only go one way).
     pub probe_beta: bool,
     /// Probe θs. Default true. At least two of the three: the apex is 2-d, and two
     /// probed columns already make the step's 2 × 2 system square (an unprobed column is
@@ -93,23 +99,23 @@ pub struct SecantIlcSettings {
     pub probe_theta: bool,
     /// Weight w of the anchor, the goal's start command, against the damping, in
     /// [0, 100]: each step moves w / (1 + w) of the way along the estimated null direction
-    /// toward the family member nearest the start ([`super::trust_region`]). Default 0.1.
+    /// toward the family member nearest the start ([`super::trust_region`]). Default 0.0341.
     pub anchor_weight: f64,
 }
 
 impl Default for SecantIlcSettings {
     fn default() -> Self {
         SecantIlcSettings {
-            probe_size: 0.01,
-            gain: 1.0,
-            max_step: 0.1,
-            min_update: 0.002,
-            accept_margin: 0.003,
-            max_failures: 2,
+            probe_size: 0.0468,
+            gain: 0.797,
+            max_step: 0.195,
+            min_update: 0.00555,
+            accept_margin: 0.00418,
+            max_failures: 6,
             damping: 1e-3,
-            anchor_weight: 0.1,
+            anchor_weight: 0.0341,
             probe_alpha: true,
-            probe_beta: true,
+            probe_beta: false,
             probe_theta: true,
         }
     }
@@ -219,14 +225,48 @@ impl SecantIlc {
         self.jacobian
     }
 
-    /// The probe of `axis` from `base`: +h along the axis, or −h where that leaves F
-    /// (`None` where both do).
-    fn probe_step(f: &Feasible, base: &[f64; 3], axis: usize, h: f64) -> Option<[f64; 3]> {
-        [h, -h].into_iter().find_map(|h| {
+    /// The probe of `axis` from `base`: `h` along the axis in the direction `sign`, or the
+    /// other way where that leaves F (`None` where both do).
+    fn probe_step(
+        f: &Feasible,
+        base: &[f64; 3],
+        axis: usize,
+        h: f64,
+        sign: f64,
+    ) -> Option<[f64; 3]> {
+        [sign * h, -sign * h].into_iter().find_map(|h| {
             let mut d = [0.0; 3];
             d[axis] = h;
             f.contains(&add(base, &d), 0.0).then_some(d)
         })
+    }
+
+    /// The signs of the probes of `base` (measured at `base_apex`): those of the step the
+    /// carried Jacobian would take from there (a probe toward the goal's command measures
+    /// the secant where the next steps go), else +.
+    fn probe_signs(&self, goal: [f64; 2], base: &[f64; 3], base_apex: [f64; 2]) -> [f64; 3] {
+        let Some(j) = self.jacobian else {
+            return [1.0; 3];
+        };
+        let s = &self.settings;
+        let e = [goal[0] - base_apex[0], goal[1] - base_apex[1]];
+        let r = [s.gain * e[0], s.gain * e[1]];
+        let f = self.prior.feasible();
+        let problem = StepProblem {
+            jacobian: &j,
+            jacobian_covariance: &Matrix3::zeros(),
+            wanted: r,
+            from: base,
+            anchor: base,
+            anchor_weight: 0.0,
+            max_step: s.max_step,
+            damping: s.damping,
+        };
+        let (next, status) = trust_region_step(&problem, f);
+        if status != StepStatus::Solved {
+            return [1.0; 3];
+        }
+        std::array::from_fn(|i| if next[i] < base[i] { -1.0 } else { 1.0 })
     }
 
     /// Starts a probe of `base` (measured at `base_apex`) from `axis` on, with the columns
@@ -242,10 +282,11 @@ impl SecantIlc {
     ) {
         let f = *self.prior.feasible();
         let probed = self.settings.probe_axes();
+        let signs = self.probe_signs(goal, &base, base_apex);
         let mut columns = columns;
         let mut next = None;
         for (a, probe_this) in probed.iter().enumerate().skip(axis) {
-            match Self::probe_step(&f, &base, a, state.probe).filter(|_| *probe_this) {
+            match Self::probe_step(&f, &base, a, state.probe, signs[a]).filter(|_| *probe_this) {
                 Some(d) => {
                     next = Some((a, d));
                     break;
@@ -290,15 +331,17 @@ impl SecantIlc {
         let f = self.prior.feasible();
         let e = [goal[0] - apex[0], goal[1] - apex[1]];
         let r = [s.gain * e[0], s.gain * e[1]];
-        let (next, status) = trust_region_step(
-            j,
-            r,
-            &from,
-            (&state.start, s.anchor_weight),
-            f,
-            state.radius,
-            s.damping,
-        );
+        let problem = StepProblem {
+            jacobian: j,
+            jacobian_covariance: &Matrix3::zeros(),
+            wanted: r,
+            from: &from,
+            anchor: &state.start,
+            anchor_weight: s.anchor_weight,
+            max_step: state.radius,
+            damping: s.damping,
+        };
+        let (next, status) = trust_region_step(&problem, f);
         if status == StepStatus::Solved {
             state.z = next;
             state.phase = Phase::Step {

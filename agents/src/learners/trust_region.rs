@@ -2,12 +2,14 @@
 //! SPEC §10) \[ours\]: on a Jacobian estimate J of the 2-d apex in the scaled command z,
 //!
 //! ```text
-//! min_Δ  ½‖J Δ − r‖² + ½ μ (‖Δ‖² + w ‖z + Δ − a‖²)   s.t.  z + Δ ∈ F  (rows of h_M, domain),
+//! min_Δ  ½‖J Δ − r‖² + Δᵀ C Δ + ½ μ (‖Δ‖² + w ‖z + Δ − a‖²)   s.t.  z + Δ ∈ F  (h_M, domain),
 //!                                                          ‖Δ‖ ≤ Δmax  (the trust region)
 //! ```
 //!
 //! with r = k e the wanted apex change (k the step gain, e = goal − measured apex
-//! [paper, eq. 17]), μ = `damping` · (tr JᵀJ / 3 + 10⁻⁹) a Levenberg–Marquardt term, a
+//! [paper, eq. 17]), C the covariance of J's rows where J is an estimate with one
+//! ([`StepProblem::jacobian_covariance`]), μ = `damping` · (tr(JᵀJ + 2C) / 3 + 10⁻⁹) a
+//! Levenberg–Marquardt term, a
 //! the anchor (the goal's start command) and w its weight. J is 2 × 3, so a goal's
 //! commands form a one-parameter family and one direction of z does not move the apex:
 //! there the μ terms alone decide, and each step moves the fraction w / (1 + w) of the
@@ -32,7 +34,7 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
-use nalgebra::{Matrix2x3, Vector3};
+use nalgebra::{Matrix2x3, Matrix3, Vector3};
 
 use super::common::Feasible;
 
@@ -46,28 +48,59 @@ pub enum StepStatus {
     Failed,
 }
 
-/// The step of the module doc from `z` with anchor `anchor`: z + Δ (projected onto F)
-/// and how it was found. `z` is projected onto F first; `r`, `j` must be finite, `max_step` > 0 and `damping` > 0,
-/// else [`StepStatus::Failed`] with z itself.
-pub fn trust_region_step(
-    j: &Matrix2x3<f64>,
-    r: [f64; 2],
-    z: &[f64; 3],
-    (anchor, anchor_weight): (&[f64; 3], f64),
-    f: &Feasible,
-    max_step: f64,
-    damping: f64,
-) -> ([f64; 3], StepStatus) {
+/// One step's problem (the module doc's symbols).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepProblem<'a> {
+    /// J, m per scaled unit.
+    pub jacobian: &'a Matrix2x3<f64>,
+    /// The covariance C of each row of J where J is an estimate with one (`rls-ilc`),
+    /// else zero: the step then minimises the expected ‖(J + δJ) Δ − r‖² = ‖J Δ − r‖² +
+    /// 2 Δᵀ C Δ (the cautious controller of Åström & Wittenmark, *Adaptive Control*,
+    /// 1995, §7.4), which asks little of a J that is not known yet.
+    pub jacobian_covariance: &'a Matrix3<f64>,
+    /// r, the wanted apex change, m.
+    pub wanted: [f64; 2],
+    /// z, the command the step starts from (projected onto F first).
+    pub from: &'a [f64; 3],
+    /// a, the anchor.
+    pub anchor: &'a [f64; 3],
+    /// w, the anchor's weight against the damping, ≥ 0.
+    pub anchor_weight: f64,
+    /// Δmax, the trust radius, > 0.
+    pub max_step: f64,
+    /// The relative damping, > 0.
+    pub damping: f64,
+}
+
+/// The step of the module doc: z + Δ (projected onto F) and how it was found; non-finite
+/// input or weights out of range give [`StepStatus::Failed`] with z itself.
+pub fn trust_region_step(problem: &StepProblem<'_>, f: &Feasible) -> ([f64; 3], StepStatus) {
+    let StepProblem {
+        jacobian: j,
+        jacobian_covariance: c,
+        wanted: r,
+        from: z,
+        anchor,
+        anchor_weight,
+        max_step,
+        damping,
+    } = *problem;
     let z = f.project(z);
-    let finite = j.iter().chain(&r).chain(anchor).all(|v| v.is_finite());
+    let finite = j
+        .iter()
+        .chain(c.iter())
+        .chain(&r)
+        .chain(anchor)
+        .all(|v| v.is_finite());
     let weights_ok =
         damping > 0.0 && damping.is_finite() && anchor_weight >= 0.0 && anchor_weight.is_finite();
     if !(finite && max_step > 0.0 && max_step.is_finite() && weights_ok) {
         return (z, StepStatus::Failed);
     }
-    // The objective divided by its scale s = tr JᵀJ / 3 + 10⁻⁹, so that P is of order one
-    // whatever the units of J (and the damping term alone for J = 0, which asks no step).
-    let jtj = j.transpose() * j;
+    // The objective divided by its scale s = tr(JᵀJ + 2C) / 3 + 10⁻⁹, so that P is of order
+    // one whatever the units of J (and the damping term alone for J = 0 and C = 0, which
+    // asks no step).
+    let jtj = j.transpose() * j + 2.0 * c;
     let scale = jtj.trace() / 3.0 + 1e-9;
     let jtj = jtj / scale;
     let mu = damping * (1.0 + anchor_weight);
@@ -144,7 +177,30 @@ pub fn trust_region_step(
 mod tests {
     use super::*;
     use crate::model::ModelParams;
-    use nalgebra::Matrix3;
+
+    /// The step from `z` with no covariance.
+    fn step(
+        j: &Matrix2x3<f64>,
+        r: [f64; 2],
+        z: &[f64; 3],
+        (anchor, anchor_weight): (&[f64; 3], f64),
+        f: &Feasible,
+        max_step: f64,
+        damping: f64,
+    ) -> ([f64; 3], StepStatus) {
+        let c = Matrix3::zeros();
+        let problem = StepProblem {
+            jacobian: j,
+            jacobian_covariance: &c,
+            wanted: r,
+            from: z,
+            anchor,
+            anchor_weight,
+            max_step,
+            damping,
+        };
+        trust_region_step(&problem, f)
+    }
 
     fn setup() -> (Feasible, Matrix2x3<f64>) {
         let p = ModelParams::default();
@@ -159,7 +215,7 @@ mod tests {
         let z = [-0.6, 0.7, -0.3];
         let r = [0.004, -0.003];
         let damping = 1e-4;
-        let (next, status) = trust_region_step(&j, r, &z, (&z, 0.0), &f, 0.5, damping);
+        let (next, status) = step(&j, r, &z, (&z, 0.0), &f, 0.5, damping);
         assert_eq!(status, StepStatus::Solved);
         let d = Vector3::new(next[0] - z[0], next[1] - z[1], next[2] - z[2]);
         // The damped least squares' closed form (JᵀJ + μ s I)⁻¹ Jᵀ r, s = tr JᵀJ / 3 + 1e-9.
@@ -185,7 +241,7 @@ mod tests {
         let z = [-0.9, 1.0, -0.3];
         let r = [0.0, 0.5];
         for max_step in [0.01, 0.05, 0.2] {
-            let (next, status) = trust_region_step(&j, r, &z, (&z, 0.0), &f, max_step, 1e-6);
+            let (next, status) = step(&j, r, &z, (&z, 0.0), &f, max_step, 1e-6);
             assert_eq!(status, StepStatus::Solved);
             assert!(f.contains(&next, 0.0), "{next:?}");
             let n =
@@ -197,7 +253,7 @@ mod tests {
         }
         // Against the unconstrained step clipped afterwards, the constrained one makes more
         // of the asked apex change where the row binds.
-        let (next, _) = trust_region_step(&j, r, &z, (&z, 0.0), &f, 0.2, 1e-6);
+        let (next, _) = step(&j, r, &z, (&z, 0.0), &f, 0.2, 1e-6);
         let d = Vector3::new(next[0] - z[0], next[1] - z[1], next[2] - z[2]);
         let pinv = j.transpose() * (j * j.transpose()).try_inverse().unwrap();
         let free = pinv * nalgebra::Vector2::from(r);
@@ -219,12 +275,12 @@ mod tests {
             ([0.0, 0.0], 0.1, -1.0),
             ([0.0, 0.0], 0.1, 0.0),
         ] {
-            let (next, status) = trust_region_step(&j, r, &z, (&z, 0.0), &f, max_step, damping);
+            let (next, status) = step(&j, r, &z, (&z, 0.0), &f, max_step, damping);
             assert_eq!(status, StepStatus::Failed);
             assert_eq!(next, z);
         }
         // A zero Jacobian asks for nothing: the damping keeps the step at zero.
-        let (next, status) = trust_region_step(
+        let (next, status) = step(
             &Matrix2x3::zeros(),
             [0.01, 0.0],
             &z,
@@ -239,11 +295,49 @@ mod tests {
     }
 
     #[test]
+    fn an_uncertain_jacobian_asks_a_smaller_step() {
+        let (f, j) = setup();
+        let z = [-0.6, 0.7, -0.3];
+        let r = [0.004, -0.003];
+        let sure = step(&j, r, &z, (&z, 0.0), &f, 0.5, 1e-3).0;
+        let c = Matrix3::identity() * 0.05;
+        let problem = StepProblem {
+            jacobian: &j,
+            jacobian_covariance: &c,
+            wanted: r,
+            from: &z,
+            anchor: &z,
+            anchor_weight: 0.0,
+            max_step: 0.5,
+            damping: 1e-3,
+        };
+        let (unsure, status) = trust_region_step(&problem, &f);
+        assert_eq!(status, StepStatus::Solved);
+        let len = |p: [f64; 3]| (Vector3::from(p) - Vector3::from(z)).norm();
+        assert!(
+            len(unsure) < 0.8 * len(sure),
+            "{} vs {}",
+            len(unsure),
+            len(sure)
+        );
+        // The closed form (JᵀJ + 2C + μ s I)⁻¹ Jᵀ r with s = tr(JᵀJ + 2C)/3 + 1e-9.
+        let m = j.transpose() * j + 2.0 * c;
+        let s = m.trace() / 3.0 + 1e-9;
+        let exact = (m + Matrix3::identity() * (1e-3 * s))
+            .try_inverse()
+            .unwrap()
+            * j.transpose()
+            * nalgebra::Vector2::from(r);
+        let d = Vector3::from(unsure) - Vector3::from(z);
+        assert!((d - exact).norm() < 1e-4 * exact.norm(), "{d} vs {exact}");
+    }
+
+    #[test]
     fn the_null_direction_goes_to_the_anchor() {
         let (f, j) = setup();
         let z = [-0.6, 0.7, -0.3];
         let anchor = [-0.65, 0.72, -0.25];
-        let (next, status) = trust_region_step(&j, [0.0, 0.0], &z, (&anchor, 3.0), &f, 0.5, 1e-3);
+        let (next, status) = step(&j, [0.0, 0.0], &z, (&anchor, 3.0), &f, 0.5, 1e-3);
         assert_eq!(status, StepStatus::Solved);
         let d = Vector3::new(next[0] - z[0], next[1] - z[1], next[2] - z[2]);
         let a = Vector3::new(anchor[0] - z[0], anchor[1] - z[1], anchor[2] - z[2]);
@@ -256,6 +350,8 @@ mod tests {
             .normalize();
         let want = 0.75 * a.dot(&n);
         assert!((d.dot(&n) - want).abs() < 1e-5, "{} vs {want}", d.dot(&n));
-        assert!((j * d).norm() < 1e-3 * (j * a).norm(), "{}", j * d);
+        // (The pull also acts across J's rows, against JᵀJ: μ w / (1 + μ) ≈ 3e-3 of a's
+        // apex there.)
+        assert!((j * d).norm() < 1e-2 * (j * a).norm(), "{}", j * d);
     }
 }
