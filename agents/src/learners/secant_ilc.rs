@@ -39,9 +39,11 @@
 //!    (where the apex is nonlinear at the scale of the old probe). An accepted step resets
 //!    the count and doubles the radius, up to `max_step`. A command thrown again replaces
 //!    its own record as the best (one lucky throw is not the best for ever).
-//! 5. **Goals**: the Jacobian is the learner's, not the goal's: at a new goal it throws the
-//!    goal's start command and steps with the carried Jacobian at once (no probes), which
-//!    is what makes the paper's goal switch cheap. Measured on `paper`, tuning seeds
+//! 5. **Goals**: the Jacobian is the learner's, not the goal's: at a new goal it steps
+//!    with the carried Jacobian at once (no probes), which is what makes the paper's goal
+//!    switch cheap. Its first throw there is the goal's start command moved by half the
+//!    correction the last goal needed (`carry_correction`; the start commands of nearby
+//!    goals miss alike, and carrying half of it was measured best). Measured on `paper`, tuning seeds
 //!    1000–1031, and dropped: starting a new goal with a secant step from the previous
 //!    goal's best throw (second goal: median 13–14.5 throws to ε, not 5); probing anew at
 //!    every new goal (median 5, mean 5.03 against 4.97); a cross-goal Broyden update from
@@ -97,6 +99,11 @@ pub struct SecantIlcSettings {
     /// probed columns already make the step's 2 × 2 system square (an unprobed column is
     /// the carried Jacobian's, or zero, and Broyden's update fills it in from the steps).
     pub probe_theta: bool,
+    /// Share of the last goal's correction (its best command less its start command)
+    /// added to a new goal's start command, in [0, 1]. Default 0.5: chosen on `paper`, seeds
+    /// 1000–1031 (second goal, median / mean throws to ε: 0 → 5 / 4.97, 0.25 → 4 / 4.12,
+    /// 0.4 → 3 / 3.44, 0.5 → 3 / 3.28, 0.6 → 4 / 3.66, 0.75 → 5 / 5.88, 1 → 4 / 4.38).
+    pub carry_correction: f64,
     /// Weight w of the anchor, the goal's start command, against the damping, in
     /// [0, 100]: each step moves w / (1 + w) of the way along the estimated null direction
     /// toward the family member nearest the start ([`super::trust_region`]). Default 0.0341.
@@ -114,6 +121,7 @@ impl Default for SecantIlcSettings {
             max_failures: 6,
             damping: 1e-3,
             anchor_weight: 0.0341,
+            carry_correction: 0.5,
             probe_alpha: true,
             probe_beta: false,
             probe_theta: true,
@@ -133,6 +141,7 @@ impl SecantIlcSettings {
         check(l, "max_failures", f64::from(self.max_failures), 1.0, 16.0)?;
         check(l, "damping", self.damping, 1e-6, 1.0)?;
         check(l, "anchor_weight", self.anchor_weight, 0.0, 100.0)?;
+        check(l, "carry_correction", self.carry_correction, 0.0, 1.0)?;
         if self.probe_axes().iter().filter(|p| **p).count() < 2 {
             return Err(SettingsError::Inconsistent {
                 learner: l,
@@ -200,6 +209,8 @@ pub struct SecantIlc {
     jacobian: Option<Matrix2x3<f64>>,
     slots: GoalSlots<GoalState>,
     pending: Option<[f64; 2]>,
+    /// The best command at the goal last learned from, less that goal's start command.
+    last_correction: Option<[f64; 3]>,
 }
 
 /// Smallest trust radius and probe, scaled units (below it a probe moves the apex by
@@ -217,6 +228,7 @@ impl SecantIlc {
             jacobian: None,
             slots: GoalSlots::default(),
             pending: None,
+            last_correction: None,
         })
     }
 
@@ -373,6 +385,7 @@ impl Learner for SecantIlc {
         self.slots.clear();
         self.jacobian = None;
         self.pending = None;
+        self.last_correction = None;
     }
 
     fn propose(&mut self, context: &ThrowContext) -> ArmCommand {
@@ -391,10 +404,16 @@ impl Learner for SecantIlc {
                 failures: 0,
             };
             if self.jacobian.is_some() {
-                // A carried Jacobian: the start command's throw is the start of a step (its
-                // error not yet measured at this goal).
+                // A carried Jacobian: the first throw is the start of a step (its error not
+                // yet measured at this goal), at the start command moved by the carried
+                // share of the last goal's correction.
+                let c = self
+                    .last_correction
+                    .map_or([0.0; 3], |c| c.map(|v| s.carry_correction * v));
+                let from = self.prior.feasible().project(&add(&z0, &c));
+                state.z = from;
                 state.phase = Phase::Step {
-                    from: z0,
+                    from,
                     from_error: f64::INFINITY,
                 };
             }
@@ -498,6 +517,9 @@ impl Learner for SecantIlc {
             }
         }
         state.z = f.project(&state.z);
+        if let Some(b) = state.best {
+            self.last_correction = Some(std::array::from_fn(|i| b.z[i] - state.start[i]));
+        }
         if let Some(slot) = self.slots.get_mut(goal) {
             *slot = state;
         }
@@ -534,6 +556,34 @@ mod tests {
             .map(|i| throw_at_biased_model(&mut l, &p, i, goal2, bias))
             .collect();
         assert!(e2[2] < 0.005, "{e2:?}");
+    }
+
+    #[test]
+    fn a_new_goal_starts_at_its_start_command_moved_by_half_the_last_correction() {
+        let p = ModelParams::default();
+        let mut l = secant_ilc(p);
+        l.reset(0);
+        let (g1, g2) = ([0.15, 0.35], [0.20, 0.32]);
+        let bias = |a: [f64; 2]| [a[0] - 0.03, a[1] - 0.02];
+        for i in 0..10 {
+            throw_at_biased_model(&mut l, &p, i, g1, bias);
+        }
+        let f = *l.prior.feasible();
+        let (z1, z2) = (l.prior.z_for(g1), l.prior.z_for(g2));
+        let best = l.slots.get_mut(g1).and_then(|s| s.best).unwrap().z;
+        let ctx = ThrowContext {
+            throw_index: 10,
+            goal: g2,
+            observation: [0.0; throwlab_env::env::OBS_DIM],
+        };
+        let c = l.propose(&ctx);
+        let want = f.project(&std::array::from_fn(|i| z2[i] + 0.5 * (best[i] - z1[i])));
+        let got = f.to_z(&c);
+        assert!(
+            (0..3).all(|i| (got[i] - want[i]).abs() < 1e-12),
+            "{got:?} vs {want:?}"
+        );
+        assert_ne!(want, z2);
     }
 
     #[test]
