@@ -90,6 +90,24 @@ pub enum CliError {
         #[source]
         source: std::io::Error,
     },
+    /// An output folder that is a file.
+    #[error("{} is a file, not a folder; give a folder for --out", path.display())]
+    NotAFolder {
+        /// The path.
+        path: PathBuf,
+    },
+    /// An output file that is a folder.
+    #[error("{} is a folder; give a file name for --out, e.g. {}/settings.toml", path.display(), path.display())]
+    FolderNotFile {
+        /// The path.
+        path: PathBuf,
+    },
+    /// An output file in a folder that does not exist.
+    #[error("the folder {} does not exist; create it first or give another --out", path.display())]
+    NoSuchFolder {
+        /// The folder.
+        path: PathBuf,
+    },
     /// A count flag was 0.
     #[error("{flag} must be at least 1")]
     ZeroCount {

@@ -11,6 +11,7 @@ use throwlab::eval::floor::{FloorConfig, FloorMap, NoiseSource, noise_floor};
 
 use crate::error::CliError;
 use crate::load_config;
+use crate::output::say;
 
 /// Arguments of `throwlab floor`.
 #[derive(clap::Args)]
@@ -97,9 +98,8 @@ pub fn run(args: FloorArgs) -> Result<(), CliError> {
         source: args.source.parse::<NoiseSource>()?,
     };
     config.validate()?;
+    crate::output::output_folder(&args.out)?;
     let map = noise_floor(&config)?;
-    print_table(&map);
-    std::fs::create_dir_all(&args.out).map_err(CliError::io("create", &args.out))?;
     let write = |name: &str, bytes: &[u8]| {
         let path = args.out.join(name);
         std::fs::write(&path, bytes).map_err(CliError::io("write", path))
@@ -107,7 +107,9 @@ pub fn run(args: FloorArgs) -> Result<(), CliError> {
     write("floor.svg", figures::floor_map(&map)?.as_bytes())?;
     write("floor.csv", map.to_csv().as_bytes())?;
     write("floor.json", serde_json::to_string_pretty(&map)?.as_bytes())?;
-    println!(
+    // The files first, then the table: a closed standard output (`| head`) loses nothing.
+    print_table(&map);
+    say!(
         "\nwrote floor.svg, floor.csv, floor.json to {}",
         args.out.display()
     );
@@ -116,7 +118,7 @@ pub fn run(args: FloorArgs) -> Result<(), CliError> {
 
 fn print_table(map: &FloorMap) {
     let c = &map.config;
-    println!(
+    say!(
         "noise floor: preset {}{}, source {}, learner {} ({} learning throws), {} throws per goal, seed {}",
         c.preset,
         if c.sim.is_some() {
@@ -130,16 +132,25 @@ fn print_table(map: &FloorMap) {
         c.throws,
         c.seed
     );
-    println!(
+    say!(
         "region x [{:.3}, {:.3}] m, y [{:.3}, {:.3}] m",
-        c.region.x[0], c.region.x[1], c.region.y[0], c.region.y[1]
+        c.region.x[0],
+        c.region.x[1],
+        c.region.y[0],
+        c.region.y[1]
     );
-    println!(
+    say!(
         "{:>12} {:>9} {:>8} {:>8} {:>9} {:>10} {:>9}",
-        "goal mm", "share", "sd x mm", "sd y mm", "offset mm", "release sd", "measured"
+        "goal mm",
+        "share",
+        "sd x mm",
+        "sd y mm",
+        "offset mm",
+        "release sd",
+        "measured"
     );
     for p in &map.points {
-        println!(
+        say!(
             "{:>12} {:>9.3} {:>8.2} {:>8.2} {:>9.2} {:>7.4} ms {:>9}",
             format!("({:.0}, {:.0})", p.goal[0] * 1e3, p.goal[1] * 1e3),
             p.share_within,
@@ -150,7 +161,7 @@ fn print_table(map: &FloorMap) {
             p.measured
         );
     }
-    println!(
+    say!(
         "worst share within {} mm of the mean: {:.3}; {} of {} points reach 0.95",
         map.epsilon * 1e3,
         map.worst_share(),

@@ -13,6 +13,7 @@ use throwlab::eval::leaderboard::{self, LeaderboardConfig, Thresholds};
 use throwlab::eval::scenario::ScenarioKind;
 
 use crate::error::CliError;
+use crate::output::say;
 
 /// Arguments of `throwlab leaderboard`.
 #[derive(clap::Args)]
@@ -115,6 +116,7 @@ pub fn run(args: LeaderboardArgs) -> Result<(), CliError> {
         settings,
         tuned: !args.reference_settings,
     };
+    crate::output::output_folder(&args.out)?;
     let board = leaderboard::run(&config)?;
     board.write(&args.out)?;
     for (sc, p) in board
@@ -123,10 +125,10 @@ pub fn run(args: LeaderboardArgs) -> Result<(), CliError> {
         .flat_map(|s| board.presets.iter().map(move |p| (s.clone(), p.clone())))
         .take(1)
     {
-        println!("{sc} / {p}, {} seeds:", board.seeds);
-        print!("{}", board.markdown_cell_table(&sc, &p));
+        say!("{sc} / {p}, {} seeds:", board.seeds);
+        crate::output::write_stdout(format_args!("{}", board.markdown_cell_table(&sc, &p)));
     }
-    println!(
+    say!(
         "\n{} episodes in {:.1} s on {} threads; wrote {}",
         board.episodes(),
         board.wall_seconds,
@@ -136,7 +138,7 @@ pub fn run(args: LeaderboardArgs) -> Result<(), CliError> {
     if let (Some(t), Some(file)) = (thresholds, &args.check) {
         let failures = leaderboard::check(&board, &t);
         if failures.is_empty() {
-            println!("thresholds: all {} learners pass", board.learners.len());
+            say!("thresholds: all {} learners pass", board.learners.len());
         } else {
             for f in &failures {
                 eprintln!("threshold failed: {f}");

@@ -8,9 +8,11 @@ use clap::{Parser, Subcommand};
 mod error;
 mod floor;
 mod leaderboard;
+mod output;
 mod reproduce;
 mod tune;
 use error::CliError;
+use output::say;
 use throwlab::env::{ArmCommand, EnvConfig, GoalSchedule, NoisePreset, ThrowEnv, ThrowTrace};
 
 #[derive(Parser)]
@@ -58,9 +60,10 @@ struct NlpInstancesArgs {
     /// Seed of the instance generator.
     #[arg(long, default_value_t = 7)]
     seed: u64,
-    /// Output JSON file.
-    #[arg(long, default_value = "out/nlp-instances.json")]
-    out: PathBuf,
+    /// Output JSON file, in a folder that exists [default: out/nlp-instances.json, its
+    /// folder created].
+    #[arg(long)]
+    out: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -138,6 +141,8 @@ fn main() -> ExitCode {
         Command::Floor(args) => floor::run(args),
         Command::Tune(args) => tune::run(args),
     };
+    // Standard output failing for another reason than a closed pipe (see `output`).
+    let result = result.and_then(|()| output::stdout_error().map_or(Ok(()), Err));
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(error) => {
@@ -149,18 +154,23 @@ fn main() -> ExitCode {
 
 fn nlp_instances(args: NlpInstancesArgs) -> Result<(), CliError> {
     CliError::check_count("--count", args.count, MAX_INSTANCES)?;
+    let out_path = match args.out {
+        Some(path) => path,
+        None => {
+            std::fs::create_dir_all("out").map_err(CliError::io("create", "out"))?;
+            PathBuf::from("out/nlp-instances.json")
+        }
+    };
+    output::output_file(&out_path)?;
     let instances = throwlab::agents::inverse::benchmark_instances(args.count as usize, args.seed);
-    if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(CliError::io("create", dir))?;
-    }
-    let file = std::fs::File::create(&args.out).map_err(CliError::io("write", &args.out))?;
+    let file = std::fs::File::create(&out_path).map_err(CliError::io("write", &out_path))?;
     let mut out = std::io::BufWriter::new(file);
     serde_json::to_writer_pretty(&mut out, &instances)?;
-    std::io::Write::flush(&mut out).map_err(CliError::io("write", &args.out))?;
-    println!(
+    std::io::Write::flush(&mut out).map_err(CliError::io("write", &out_path))?;
+    say!(
         "wrote {} instances to {}",
         instances.len(),
-        args.out.display()
+        out_path.display()
     );
     Ok(())
 }
@@ -211,17 +221,19 @@ fn throw(args: ThrowArgs) -> Result<(), CliError> {
         let mut value = serde_json::to_value(r)?;
         value["reward"] = serde_json::json!(step.reward);
         value["error_norm"] = serde_json::json!(r.error_norm());
-        println!("{value}");
+        say!("{value}");
         return Ok(());
     }
     let mm = |v: [f64; 2]| format!("({:.2}, {:.2}) mm", v[0] * 1e3, v[1] * 1e3);
-    println!(
+    say!(
         "command: alpha = {} rad/s^3, beta = {} rad/s^2, theta_s = {} rad",
-        r.command.alpha, r.command.beta, r.command.theta_s
+        r.command.alpha,
+        r.command.beta,
+        r.command.theta_s
     );
-    println!("status: {}", r.status);
+    say!("status: {}", r.status);
     match &r.release {
-        Some(rel) => println!(
+        Some(rel) => say!(
             "release: t = {:.4} s, angle = {:.4} rad, speed = {:.3} rad/s ({:.3} m/s), at {}",
             rel.time,
             rel.angle,
@@ -229,30 +241,30 @@ fn throw(args: ThrowArgs) -> Result<(), CliError> {
             rel.speed(),
             mm(rel.position)
         ),
-        None => println!("release: none"),
+        None => say!("release: none"),
     }
     match r.measured_apex {
-        Some(a) => println!(
+        Some(a) => say!(
             "measured apex: {} from {} camera frames",
             mm(a),
             r.camera_frames
         ),
-        None => println!("measured apex: none ({} camera frames)", r.camera_frames),
+        None => say!("measured apex: none ({} camera frames)", r.camera_frames),
     }
     if let Some(a) = r.true_apex {
-        println!("true apex: {}", mm(a));
+        say!("true apex: {}", mm(a));
     }
-    println!("goal: {}", mm(r.goal));
+    say!("goal: {}", mm(r.goal));
     match (r.error, r.error_norm()) {
-        (Some(e), Some(n)) => println!(
+        (Some(e), Some(n)) => say!(
             "error: {} (|e| = {:.2} mm), reward {:.5}",
             mm(e),
             n * 1e3,
             step.reward
         ),
-        _ => println!("error: none, reward {}", step.reward),
+        _ => say!("error: none, reward {}", step.reward),
     }
-    println!(
+    say!(
         "servo: {} saturated ticks, max tracking error {:.3} mrad, {} the actuator region",
         r.saturated_ticks,
         r.max_tracking_error * 1e3,
@@ -262,9 +274,10 @@ fn throw(args: ThrowArgs) -> Result<(), CliError> {
             "inside"
         }
     );
-    println!(
+    say!(
         "friction mu = {:.4}, wind = {:.3} m/s",
-        r.friction_coefficient, r.wind
+        r.friction_coefficient,
+        r.wind
     );
     Ok(())
 }

@@ -15,6 +15,7 @@ use throwlab::eval::scenario::{Scenario, ScenarioKind};
 
 use crate::ReproduceArgs;
 use crate::error::CliError;
+use crate::output::say;
 
 pub fn run(args: ReproduceArgs) -> Result<(), CliError> {
     let kind: ScenarioKind = args.scenario.parse()?;
@@ -40,6 +41,7 @@ pub fn run(args: ReproduceArgs) -> Result<(), CliError> {
         }
         None => vec![args.seed],
     };
+    crate::output::output_folder(&args.out)?;
     let runner = Runner::new(params).with_progress(seeds.len() > 1);
     let name = args.learner.clone();
     let logs = runner.run_seeds(
@@ -48,51 +50,12 @@ pub fn run(args: ReproduceArgs) -> Result<(), CliError> {
         &seeds,
     )?;
     let shown = &logs[0];
-    print_table(shown);
     let per_seed: Vec<_> = logs
         .iter()
         .map(|l| episode_metrics(&scenario, l, EPSILON))
         .collect();
     let summary = summarize(&per_seed);
-    println!();
-    println!("settings: {label}");
-    println!(
-        "summary: {} on {} / {} over {} seed(s), epsilon = {} mm",
-        args.learner,
-        kind,
-        preset,
-        seeds.len(),
-        EPSILON * 1e3
-    );
-    println!(
-        "{:<10} {:>9} {:>7} {:>8} {:>9} {:>10} {:>9} {:>10} {:>7} {:>10}",
-        "segment",
-        "to-eps",
-        "p90",
-        "success",
-        "held",
-        "final mm",
-        "p90 mm",
-        "violation",
-        "failed",
-        "update us"
-    );
-    for s in &summary {
-        println!(
-            "{:<10} {:>9.1} {:>7.1} {:>8.2} {:>9.2} {:>10.2} {:>9.2} {:>10} {:>7} {:>10.0}",
-            s.segment,
-            s.throws_to_epsilon_median,
-            s.throws_to_epsilon_p90,
-            s.success_rate,
-            s.held_fraction_median,
-            s.final_error_mm_median,
-            s.final_error_mm_p90,
-            s.violations,
-            s.failed_throws,
-            s.update_micros_median
-        );
-    }
-    fs::create_dir_all(&args.out).map_err(CliError::io("create", &args.out))?;
+    // The files first, then the table: a closed standard output (`| head`) loses nothing.
     let write = |file: &str, text: &[u8]| {
         let p = args.out.join(file);
         fs::write(&p, text).map_err(CliError::io("write", p))
@@ -120,7 +83,46 @@ pub fn run(args: ReproduceArgs) -> Result<(), CliError> {
         "throw_last.svg",
         draw_last_throw(&scenario, shown)?.as_bytes(),
     )?;
-    println!("\nwrote figures and data to {}", args.out.display());
+    print_table(shown);
+    say!();
+    say!("settings: {label}");
+    say!(
+        "summary: {} on {} / {} over {} seed(s), epsilon = {} mm",
+        args.learner,
+        kind,
+        preset,
+        seeds.len(),
+        EPSILON * 1e3
+    );
+    say!(
+        "{:<10} {:>9} {:>7} {:>8} {:>9} {:>10} {:>9} {:>10} {:>7} {:>10}",
+        "segment",
+        "to-eps",
+        "p90",
+        "success",
+        "held",
+        "final mm",
+        "p90 mm",
+        "violation",
+        "failed",
+        "update us"
+    );
+    for s in &summary {
+        say!(
+            "{:<10} {:>9.1} {:>7.1} {:>8.2} {:>9.2} {:>10.2} {:>9.2} {:>10} {:>7} {:>10.0}",
+            s.segment,
+            s.throws_to_epsilon_median,
+            s.throws_to_epsilon_p90,
+            s.success_rate,
+            s.held_fraction_median,
+            s.final_error_mm_median,
+            s.final_error_mm_p90,
+            s.violations,
+            s.failed_throws,
+            s.update_micros_median
+        );
+    }
+    say!("\nwrote figures and data to {}", args.out.display());
     Ok(())
 }
 
@@ -141,11 +143,14 @@ fn draw_last_throw(scenario: &Scenario, log: &EpisodeLog) -> Result<String, CliE
 }
 
 fn print_table(log: &EpisodeLog) {
-    println!(
+    say!(
         "{} on {} / {}, seed {}",
-        log.learner, log.scenario, log.preset, log.seed
+        log.learner,
+        log.scenario,
+        log.preset,
+        log.seed
     );
-    println!(
+    say!(
         "{:>5} {:>15} {:>17} {:>8} {:>8} {:>7} {:>7} {:>7} {:>7} {:>4} {:>4}",
         "throw",
         "goal mm",
@@ -168,7 +173,7 @@ fn print_table(log: &EpisodeLog) {
             .error_norm
             .map(|e| format!("{:.2}", e * 1e3))
             .unwrap_or_else(|| "-".into());
-        println!(
+        say!(
             "{:>5} {:>15} {:>17} {:>8} {:>8.0} {:>7.1} {:>7.3} {:>7.4} {:>7.4} {:>4} {:>4}",
             r.throw,
             format!("({:.0}, {:.0})", r.goal[0] * 1e3, r.goal[1] * 1e3),

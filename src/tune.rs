@@ -10,6 +10,7 @@ use throwlab::eval::tune::{self, MAX_TRIALS, TuneConfig};
 use throwlab::eval::tuned::settings_file_toml;
 
 use crate::error::CliError;
+use crate::output::say;
 
 /// Arguments of `throwlab tune`.
 #[derive(clap::Args)]
@@ -61,18 +62,19 @@ pub fn run(args: TuneArgs) -> Result<(), CliError> {
         sampler_seed: args.sampler_seed,
         ..TuneConfig::new(&args.learner, scenario)
     };
+    // The output is checked before the tuning: a user's path must be in a folder that
+    // exists; the default one's folder (in the repository) is created.
+    let out = match args.out {
+        Some(out) => out,
+        None => {
+            let dir = PathBuf::from(format!("eval/tuned/{}", scenario.name()));
+            std::fs::create_dir_all(&dir).map_err(CliError::io("create", &dir))?;
+            dir.join(format!("{}.toml", args.learner))
+        }
+    };
+    crate::output::output_file(&out)?;
     let t0 = std::time::Instant::now();
     let result = tune::tune(&config)?;
-    let out = args.out.unwrap_or_else(|| {
-        PathBuf::from(format!(
-            "eval/tuned/{}/{}.toml",
-            scenario.name(),
-            args.learner
-        ))
-    });
-    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(CliError::io("create", dir))?;
-    }
     let csv_name = out
         .with_extension("trials.csv")
         .file_name()
@@ -83,7 +85,7 @@ pub fn run(args: TuneArgs) -> Result<(), CliError> {
         .map_err(CliError::io("write", &out))?;
     let csv = out.with_extension("trials.csv");
     std::fs::write(&csv, tune::trials_csv(&result)).map_err(CliError::io("write", &csv))?;
-    println!(
+    say!(
         "{} on {} / {}, {} trials, seeds {}..{}: chosen trial {} — score {:.3}, throws to ε \
          IQM {:.1}, final error IQM {:.2} mm (reference: {:.3}, {:.1}, {:.2} mm); {} throws in \
          {:.1} s",
@@ -103,6 +105,6 @@ pub fn run(args: TuneArgs) -> Result<(), CliError> {
         result.tuning_throws,
         t0.elapsed().as_secs_f64()
     );
-    println!("wrote {} and {}", out.display(), csv.display());
+    say!("wrote {} and {}", out.display(), csv.display());
     Ok(())
 }
