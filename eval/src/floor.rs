@@ -183,6 +183,7 @@ impl FloorConfig {
                 return invalid(field, n.to_string(), "must be in 1..=50");
             }
         }
+        let bound = throwlab_env::goals::MAX_GOAL_COORDINATE;
         for (field, r) in [("region.x", self.region.x), ("region.y", self.region.y)] {
             if !(r[0].is_finite() && r[1].is_finite() && r[0] <= r[1] && (r[1] - r[0]).is_finite())
             {
@@ -190,6 +191,15 @@ impl FloorConfig {
                     field,
                     format!("{r:?}"),
                     "must be finite [min, max] with min <= max (and a finite span)",
+                );
+            }
+            // The region's goals must be goals the env accepts: named here, not as the
+            // env's `goals.goal` of one grid point.
+            if r.iter().any(|v| v.abs() > bound) {
+                return invalid(
+                    field,
+                    format!("{r:?}"),
+                    "must lie within ±MAX_GOAL_COORDINATE (throwlab_env::goals) of the joint, as every goal",
                 );
             }
         }
@@ -574,6 +584,19 @@ mod tests {
                 ..d()
             }),
             "region.y"
+        );
+        // Regression (issue #24): a huge but finite region was blamed on the env's
+        // `goals.goal` of one grid point.
+        let far = GoalRegion {
+            x: [1e308, 1e308],
+            y: [0.30, 0.36],
+        };
+        assert_eq!(
+            field(FloorConfig {
+                region: far,
+                ..d()
+            }),
+            "region.x"
         );
         let e = noise_floor(&FloorConfig {
             learner: "nope".into(),
