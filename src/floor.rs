@@ -34,7 +34,7 @@ pub struct FloorArgs {
     #[arg(long, default_value_t = 300)]
     pub throws: u32,
     /// Learner converged on each goal.
-    #[arg(long, default_value = "newton-ilc")]
+    #[arg(long, default_value = throwlab::agents::learners::builtin::NEWTON_ILC.name)]
     pub learner: String,
     /// Throws the learner learns from before its command is repeated.
     #[arg(long, default_value_t = 20)]

@@ -6,7 +6,6 @@
 
 use std::path::PathBuf;
 
-use throwlab::agents::learners::LEARNER_NAMES;
 use throwlab::agents::model::ModelParams;
 use throwlab::env::NoisePreset;
 use throwlab::eval::leaderboard::{self, LeaderboardConfig, Thresholds};
@@ -81,7 +80,7 @@ pub fn run(args: LeaderboardArgs) -> Result<(), CliError> {
             .collect::<Result<_, _>>()?
     };
     let learners = if args.learners.is_empty() {
-        LEARNER_NAMES.iter().map(|s| (*s).to_owned()).collect()
+        defaults.learners.clone()
     } else {
         args.learners.clone()
     };
@@ -114,6 +113,7 @@ pub fn run(args: LeaderboardArgs) -> Result<(), CliError> {
         statistics: !args.no_statistics,
         settings,
         tuned: !args.reference_settings,
+        ..defaults
     };
     let board = leaderboard::run(&config)?;
     board.write(&args.out)?;

@@ -70,7 +70,7 @@ struct ReproduceArgs {
     #[arg(long, default_value = "paper")]
     scenario: String,
     /// Learner, e.g. virtual-goal, virtual-goal-nolimits, model-inverse.
-    #[arg(long, default_value = "virtual-goal")]
+    #[arg(long, default_value = throwlab::agents::learners::builtin::VIRTUAL_GOAL.name)]
     learner: String,
     /// Noise preset: ideal, paper, windy, drift, noisy-camera.
     #[arg(long, default_value = "paper")]

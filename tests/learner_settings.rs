@@ -50,7 +50,7 @@ fn episode(
 fn reference_settings_from_data_are_the_registry_learners_bit_for_bit() {
     let params = ModelParams::default();
     let scenario = Scenario::new(ScenarioKind::Paper, NoisePreset::Paper);
-    for name in LEARNER_NAMES {
+    for name in LEARNER_NAMES.iter() {
         let reference = LearnerSettings::reference(name).unwrap();
         let a = episode(name, Some(&reference), ScenarioKind::Paper, 3);
         let mut learner = build_learner(name, params).unwrap();
@@ -63,7 +63,7 @@ fn reference_settings_from_data_are_the_registry_learners_bit_for_bit() {
 
 #[test]
 fn given_settings_change_the_learner_and_wrong_ones_are_refused() {
-    let bold = LearnerSettings::Spsa(SpsaConfig {
+    let bold = throwlab::agents::learners::builtin::SPSA.settings(&SpsaConfig {
         a: 5.0,
         ..SpsaConfig::default()
     });
@@ -75,7 +75,7 @@ fn given_settings_change_the_learner_and_wrong_ones_are_refused() {
         build_learner_with("cmaes", params, Some(&bold)),
         Err(BuildError::Settings(SettingsError::WrongLearner { .. }))
     ));
-    let bad = LearnerSettings::Spsa(SpsaConfig {
+    let bad = throwlab::agents::learners::builtin::SPSA.settings(&SpsaConfig {
         max_step: -1.0,
         ..SpsaConfig::default()
     });

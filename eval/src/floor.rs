@@ -158,7 +158,9 @@ impl Default for FloorConfig {
             preset: NoisePreset::Paper,
             grid: [6, 3],
             region: STANDARD_GOAL_REGION,
-            learner: "newton-ilc".to_owned(),
+            learner: throwlab_agents::learners::builtin::NEWTON_ILC
+                .name
+                .to_owned(),
             learning_throws: 20,
             throws: 300,
             seed: 0,

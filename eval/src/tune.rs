@@ -35,7 +35,9 @@ use rand::{Rng as _, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use throwlab_agents::learners::{BuildError, LearnerSettings, build_learner_with};
+use std::sync::Arc;
+
+use throwlab_agents::learners::{BuildError, LearnerSettings, Registry};
 use throwlab_agents::model::ModelParams;
 use throwlab_env::NoisePreset;
 
@@ -56,136 +58,13 @@ pub const EVALUATION_SEEDS: std::ops::Range<u64> = 0..32;
 /// The seeds the project tunes on (both included): 1000…1031.
 pub const TUNING_SEEDS: [u64; 2] = [1000, 1031];
 
-/// How a knob is drawn.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum KnobScale {
-    /// Log-uniform in [low, high] (low > 0).
-    Log,
-    /// Uniform in [low, high].
-    Linear,
-    /// Uniform over the integers low…high.
-    Integer,
-    /// A boolean, true with probability ½ (low and high are ignored).
-    Flag,
-}
+use throwlab_agents::learners::registry::KnobScale::{Flag, Integer, Linear, Log};
+pub use throwlab_agents::learners::registry::{Knob, KnobScale};
 
-/// One tuned field of a learner's settings.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Knob {
-    /// The settings field.
-    pub field: &'static str,
-    /// Lower end of the range.
-    pub low: f64,
-    /// Upper end of the range.
-    pub high: f64,
-    /// How it is drawn.
-    pub scale: KnobScale,
-}
-
-const fn knob(field: &'static str, low: f64, high: f64, scale: KnobScale) -> Knob {
-    Knob {
-        field,
-        low,
-        high,
-        scale,
-    }
-}
-
-use KnobScale::{Flag, Integer, Linear, Log};
-
-/// Gains of the stochastic approximation learners \[ours\]: a around the reference 0.3 over
-/// three decades, A up to a quarter of a 400-throw budget's iterations, c from below the
-/// throw noise (~2 mm of apex) to 10× the reference, Spall's exponents around their
-/// asymptotic values.
-const SA_SPACE: &[Knob] = &[
-    knob("a", 0.01, 30.0, Log),
-    knob("big_a", 0.0, 50.0, Linear),
-    knob("c", 0.001, 0.1, Log),
-    knob("alpha", 0.3, 1.0, Linear),
-    knob("gamma", 0.0, 0.3, Linear),
-    knob("max_step", 0.005, 0.2, Log),
-];
-
-/// Step sizes of the evolution strategies \[ours\]: σ₀ from 0.002 (about the throw noise,
-/// ~2 mm of apex) to 0.2 (far beyond the prior's 30–60 mm error, so the range cannot be
-/// what stops the search), populations from the smallest useful to ~2× Hansen's 7.
-const CMAES_SPACE: &[Knob] = &[
-    knob("sigma0", 0.002, 0.2, Log),
-    knob("population", 4.0, 16.0, Integer),
-    knob("sigma_max", 0.05, 1.0, Log),
-];
-
-const CEM_SPACE: &[Knob] = &[
-    knob("population", 4.0, 40.0, Integer),
-    knob("elite_fraction", 0.1, 0.5, Linear),
-    knob("smoothing", 0.2, 1.0, Linear),
-    knob("sigma0", 0.002, 0.2, Log),
-    knob("sigma_min", 1e-5, 1e-2, Log),
-    knob("full_covariance", 0.0, 1.0, Flag),
-];
-
-const PGPE_SPACE: &[Knob] = &[
-    knob("lr_mu", 0.02, 1.0, Log),
-    knob("lr_sigma", 0.005, 0.5, Log),
-    knob("sigma0", 0.002, 0.2, Log),
-    knob("baseline_decay", 0.5, 0.99, Linear),
-];
-
-const NEWTON_SPACE: &[Knob] = &[
-    knob("gain", 0.3, 1.2, Linear),
-    knob("max_step", 0.02, 0.5, Log),
-];
-
-const BROYDEN_SPACE: &[Knob] = &[
-    knob("gain", 0.3, 1.2, Linear),
-    knob("max_step", 0.02, 0.5, Log),
-    knob("min_step", 0.0005, 0.02, Log),
-];
-
-/// `secant-ilc` \[ours\]: the probe from below the apex noise (~2 mm) to far beyond
-/// the local region, the trust radius as `newton-ilc`'s, the gain from a damped to an
-/// over-relaxed step, the Broyden threshold and the acceptance margin around the noise,
-/// the anchor from a slow pull to most of the way per step, and which axes to probe (a
-/// draw with fewer than two is redrawn).
-const SECANT_SPACE: &[Knob] = &[
-    knob("probe_size", 0.001, 0.08, Log),
-    knob("gain", 0.3, 1.2, Linear),
-    knob("max_step", 0.02, 0.5, Log),
-    knob("min_update", 0.0005, 0.02, Log),
-    knob("accept_margin", 0.0005, 0.02, Log),
-    knob("max_failures", 1.0, 6.0, Integer),
-    knob("anchor_weight", 0.01, 3.0, Log),
-    knob("probe_alpha", 0.0, 1.0, Flag),
-    knob("probe_beta", 0.0, 1.0, Flag),
-    knob("probe_theta", 0.0, 1.0, Flag),
-];
-
-/// `rls-ilc` \[ours\]: memories from 2 to 100 throws, the dither as `secant-ilc`'s probe,
-/// the prior on J over four decades.
-const RLS_SPACE: &[Knob] = &[
-    knob("forgetting", 0.5, 0.99, Linear),
-    knob("dither", 0.001, 0.05, Log),
-    knob("dither_min", 0.00001, 0.001, Log),
-    knob("prior_variance", 0.01, 100.0, Log),
-    knob("gain", 0.3, 1.2, Linear),
-    knob("max_step", 0.02, 0.5, Log),
-    knob("anchor_weight", 0.01, 3.0, Log),
-];
-
-/// The search space of `learner` (`None`: it has none, e.g. the paper's learners).
+/// The search space of the built-in learner `learner`, from its registry entry (`None`:
+/// it has none, e.g. the paper's learners); [`Registry::tune_space`] for any registry.
 pub fn search_space(learner: &str) -> Option<&'static [Knob]> {
-    Some(match learner {
-        "spsa" | "fdsa" => SA_SPACE,
-        "cmaes" => CMAES_SPACE,
-        "cem" => CEM_SPACE,
-        "pgpe" => PGPE_SPACE,
-        "newton-ilc" => NEWTON_SPACE,
-        "broyden-ilc" => BROYDEN_SPACE,
-        "secant-ilc" => SECANT_SPACE,
-        "rls-ilc" => RLS_SPACE,
-        _ => return None,
-    })
+    Registry::builtin().tune_space(learner)
 }
 
 /// What to tune.
@@ -205,6 +84,9 @@ pub struct TuneConfig {
     pub sampler_seed: u64,
     /// Nominal model.
     pub params: ModelParams,
+    /// The learners: the learner is looked up, sampled and built here. Default
+    /// [`Registry::builtin`].
+    pub registry: Arc<Registry>,
 }
 
 impl TuneConfig {
@@ -218,6 +100,7 @@ impl TuneConfig {
             seeds: TUNING_SEEDS,
             sampler_seed: 0,
             params: ModelParams::default(),
+            registry: Registry::builtin(),
         }
     }
 }
@@ -262,8 +145,9 @@ pub struct TuneResult {
 pub enum TuneError {
     /// A learner without a search space.
     #[error(
-        "learner `{0}` has no search space; tune one of spsa, fdsa, cmaes, cem, pgpe, \
-         newton-ilc, broyden-ilc, secant-ilc, rls-ilc (the paper's learners keep the paper's settings)"
+        "learner `{0}` has no search space; tune one of {tunable} (the paper's learners keep \
+         the paper's settings), or a learner whose registry entry has a tune space",
+        tunable = Registry::builtin().tunable_names().join(", ")
     )]
     NoSearchSpace(String),
     /// Trials out of range.
@@ -300,68 +184,54 @@ fn round3(v: f64) -> f64 {
 }
 
 fn sample(
+    registry: &Registry,
     learner: &str,
     space: &[Knob],
     rng: &mut Xoshiro256PlusPlus,
 ) -> Result<LearnerSettings, BuildError> {
-    let reference = LearnerSettings::reference(learner).ok_or_else(|| {
-        BuildError::Unknown(throwlab_agents::learners::UnknownLearner {
-            name: learner.to_owned(),
-        })
-    })?;
-    let mut value = serde_json::to_value(&reference).unwrap_or(serde_json::Value::Null);
-    if let Some(fields) = value.get_mut(learner).and_then(|v| v.as_object_mut()) {
-        for k in space {
-            let u: f64 = rng.random();
-            let v = match k.scale {
-                Log => round3((k.low.ln() + u * (k.high.ln() - k.low.ln())).exp()),
-                Linear => round3(k.low + u * (k.high - k.low)),
-                Integer => (k.low + (u * (k.high - k.low + 1.0)).floor()).min(k.high),
-                Flag => {
-                    fields.insert(k.field.to_owned(), serde_json::Value::from(u < 0.5));
-                    continue;
-                }
-            };
-            let v = v.clamp(k.low, k.high);
-            fields.insert(
-                k.field.to_owned(),
-                if k.scale == Integer {
-                    serde_json::Value::from(v as u64)
-                } else {
-                    serde_json::Value::from(v)
-                },
-            );
-        }
+    let mut settings = registry
+        .reference(learner)
+        .ok_or_else(|| BuildError::Unknown(registry.unknown(learner)))?;
+    for k in space {
+        let u: f64 = rng.random();
+        let v = match k.scale {
+            Log => round3((k.low.ln() + u * (k.high.ln() - k.low.ln())).exp()),
+            Linear => round3(k.low + u * (k.high - k.low)),
+            Integer => (k.low + (u * (k.high - k.low + 1.0)).floor()).min(k.high),
+            Flag => {
+                settings.set(k.field, serde_json::Value::from(u < 0.5));
+                continue;
+            }
+        };
+        let v = v.clamp(k.low, k.high);
+        settings.set(
+            k.field,
+            if k.scale == Integer {
+                serde_json::Value::from(v as u64)
+            } else {
+                serde_json::Value::from(v)
+            },
+        );
     }
-    let settings: LearnerSettings = serde_json::from_value(value).map_err(|e| {
-        BuildError::Settings(throwlab_agents::learners::SettingsError::Inconsistent {
-            learner: reference.learner(),
-            reason: format!("sampled settings do not deserialise: {e}"),
-        })
-    })?;
-    settings.validate()?;
-    Ok(settings)
+    Ok(registry.resolve(&settings)?)
 }
 
 /// A draw of [`sample`] that passes validation: draws that break a rule between fields
 /// (e.g. CMA-ES's σ₀ ≤ σ_max) are redrawn, up to 1000 times.
 fn sample_valid(
+    registry: &Registry,
     learner: &str,
     space: &[Knob],
     rng: &mut Xoshiro256PlusPlus,
 ) -> Result<LearnerSettings, BuildError> {
     let mut last = None;
     for _ in 0..1000 {
-        match sample(learner, space, rng) {
+        match sample(registry, learner, space, rng) {
             Ok(s) => return Ok(s),
             Err(e) => last = Some(e),
         }
     }
-    Err(last.unwrap_or_else(|| {
-        BuildError::Unknown(throwlab_agents::learners::UnknownLearner {
-            name: learner.to_owned(),
-        })
-    }))
+    Err(last.unwrap_or_else(|| BuildError::Unknown(registry.unknown(learner))))
 }
 
 /// A trial's scores on some seeds (see the module doc).
@@ -389,7 +259,10 @@ pub fn evaluate_trial(
     let per_seed: Vec<_> = seeds
         .par_iter()
         .map(|&seed| -> Result<_, TuneError> {
-            let mut learner = build_learner_with(&config.learner, config.params, Some(settings))?;
+            let mut learner =
+                config
+                    .registry
+                    .build(&config.learner, config.params, Some(settings))?;
             let log = runner.run_episode(&scenario, learner.as_mut(), seed, &mut [])?;
             Ok(episode_metrics(&scenario, &log, EPSILON))
         })
@@ -444,7 +317,9 @@ pub fn tune_with<E>(config: &TuneConfig, mut evaluate: E) -> Result<TuneResult, 
 where
     E: FnMut(&[(usize, LearnerSettings)], &[u64]) -> Result<Vec<TrialScore>, TuneError>,
 {
-    let space = search_space(&config.learner)
+    let registry = &config.registry;
+    let space = registry
+        .tune_space(&config.learner)
         .ok_or_else(|| TuneError::NoSearchSpace(config.learner.clone()))?;
     if !(1..=MAX_TRIALS).contains(&config.trials) {
         return Err(TuneError::Trials(config.trials));
@@ -469,11 +344,12 @@ where
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(config.sampler_seed);
     let mut candidates = Vec::with_capacity(config.trials);
     candidates.push(
-        LearnerSettings::reference(&config.learner)
+        registry
+            .reference(&config.learner)
             .ok_or_else(|| TuneError::NoSearchSpace(config.learner.clone()))?,
     );
     for _ in 1..config.trials {
-        candidates.push(sample_valid(&config.learner, space, &mut rng)?);
+        candidates.push(sample_valid(registry, &config.learner, space, &mut rng)?);
     }
     let n = seeds.len();
     let rung_seeds: Vec<usize> = {
@@ -624,119 +500,5 @@ pub fn trials_csv(result: &TuneResult) -> String {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn small(learner: &str) -> TuneConfig {
-        TuneConfig {
-            trials: 4,
-            seeds: [1000, 1003],
-            ..TuneConfig::new(learner, ScenarioKind::Paper)
-        }
-    }
-
-    #[test]
-    fn every_sampled_setting_is_valid_and_inside_its_space() {
-        let mut rng = Xoshiro256PlusPlus::seed_from_u64(3);
-        for learner in [
-            "spsa",
-            "fdsa",
-            "cmaes",
-            "cem",
-            "pgpe",
-            "newton-ilc",
-            "broyden-ilc",
-            "secant-ilc",
-            "rls-ilc",
-        ] {
-            let space = search_space(learner).unwrap();
-            for _ in 0..200 {
-                let s = sample_valid(learner, space, &mut rng).unwrap();
-                let v = serde_json::to_value(&s).unwrap();
-                for k in space.iter().filter(|k| k.scale != KnobScale::Flag) {
-                    let x = v[learner][k.field].as_f64().unwrap();
-                    assert!((k.low..=k.high).contains(&x), "{learner}.{} = {x}", k.field);
-                }
-            }
-        }
-        assert!(search_space("virtual-goal").is_none());
-    }
-
-    #[test]
-    fn tuning_is_deterministic_and_never_worse_than_the_reference() {
-        let a = tune(&small("spsa")).unwrap();
-        let b = tune(&small("spsa")).unwrap();
-        assert_eq!(a.chosen, b.chosen);
-        assert_eq!(a.trials, b.trials);
-        assert!(better(&a.best, &a.reference).is_le());
-        assert_eq!(
-            a.reference.settings,
-            LearnerSettings::reference("spsa").unwrap()
-        );
-        assert!(a.tuning_throws >= 4 * 32);
-        assert!(trials_csv(&a).lines().count() == 5);
-    }
-
-    #[test]
-    fn another_executor_of_the_trials_gives_the_same_tuning() {
-        let config = small("cmaes");
-        let direct = tune(&config).unwrap();
-        // Each rung's trials evaluated last to first, each alone on one thread, as
-        // separate Ray Tune trials would.
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(1)
-            .build()
-            .unwrap();
-        let mut rungs = Vec::new();
-        let other = tune_with(&config, |batch, seeds| {
-            rungs.push((batch.len(), seeds.len()));
-            let mut scores: Vec<TrialScore> = batch
-                .iter()
-                .rev()
-                .map(|(_, s)| pool.install(|| evaluate_trial(&config, s, seeds)))
-                .collect::<Result<_, _>>()?;
-            scores.reverse();
-            Ok(scores)
-        })
-        .unwrap();
-        assert_eq!(other.chosen, direct.chosen);
-        assert_eq!(other.trials, direct.trials);
-        assert_eq!(other.tuning_throws, direct.tuning_throws);
-        // 4 seeds: rungs of 1, 2 and 4 seeds, keeping the best third (rounded up).
-        assert_eq!(rungs[..3], [(4, 1), (2, 2), (1, 4)]);
-        let short = tune_with(&config, |_, _| Ok(Vec::new())).unwrap_err();
-        assert!(
-            short
-                .to_string()
-                .contains("0 scores for 4 trials in rung 0"),
-            "{short}"
-        );
-    }
-
-    #[test]
-    fn bad_tuning_requests_are_named() {
-        let e = |c: TuneConfig| tune(&c).unwrap_err().to_string();
-        assert!(
-            e(TuneConfig {
-                seeds: [0, 31],
-                ..small("spsa")
-            })
-            .contains("overlap")
-        );
-        assert!(
-            e(TuneConfig {
-                seeds: [1031, 1000],
-                ..small("spsa")
-            })
-            .contains("below")
-        );
-        assert!(
-            e(TuneConfig {
-                trials: 0,
-                ..small("spsa")
-            })
-            .contains("--trials")
-        );
-        assert!(e(small("virtual-goal")).contains("no search space"));
-    }
-}
+#[path = "tune_tests.rs"]
+mod tests;

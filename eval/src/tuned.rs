@@ -24,11 +24,16 @@
 //! tuned files are never applied to the learners of [`PAPER_LEARNERS`].
 
 use serde::{Deserialize, Serialize};
-use throwlab_agents::learners::{LearnerSettings, SettingsError};
+use throwlab_agents::learners::builtin::{MODEL_INVERSE, VIRTUAL_GOAL, VIRTUAL_GOAL_NOLIMITS};
+use throwlab_agents::learners::{LearnerSettings, Registry, SettingsError};
 
 /// Learners that always run with the paper's settings (their tuned variant would be
 /// another row).
-pub const PAPER_LEARNERS: &[&str] = &["virtual-goal", "virtual-goal-nolimits", "model-inverse"];
+pub const PAPER_LEARNERS: &[&str] = &[
+    VIRTUAL_GOAL.name,
+    VIRTUAL_GOAL_NOLIMITS.name,
+    MODEL_INVERSE.name,
+];
 
 /// How a settings file's values were chosen (written by `throwlab tune`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -128,8 +133,21 @@ pub enum SettingsFileError {
     },
 }
 
-/// Parses and validates a settings file; `origin` names it in errors.
+/// Parses and validates a settings file of a built-in learner; `origin` names it in
+/// errors ([`parse_settings_file_in`] on [`Registry::builtin`]).
 pub fn parse_settings_file(text: &str, origin: &str) -> Result<SettingsFile, SettingsFileError> {
+    parse_settings_file_in(&Registry::builtin(), text, origin)
+}
+
+/// Parses a settings file of a learner of `registry` and checks it against the learner's
+/// entry (known fields of the right type, in range); the settings come back complete, the
+/// fields the file leaves out at their reference values. `origin` names the file in
+/// errors.
+pub fn parse_settings_file_in(
+    registry: &Registry,
+    text: &str,
+    origin: &str,
+) -> Result<SettingsFile, SettingsFileError> {
     let mut table: toml::Table = text.parse().map_err(|source| SettingsFileError::NotToml {
         origin: origin.to_owned(),
         source,
@@ -162,12 +180,20 @@ pub fn parse_settings_file(text: &str, origin: &str) -> Result<SettingsFile, Set
                 origin: origin.to_owned(),
                 message: e.message().to_owned(),
             })?;
-    settings
-        .validate()
-        .map_err(|source| SettingsFileError::Invalid {
+    let settings = registry.resolve(&settings).map_err(|source| match source {
+        SettingsError::Fields { message, .. } => SettingsFileError::BadSettings {
+            origin: origin.to_owned(),
+            message: format!("[{}]: {message}", settings.learner()),
+        },
+        SettingsError::UnknownLearner(e) => SettingsFileError::BadSettings {
+            origin: origin.to_owned(),
+            message: e.to_string(),
+        },
+        source => SettingsFileError::Invalid {
             origin: origin.to_owned(),
             source,
-        })?;
+        },
+    })?;
     Ok(SettingsFile { settings, tuning })
 }
 
@@ -203,6 +229,31 @@ pub struct TunedSettings {
     pub path: &'static str,
     /// The file.
     pub file: SettingsFile,
+}
+
+/// A tuned settings file from outside the repository (e.g. a user's learner tuned by
+/// [`crate::tune::tune`]), which the leaderboard uses like a committed one
+/// ([`crate::leaderboard::LeaderboardConfig::tuned_files`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TunedFile {
+    /// The scenario it is for.
+    pub scenario: String,
+    /// Where it is, as the cell reports it (`tuned: <path>`).
+    pub path: String,
+    /// The file.
+    pub file: SettingsFile,
+}
+
+impl TunedFile {
+    /// `file`, written at `path`, for the scenario its `[tuning]` table records; `None`
+    /// for a file without one.
+    pub fn new(path: impl Into<String>, file: SettingsFile) -> Option<Self> {
+        Some(TunedFile {
+            scenario: file.tuning.as_ref()?.scenario.clone(),
+            path: path.into(),
+            file,
+        })
+    }
 }
 
 /// The committed tuned settings of `learner` on `scenario`, if any (never for
@@ -251,9 +302,7 @@ mod tests {
     #[test]
     fn partial_files_keep_reference_values_and_round_trip() {
         let f = parse_settings_file("[spsa]\na = 0.5\n", "t.toml").unwrap();
-        let LearnerSettings::Spsa(c) = f.settings else {
-            panic!("spsa")
-        };
+        let c: SpsaConfig = f.settings.typed().unwrap();
         assert_eq!(c.a, 0.5);
         assert_eq!(c.big_a, SpsaConfig::default().big_a);
         let text = settings_file_toml(&f, "header");

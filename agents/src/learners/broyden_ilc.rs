@@ -24,7 +24,7 @@ pub const BROYDEN_MIN_STEP: f64 = 0.002;
 /// The settings of `broyden-ilc`.
 pub fn broyden_config(params: ModelParams) -> IlcConfig {
     IlcConfig {
-        name: "broyden-ilc".into(),
+        name: super::builtin::BROYDEN_ILC.name.into(),
         jacobian: JacobianMode::Broyden {
             min_step: BROYDEN_MIN_STEP,
         },

@@ -158,5 +158,7 @@ pub fn cem(params: ModelParams) -> ModelFreeLearner<Cem> {
 
 /// The `cem` learner with `config`.
 pub fn cem_with(params: ModelParams, config: CemConfig) -> ModelFreeLearner<Cem> {
-    ModelFreeLearner::new("cem", params, 0xce, move |z0, f| Cem::new(config, *z0, f))
+    ModelFreeLearner::new(super::builtin::CEM.name, params, 0xce, move |z0, f| {
+        Cem::new(config, *z0, f)
+    })
 }

@@ -8,8 +8,8 @@
 //! | `black-box` | only the error norm ‖e‖ (a scalar cost) | `spsa`, `fdsa`, `cmaes`, `cem`, `pgpe` |
 //! | `rl` | reinforcement learning: a policy trained on a reward over random goals | `ppo`, `ppo-finetune`; external stable-baselines3 / RLlib agents |
 //!
-//! Every learner of the registry ([`super::LEARNER_NAMES`], [`super::TORCH_LEARNER_NAMES`])
-//! has a class in [`LEARNER_CLASSES`]; a test fails for one that has none. Every learner,
+//! Every learner's class is part of its registry entry ([`super::registry::LearnerEntry`]),
+//! so none is without one. Every learner,
 //! whatever its class, knows the actuator rows h_M (SPEC §10), so that is not what tells
 //! the classes apart. The serde and [`Display`](std::fmt::Display) names are kebab-case
 //! (`model-based`, `model-free`, `black-box`, `rl`), as in SPEC §10; external episodes
@@ -83,35 +83,17 @@ impl FromStr for LearnerClass {
     }
 }
 
-/// The class of every registry learner (SPEC §10), including `secant-ilc` and `rls-ilc`
-/// (model-free) and the `torch` learners.
-pub const LEARNER_CLASSES: &[(&str, LearnerClass)] = &[
-    ("virtual-goal", LearnerClass::ModelBased),
-    ("virtual-goal-nolimits", LearnerClass::ModelBased),
-    ("model-inverse", LearnerClass::ModelBased),
-    ("newton-ilc", LearnerClass::ModelBased),
-    ("broyden-ilc", LearnerClass::ModelBased),
-    ("virtual-goal-transfer", LearnerClass::ModelBased),
-    ("newton-ilc-transfer", LearnerClass::ModelBased),
-    ("ppo-residual", LearnerClass::ModelBased),
-    ("secant-ilc", LearnerClass::ModelFree),
-    ("rls-ilc", LearnerClass::ModelFree),
-    ("spsa", LearnerClass::BlackBox),
-    ("fdsa", LearnerClass::BlackBox),
-    ("cmaes", LearnerClass::BlackBox),
-    ("cem", LearnerClass::BlackBox),
-    ("pgpe", LearnerClass::BlackBox),
-    ("ppo", LearnerClass::Rl),
-    ("ppo-finetune", LearnerClass::Rl),
-];
-
-/// The class of the registry learner `name` ([`LEARNER_CLASSES`]); `None` for a name the
-/// registry does not know.
+/// The class of the built-in learner `name` from its registry entry
+/// ([`super::builtin`]), the `torch` learners' included with or without the feature (so
+/// that external episodes named after them keep their class); `None` for a name the
+/// built-in registry does not know. [`super::Registry::class_of`] for any registry.
 pub fn class_of(name: &str) -> Option<LearnerClass> {
-    LEARNER_CLASSES
-        .iter()
-        .find(|(n, _)| *n == name)
-        .map(|&(_, c)| c)
+    super::Registry::builtin().class_of(name).or_else(|| {
+        super::builtin::TORCH_ENTRIES
+            .iter()
+            .find(|e| e.name == name)
+            .map(|e| e.class)
+    })
 }
 
 #[cfg(test)]
@@ -123,13 +105,13 @@ mod tests {
     fn every_registry_learner_has_a_class() {
         let unclassed: Vec<&str> = LEARNER_NAMES
             .iter()
-            .chain(TORCH_LEARNER_NAMES)
+            .chain(TORCH_LEARNER_NAMES.iter())
             .copied()
             .filter(|n| class_of(n).is_none())
             .collect();
         assert!(
             unclassed.is_empty(),
-            "add these learners to LEARNER_CLASSES (agents/src/learners/class.rs): {unclassed:?}"
+            "these learners have no class: {unclassed:?}"
         );
         assert_eq!(class_of("model-inverse"), Some(LearnerClass::ModelBased));
         assert_eq!(class_of("secant-ilc"), Some(LearnerClass::ModelFree));
@@ -139,16 +121,6 @@ mod tests {
         assert_eq!(class_of("ppo-finetune"), Some(LearnerClass::Rl));
         assert_eq!(class_of("sb3-ppo"), None);
         assert_eq!(class_of(""), None);
-    }
-
-    #[test]
-    fn class_table_names_each_learner_once() {
-        for (i, (name, _)) in LEARNER_CLASSES.iter().enumerate() {
-            assert!(
-                !LEARNER_CLASSES[..i].iter().any(|(n, _)| n == name),
-                "{name} twice"
-            );
-        }
     }
 
     #[test]

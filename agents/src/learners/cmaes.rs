@@ -281,7 +281,7 @@ pub fn cmaes(params: ModelParams) -> ModelFreeLearner<CmaesBlackBox> {
 
 /// The `cmaes` learner with `config`.
 pub fn cmaes_with(params: ModelParams, config: CmaesConfig) -> ModelFreeLearner<CmaesBlackBox> {
-    ModelFreeLearner::new("cmaes", params, 0xc3a5, move |z0, f| {
+    ModelFreeLearner::new(super::builtin::CMAES.name, params, 0xc3a5, move |z0, f| {
         CmaesBlackBox::with_config(z0, config, f)
     })
 }

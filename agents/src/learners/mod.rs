@@ -17,15 +17,23 @@
 //! | `ppo`, `ppo-finetune`, `ppo-residual` | `ppo`, `ppo_residual` (feature `torch`) | a goal-conditioned PPO policy trained on random goals; `ppo-residual` adds its bounded correction to the `model-inverse` command (issue #14) |
 //!
 //! Shared pieces (scaled command, feasible set, prior, per-goal state, loss) are in
-//! [`common`]. The `ppo` learners (SPEC §10) are built only with the cargo feature `torch`. Every
-//! learner's knobs are data ([`settings::LearnerSettings`], serde + validation):
-//! [`build_learner_with`] builds a learner from them.
+//! [`common`]. The `ppo` learners (SPEC §10) are built only with the cargo feature `torch`.
+//!
+//! Every learner has one registry entry ([`registry::LearnerEntry`]: name, class, settings
+//! type, tune space, builder), written once in [`builtin`]; [`Registry`] holds them, and a
+//! crate outside the workspace registers its own learner beside them. Every learner's
+//! knobs are data ([`settings`]: serde + validation, in the erased form
+//! [`LearnerSettings`]). The names list ([`LEARNER_NAMES`]), the classes ([`class_of`]),
+//! the reference settings, the tuner's search spaces and the builders
+//! ([`build_learner`], [`build_learner_with`]) are derived from the entries.
 
 pub mod broyden_ilc;
+pub mod builtin;
 pub mod cem;
 pub mod class;
 pub mod cmaes;
 pub mod common;
+mod erased;
 pub mod fdsa;
 pub mod newton_ilc;
 pub mod newton_ilc_transfer;
@@ -34,6 +42,7 @@ pub mod pgpe;
 pub mod ppo;
 #[cfg(feature = "torch")]
 pub mod ppo_residual;
+pub mod registry;
 pub mod rls_ilc;
 pub mod secant_ilc;
 pub mod settings;
@@ -42,42 +51,46 @@ pub mod trust_region;
 pub mod virtual_goal;
 pub mod virtual_goal_transfer;
 
+use std::sync::LazyLock;
+
 use crate::learner::Learner;
 use crate::model::ModelParams;
 pub use class::{LearnerClass, class_of};
+pub use registry::{DynLearnerEntry, Knob, KnobScale, LearnerEntry, Registry, RegistryError};
 pub use settings::{LearnerSettings, SettingsError};
 pub use virtual_goal::{VirtualGoalConfig, VirtualGoalLearner};
 
-/// Names of all learners the registry builds.
-pub const LEARNER_NAMES: &[&str] = &[
-    "virtual-goal",
-    "virtual-goal-nolimits",
-    "model-inverse",
-    "newton-ilc",
-    "broyden-ilc",
-    "secant-ilc",
-    "rls-ilc",
-    "spsa",
-    "fdsa",
-    "cmaes",
-    "cem",
-    "pgpe",
-    "virtual-goal-transfer",
-    "newton-ilc-transfer",
-];
+/// Names of the built-in learners the leaderboard runs by default, in its order (derived
+/// from [`builtin`]: [`Registry::default_names`] of [`Registry::builtin`]).
+pub static LEARNER_NAMES: LazyLock<Vec<&'static str>> =
+    LazyLock::new(|| Registry::builtin().default_names());
 
-/// Names of the learners that need the cargo feature `torch` (built only with it).
-pub const TORCH_LEARNER_NAMES: &[&str] = &["ppo", "ppo-finetune", "ppo-residual"];
+/// Names of the learners that need the cargo feature `torch` (registered only with it).
+pub static TORCH_LEARNER_NAMES: LazyLock<Vec<&'static str>> =
+    LazyLock::new(|| builtin::TORCH_ENTRIES.iter().map(|e| e.name).collect());
 
 /// Error for an unknown learner name.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("unknown learner `{name}`: use one of {}", LEARNER_NAMES.join(", "))]
+#[error("unknown learner `{name}`: use one of {}", known.join(", "))]
+#[non_exhaustive]
 pub struct UnknownLearner {
     /// The name given.
     pub name: String,
+    /// The names the registry knows.
+    pub known: Vec<&'static str>,
 }
 
-/// Error of [`build_learner_with`].
+impl UnknownLearner {
+    /// `name` is none of `known`.
+    pub fn new(name: &str, known: Vec<&'static str>) -> Self {
+        UnknownLearner {
+            name: name.to_owned(),
+            known,
+        }
+    }
+}
+
+/// Error of building a learner ([`Registry::build`], [`build_learner_with`]).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum BuildError {
@@ -87,113 +100,28 @@ pub enum BuildError {
     /// Settings that do not fit the learner or are out of range.
     #[error(transparent)]
     Settings(#[from] SettingsError),
+    /// A learner of a cargo feature this build does not have.
+    #[error("this learner needs the cargo feature `{0}`; build with --features {0}")]
+    NeedsFeature(&'static str),
 }
 
-/// Builds the learner `name` on the nominal model `params` with `settings` (validated;
-/// they must be for `name`), or with its reference settings when `None`.
+/// Builds the built-in learner `name` on the nominal model `params` with `settings`
+/// (validated; they must be for `name`), or with its reference settings when `None`
+/// ([`Registry::build`] on [`Registry::builtin`]).
 pub fn build_learner_with(
     name: &str,
     params: ModelParams,
     settings: Option<&LearnerSettings>,
 ) -> Result<Box<dyn Learner>, BuildError> {
-    let Some(settings) = settings else {
-        return Ok(build_learner(name, params)?);
-    };
-    if !LEARNER_NAMES.contains(&name) {
-        return Err(if TORCH_LEARNER_NAMES.contains(&name) {
-            SettingsError::NoSettingsFor(name.to_owned()).into()
-        } else {
-            UnknownLearner {
-                name: name.to_owned(),
-            }
-            .into()
-        });
-    }
-    if settings.learner() != name {
-        return Err(SettingsError::WrongLearner {
-            settings: settings.learner(),
-            learner: name.to_owned(),
-        }
-        .into());
-    }
-    settings.validate()?;
-    let vg = |mut config: VirtualGoalConfig, gain: f64| -> Box<dyn Learner> {
-        config.gain = gain;
-        Box::new(VirtualGoalLearner::new(config).expect("reference inverse settings are valid"))
-    };
-    let ilc = |mut config: newton_ilc::IlcConfig, gain: f64, max_step: f64| {
-        config.gain = gain;
-        config.max_step = max_step;
-        Box::new(newton_ilc::IlcLearner::new(config)) as Box<dyn Learner>
-    };
-    Ok(match *settings {
-        LearnerSettings::VirtualGoal(s) => vg(VirtualGoalConfig::paper(params), s.gain),
-        LearnerSettings::VirtualGoalNolimits(s) => {
-            vg(VirtualGoalConfig::without_actuator_limits(params), s.gain)
-        }
-        LearnerSettings::ModelInverse(_) => build_learner(name, params)?,
-        LearnerSettings::NewtonIlc(s) => {
-            ilc(newton_ilc::IlcConfig::newton(params), s.gain, s.max_step)
-        }
-        LearnerSettings::BroydenIlc(s) => {
-            let mut config = broyden_ilc::broyden_config(params);
-            config.jacobian = newton_ilc::JacobianMode::Broyden {
-                min_step: s.min_step,
-            };
-            ilc(config, s.gain, s.max_step)
-        }
-        LearnerSettings::SecantIlc(s) => Box::new(secant_ilc::SecantIlc::new(params, s)?),
-        LearnerSettings::RlsIlc(s) => Box::new(rls_ilc::RlsIlc::new(params, s)?),
-        LearnerSettings::Spsa(c) => Box::new(spsa::spsa_with(params, c)),
-        LearnerSettings::Fdsa(c) => Box::new(fdsa::fdsa_with(params, c)),
-        LearnerSettings::Cmaes(c) => Box::new(cmaes::cmaes_with(params, c)),
-        LearnerSettings::Cem(c) => Box::new(cem::cem_with(params, c)),
-        LearnerSettings::Pgpe(c) => Box::new(pgpe::pgpe_with(params, c)),
-        LearnerSettings::VirtualGoalTransfer(s) => {
-            Box::new(virtual_goal_transfer::VirtualGoalTransfer::new(params, s))
-        }
-        LearnerSettings::NewtonIlcTransfer(s) => {
-            Box::new(newton_ilc_transfer::IlcTransfer::new(params, s))
-        }
-    })
+    Registry::builtin().build(name, params, settings)
 }
 
-/// Builds the learner `name` with its reference defaults on the nominal model `params`.
+/// Builds the built-in learner `name` with its reference defaults on the nominal model
+/// `params`.
 pub fn build_learner(name: &str, params: ModelParams) -> Result<Box<dyn Learner>, UnknownLearner> {
-    let vg = |config: VirtualGoalConfig| -> Box<dyn Learner> {
-        Box::new(VirtualGoalLearner::new(config).expect("reference defaults are valid"))
-    };
-    Ok(match name {
-        "virtual-goal" => vg(VirtualGoalConfig::paper(params)),
-        "virtual-goal-nolimits" => vg(VirtualGoalConfig::without_actuator_limits(params)),
-        "model-inverse" => vg(VirtualGoalConfig::model_inverse(params)),
-        "newton-ilc" => Box::new(newton_ilc::newton_ilc(params)),
-        "broyden-ilc" => Box::new(broyden_ilc::broyden_ilc(params)),
-        "secant-ilc" => Box::new(secant_ilc::secant_ilc(params)),
-        "rls-ilc" => Box::new(rls_ilc::rls_ilc(params)),
-        "spsa" => Box::new(spsa::spsa(params)),
-        "fdsa" => Box::new(fdsa::fdsa(params)),
-        "cmaes" => Box::new(cmaes::cmaes(params)),
-        "cem" => Box::new(cem::cem(params)),
-        "pgpe" => Box::new(pgpe::pgpe(params)),
-        "virtual-goal-transfer" => Box::new(virtual_goal_transfer::VirtualGoalTransfer::new(
-            params,
-            settings::VirtualGoalTransferSettings::default(),
-        )),
-        "newton-ilc-transfer" => Box::new(newton_ilc_transfer::IlcTransfer::new(
-            params,
-            settings::IlcTransferSettings::default(),
-        )),
-        #[cfg(feature = "torch")]
-        "ppo" => Box::new(ppo::PpoLearner::new(ppo::default_policy(), false)),
-        #[cfg(feature = "torch")]
-        "ppo-finetune" => Box::new(ppo::PpoLearner::new(ppo::default_policy(), true)),
-        #[cfg(feature = "torch")]
-        "ppo-residual" => Box::new(ppo::PpoLearner::new(ppo::residual_policy(), false)),
-        _ => {
-            return Err(UnknownLearner {
-                name: name.to_owned(),
-            });
-        }
-    })
+    let registry = Registry::builtin();
+    let entry = registry.entry(name)?;
+    Ok(entry
+        .build(params, None)
+        .unwrap_or_else(|e| panic!("the reference settings of `{name}` build: {e}")))
 }

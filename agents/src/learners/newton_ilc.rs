@@ -66,7 +66,7 @@ impl IlcConfig {
     /// `newton-ilc` with its defaults.
     pub fn newton(params: ModelParams) -> Self {
         IlcConfig {
-            name: "newton-ilc".into(),
+            name: super::builtin::NEWTON_ILC.name.into(),
             params,
             gain: 1.0,
             max_step: 0.1,

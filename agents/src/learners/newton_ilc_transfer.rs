@@ -67,7 +67,7 @@ impl IlcTransfer {
     /// registry validates them).
     pub fn new(params: ModelParams, settings: IlcTransferSettings) -> Self {
         let mut config = IlcConfig::newton(params);
-        config.name = "newton-ilc-transfer".into();
+        config.name = super::builtin::NEWTON_ILC_TRANSFER.name.into();
         config.gain = settings.gain;
         config.max_step = settings.max_step;
         IlcTransfer {

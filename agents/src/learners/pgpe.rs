@@ -143,7 +143,7 @@ pub fn pgpe(params: ModelParams) -> ModelFreeLearner<Pgpe> {
 
 /// The `pgpe` learner with `config`.
 pub fn pgpe_with(params: ModelParams, config: PgpeConfig) -> ModelFreeLearner<Pgpe> {
-    ModelFreeLearner::new("pgpe", params, 0x9e9e, move |z0, f| {
+    ModelFreeLearner::new(super::builtin::PGPE.name, params, 0x9e9e, move |z0, f| {
         Pgpe::new(config, *z0, f)
     })
 }

@@ -671,9 +671,9 @@ impl PpoLearner {
 impl Learner for PpoLearner {
     fn name(&self) -> &str {
         match (self.config.residual_bound.is_some(), self.fine_tune) {
-            (true, _) => "ppo-residual",
-            (false, true) => "ppo-finetune",
-            (false, false) => "ppo",
+            (true, _) => super::builtin::PPO_RESIDUAL.name,
+            (false, true) => super::builtin::PPO_FINETUNE.name,
+            (false, false) => super::builtin::PPO.name,
         }
     }
 

@@ -99,7 +99,7 @@ impl Default for RlsIlcSettings {
 impl RlsIlcSettings {
     /// Checks every field against its documented range.
     pub fn validate(&self) -> Result<(), SettingsError> {
-        let l = "rls-ilc";
+        let l = super::builtin::RLS_ILC.name;
         check(l, "forgetting", self.forgetting, 0.5, 1.0)?;
         check(l, "apex_noise", self.apex_noise, 1e-5, 0.05)?;
         check(l, "prior_variance", self.prior_variance, 1e-4, 1e4)?;
@@ -250,7 +250,7 @@ impl RlsIlc {
 
 impl Learner for RlsIlc {
     fn name(&self) -> &str {
-        "rls-ilc"
+        super::builtin::RLS_ILC.name
     }
 
     fn reset(&mut self, seed: u64) {

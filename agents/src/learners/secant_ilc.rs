@@ -118,7 +118,7 @@ impl Default for SecantIlcSettings {
 impl SecantIlcSettings {
     /// Checks every field against its documented range.
     pub fn validate(&self) -> Result<(), SettingsError> {
-        let l = "secant-ilc";
+        let l = super::builtin::SECANT_ILC.name;
         check(l, "probe_size", self.probe_size, 1e-4, 0.2)?;
         check(l, "gain", self.gain, 0.05, 1.5)?;
         check(l, "max_step", self.max_step, 1e-4, 1.0)?;
@@ -323,7 +323,7 @@ fn norm(v: &[f64; 3]) -> f64 {
 
 impl Learner for SecantIlc {
     fn name(&self) -> &str {
-        "secant-ilc"
+        super::builtin::SECANT_ILC.name
     }
 
     fn reset(&mut self, _seed: u64) {

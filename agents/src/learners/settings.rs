@@ -35,6 +35,10 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::UnknownLearner;
+pub use super::erased::LearnerSettings;
+pub use super::registry::Settings;
+
 pub use super::cem::CemConfig;
 pub use super::cmaes::CmaesConfig;
 pub use super::common::GoalFeatures;
@@ -183,40 +187,11 @@ impl Default for IlcTransferSettings {
 #[serde(deny_unknown_fields)]
 pub struct NoSettings {}
 
-/// The settings of one registry learner, keyed by its name (TOML: one table).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case", deny_unknown_fields)]
-#[non_exhaustive]
-pub enum LearnerSettings {
-    /// `virtual-goal`.
-    VirtualGoal(VirtualGoalSettings),
-    /// `virtual-goal-nolimits`.
-    VirtualGoalNolimits(VirtualGoalSettings),
-    /// `model-inverse`.
-    ModelInverse(NoSettings),
-    /// `newton-ilc`.
-    NewtonIlc(IlcSettings),
-    /// `broyden-ilc`.
-    BroydenIlc(BroydenSettings),
-    /// `secant-ilc`.
-    SecantIlc(SecantIlcSettings),
-    /// `rls-ilc`.
-    RlsIlc(RlsIlcSettings),
-    /// `spsa`.
-    Spsa(SpsaConfig),
-    /// `fdsa`.
-    Fdsa(FdsaConfig),
-    /// `cmaes`.
-    Cmaes(CmaesConfig),
-    /// `cem`.
-    Cem(CemConfig),
-    /// `pgpe`.
-    Pgpe(PgpeConfig),
-    /// `virtual-goal-transfer`.
-    VirtualGoalTransfer(VirtualGoalTransferSettings),
-    /// `newton-ilc-transfer`.
-    NewtonIlcTransfer(IlcTransferSettings),
-}
+/// `ppo` and the other `torch` learners take no settings file (their knobs are the
+/// pretrained policy's).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoSettingsFile {}
 
 /// A settings value outside its range, or settings for another learner.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -254,13 +229,25 @@ pub enum SettingsError {
     )]
     WrongLearner {
         /// The learner the settings are for.
-        settings: &'static str,
+        settings: String,
         /// The learner asked for.
         learner: String,
     },
     /// A learner without a settings struct (e.g. `ppo`).
     #[error("learner `{0}` takes no settings file")]
     NoSettingsFor(String),
+    /// Settings for a learner the registry does not know.
+    #[error(transparent)]
+    UnknownLearner(#[from] UnknownLearner),
+    /// Fields that do not fit the learner's settings type (an unknown field, a value of
+    /// the wrong type).
+    #[error("settings of learner `{learner}`: {message}")]
+    Fields {
+        /// Learner name.
+        learner: String,
+        /// serde's message.
+        message: String,
+    },
 }
 
 pub(super) fn check(
@@ -295,143 +282,142 @@ fn check_sa(learner: &'static str, gains: [f64; 6]) -> Result<(), SettingsError>
     check(learner, "max_step", max_step, 1e-6, 1.0)
 }
 
-impl LearnerSettings {
-    /// The reference settings of the registry learner `name` (`None` for a name without
-    /// settings, e.g. an unknown one or `ppo`).
-    pub fn reference(name: &str) -> Option<LearnerSettings> {
-        Some(match name {
-            "virtual-goal" => LearnerSettings::VirtualGoal(VirtualGoalSettings::default()),
-            "virtual-goal-nolimits" => {
-                LearnerSettings::VirtualGoalNolimits(VirtualGoalSettings::default())
-            }
-            "model-inverse" => LearnerSettings::ModelInverse(NoSettings {}),
-            "newton-ilc" => LearnerSettings::NewtonIlc(IlcSettings::default()),
-            "broyden-ilc" => LearnerSettings::BroydenIlc(BroydenSettings::default()),
-            "secant-ilc" => LearnerSettings::SecantIlc(SecantIlcSettings::default()),
-            "rls-ilc" => LearnerSettings::RlsIlc(RlsIlcSettings::default()),
-            "spsa" => LearnerSettings::Spsa(SpsaConfig::default()),
-            "fdsa" => LearnerSettings::Fdsa(FdsaConfig::default()),
-            "cmaes" => LearnerSettings::Cmaes(CmaesConfig::default()),
-            "cem" => LearnerSettings::Cem(CemConfig::default()),
-            "pgpe" => LearnerSettings::Pgpe(PgpeConfig::default()),
-            "virtual-goal-transfer" => {
-                LearnerSettings::VirtualGoalTransfer(VirtualGoalTransferSettings::default())
-            }
-            "newton-ilc-transfer" => {
-                LearnerSettings::NewtonIlcTransfer(IlcTransferSettings::default())
-            }
-            _ => return None,
-        })
-    }
-
-    /// The registry name of the learner these settings are for.
-    pub fn learner(&self) -> &'static str {
-        match self {
-            LearnerSettings::VirtualGoal(_) => "virtual-goal",
-            LearnerSettings::VirtualGoalNolimits(_) => "virtual-goal-nolimits",
-            LearnerSettings::ModelInverse(_) => "model-inverse",
-            LearnerSettings::NewtonIlc(_) => "newton-ilc",
-            LearnerSettings::BroydenIlc(_) => "broyden-ilc",
-            LearnerSettings::SecantIlc(_) => "secant-ilc",
-            LearnerSettings::RlsIlc(_) => "rls-ilc",
-            LearnerSettings::Spsa(_) => "spsa",
-            LearnerSettings::Fdsa(_) => "fdsa",
-            LearnerSettings::Cmaes(_) => "cmaes",
-            LearnerSettings::Cem(_) => "cem",
-            LearnerSettings::Pgpe(_) => "pgpe",
-            LearnerSettings::VirtualGoalTransfer(_) => "virtual-goal-transfer",
-            LearnerSettings::NewtonIlcTransfer(_) => "newton-ilc-transfer",
-        }
-    }
-
-    /// Checks every field against its range (see the module doc).
-    pub fn validate(&self) -> Result<(), SettingsError> {
-        let l = self.learner();
-        match self {
-            LearnerSettings::VirtualGoal(s) | LearnerSettings::VirtualGoalNolimits(s) => {
-                check(l, "gain", s.gain, 0.0, 1.0)
-            }
-            LearnerSettings::ModelInverse(_) => Ok(()),
-            LearnerSettings::NewtonIlc(s) => {
-                check(l, "gain", s.gain, 1e-3, 2.0)?;
-                check(l, "max_step", s.max_step, 1e-6, 1.0)
-            }
-            LearnerSettings::BroydenIlc(s) => {
-                check(l, "gain", s.gain, 1e-3, 2.0)?;
-                check(l, "max_step", s.max_step, 1e-6, 1.0)?;
-                check(l, "min_step", s.min_step, 0.0, 1.0)
-            }
-            LearnerSettings::SecantIlc(s) => s.validate(),
-            LearnerSettings::RlsIlc(s) => s.validate(),
-            LearnerSettings::Spsa(s) => {
-                check_sa(l, [s.a, s.big_a, s.c, s.alpha, s.gamma, s.max_step])
-            }
-            LearnerSettings::Fdsa(s) => {
-                check_sa(l, [s.a, s.big_a, s.c, s.alpha, s.gamma, s.max_step])
-            }
-            LearnerSettings::Cmaes(s) => {
-                check(l, "sigma0", s.sigma0, 1e-5, 0.5)?;
-                check(l, "population", s.population as f64, 2.0, 256.0)?;
-                check(l, "sigma_max", s.sigma_max, 1e-5, 1.0)?;
-                if s.sigma0 > s.sigma_max {
-                    return Err(SettingsError::Inconsistent {
-                        learner: l,
-                        reason: format!(
-                            "sigma0 = {} is above sigma_max = {}; raise sigma_max or lower sigma0",
-                            s.sigma0, s.sigma_max
-                        ),
-                    });
-                }
-                Ok(())
-            }
-            LearnerSettings::Cem(s) => {
-                check(l, "population", s.population as f64, 2.0, 1000.0)?;
-                check(l, "elite_fraction", s.elite_fraction, 1e-3, 1.0)?;
-                check(l, "smoothing", s.smoothing, 1e-3, 1.0)?;
-                check(l, "sigma0", s.sigma0, 1e-6, 0.5)?;
-                check(l, "sigma_min", s.sigma_min, 0.0, 0.5)
-            }
-            LearnerSettings::Pgpe(s) => {
-                check(l, "lr_mu", s.lr_mu, 1e-6, 10.0)?;
-                check(l, "lr_sigma", s.lr_sigma, 0.0, 10.0)?;
-                check(l, "sigma0", s.sigma0, 1e-6, 0.5)?;
-                check(l, "sigma_bounds[0]", s.sigma_bounds.0, 0.0, 1.0)?;
-                check(l, "sigma_bounds[1]", s.sigma_bounds.1, 1e-6, 1.0)?;
-                check(l, "baseline_decay", s.baseline_decay, 0.0, 1.0)?;
-                if s.sigma_bounds.0 > s.sigma_bounds.1 {
-                    return Err(SettingsError::Inconsistent {
-                        learner: l,
-                        reason: format!(
-                            "sigma_bounds = [{}, {}] is not an interval; give [low, high] with low ≤ high",
-                            s.sigma_bounds.0, s.sigma_bounds.1
-                        ),
-                    });
-                }
-                Ok(())
-            }
-            LearnerSettings::VirtualGoalTransfer(s) => {
-                check(l, "gain", s.gain, 0.0, 1.0)?;
-                check(l, "ridge", s.ridge, 1e-6, 1e3)?;
-                check(l, "max_offset", s.max_offset, 0.0, 0.5)
-            }
-            LearnerSettings::NewtonIlcTransfer(s) => {
-                check(l, "gain", s.gain, 1e-3, 2.0)?;
-                check(l, "max_step", s.max_step, 1e-6, 1.0)?;
-                check(l, "ridge", s.ridge, 1e-6, 1e3)?;
-                check(l, "max_correction", s.max_correction, 0.0, 2.0)
-            }
-        }
+impl Settings for VirtualGoalSettings {
+    fn validate(&self, l: &'static str) -> Result<(), SettingsError> {
+        check(l, "gain", self.gain, 0.0, 1.0)
     }
 }
 
+impl Settings for NoSettings {
+    fn validate(&self, _: &'static str) -> Result<(), SettingsError> {
+        Ok(())
+    }
+}
+
+impl Settings for NoSettingsFile {
+    const TAKES_FILE: bool = false;
+    fn validate(&self, _: &'static str) -> Result<(), SettingsError> {
+        Ok(())
+    }
+}
+
+impl Settings for IlcSettings {
+    fn validate(&self, l: &'static str) -> Result<(), SettingsError> {
+        check(l, "gain", self.gain, 1e-3, 2.0)?;
+        check(l, "max_step", self.max_step, 1e-6, 1.0)
+    }
+}
+
+impl Settings for BroydenSettings {
+    fn validate(&self, l: &'static str) -> Result<(), SettingsError> {
+        check(l, "gain", self.gain, 1e-3, 2.0)?;
+        check(l, "max_step", self.max_step, 1e-6, 1.0)?;
+        check(l, "min_step", self.min_step, 0.0, 1.0)
+    }
+}
+
+impl Settings for SecantIlcSettings {
+    fn validate(&self, _: &'static str) -> Result<(), SettingsError> {
+        SecantIlcSettings::validate(self)
+    }
+}
+
+impl Settings for RlsIlcSettings {
+    fn validate(&self, _: &'static str) -> Result<(), SettingsError> {
+        RlsIlcSettings::validate(self)
+    }
+}
+
+impl Settings for SpsaConfig {
+    fn validate(&self, l: &'static str) -> Result<(), SettingsError> {
+        let s = self;
+        check_sa(l, [s.a, s.big_a, s.c, s.alpha, s.gamma, s.max_step])
+    }
+}
+
+impl Settings for FdsaConfig {
+    fn validate(&self, l: &'static str) -> Result<(), SettingsError> {
+        let s = self;
+        check_sa(l, [s.a, s.big_a, s.c, s.alpha, s.gamma, s.max_step])
+    }
+}
+
+impl Settings for CmaesConfig {
+    fn validate(&self, l: &'static str) -> Result<(), SettingsError> {
+        let s = self;
+        check(l, "sigma0", s.sigma0, 1e-5, 0.5)?;
+        check(l, "population", s.population as f64, 2.0, 256.0)?;
+        check(l, "sigma_max", s.sigma_max, 1e-5, 1.0)?;
+        if s.sigma0 > s.sigma_max {
+            return Err(SettingsError::Inconsistent {
+                learner: l,
+                reason: format!(
+                    "sigma0 = {} is above sigma_max = {}; raise sigma_max or lower sigma0",
+                    s.sigma0, s.sigma_max
+                ),
+            });
+        }
+        Ok(())
+    }
+}
+
+impl Settings for CemConfig {
+    fn validate(&self, l: &'static str) -> Result<(), SettingsError> {
+        let s = self;
+        check(l, "population", s.population as f64, 2.0, 1000.0)?;
+        check(l, "elite_fraction", s.elite_fraction, 1e-3, 1.0)?;
+        check(l, "smoothing", s.smoothing, 1e-3, 1.0)?;
+        check(l, "sigma0", s.sigma0, 1e-6, 0.5)?;
+        check(l, "sigma_min", s.sigma_min, 0.0, 0.5)
+    }
+}
+
+impl Settings for PgpeConfig {
+    fn validate(&self, l: &'static str) -> Result<(), SettingsError> {
+        let s = self;
+        check(l, "lr_mu", s.lr_mu, 1e-6, 10.0)?;
+        check(l, "lr_sigma", s.lr_sigma, 0.0, 10.0)?;
+        check(l, "sigma0", s.sigma0, 1e-6, 0.5)?;
+        check(l, "sigma_bounds[0]", s.sigma_bounds.0, 0.0, 1.0)?;
+        check(l, "sigma_bounds[1]", s.sigma_bounds.1, 1e-6, 1.0)?;
+        check(l, "baseline_decay", s.baseline_decay, 0.0, 1.0)?;
+        if s.sigma_bounds.0 > s.sigma_bounds.1 {
+            return Err(SettingsError::Inconsistent {
+                learner: l,
+                reason: format!(
+                    "sigma_bounds = [{}, {}] is not an interval; give [low, high] with low ≤ high",
+                    s.sigma_bounds.0, s.sigma_bounds.1
+                ),
+            });
+        }
+        Ok(())
+    }
+}
+
+impl Settings for VirtualGoalTransferSettings {
+    fn validate(&self, l: &'static str) -> Result<(), SettingsError> {
+        check(l, "gain", self.gain, 0.0, 1.0)?;
+        check(l, "ridge", self.ridge, 1e-6, 1e3)?;
+        check(l, "max_offset", self.max_offset, 0.0, 0.5)
+    }
+}
+
+impl Settings for IlcTransferSettings {
+    fn validate(&self, l: &'static str) -> Result<(), SettingsError> {
+        check(l, "gain", self.gain, 1e-3, 2.0)?;
+        check(l, "max_step", self.max_step, 1e-6, 1.0)?;
+        check(l, "ridge", self.ridge, 1e-6, 1e3)?;
+        check(l, "max_correction", self.max_correction, 0.0, 2.0)
+    }
+}
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::learners::LEARNER_NAMES;
+    use crate::learners::{LEARNER_NAMES, builtin};
 
     #[test]
     fn every_learner_has_valid_reference_settings_named_after_it() {
-        for name in LEARNER_NAMES {
+        for name in LEARNER_NAMES.iter() {
             let s = LearnerSettings::reference(name).expect("a settings struct per learner");
             assert_eq!(s.learner(), *name);
             s.validate().unwrap();
@@ -441,13 +427,13 @@ mod tests {
 
     #[test]
     fn out_of_range_fields_are_named() {
-        let s = LearnerSettings::Spsa(SpsaConfig {
+        let s = builtin::SPSA.settings(&SpsaConfig {
             c: 0.0,
             ..SpsaConfig::default()
         });
         let e = s.validate().unwrap_err().to_string();
         assert!(e.contains("`spsa`") && e.contains("`c`"), "{e}");
-        let s = LearnerSettings::Cmaes(CmaesConfig {
+        let s = builtin::CMAES.settings(&CmaesConfig {
             sigma0: 0.3,
             sigma_max: 0.1,
             ..CmaesConfig::default()
@@ -456,14 +442,14 @@ mod tests {
             s.validate(),
             Err(SettingsError::Inconsistent { .. })
         ));
-        let s = LearnerSettings::Cem(CemConfig {
+        let s = builtin::CEM.settings(&CemConfig {
             population: 0,
             ..CemConfig::default()
         });
         assert!(s.validate().unwrap_err().to_string().contains("population"));
-        let s = LearnerSettings::VirtualGoal(VirtualGoalSettings { gain: f64::NAN });
+        let s = builtin::VIRTUAL_GOAL.settings(&VirtualGoalSettings { gain: f64::NAN });
         assert!(s.validate().is_err());
-        let s = LearnerSettings::VirtualGoalTransfer(VirtualGoalTransferSettings {
+        let s = builtin::VIRTUAL_GOAL_TRANSFER.settings(&VirtualGoalTransferSettings {
             ridge: 0.0,
             ..VirtualGoalTransferSettings::default()
         });
@@ -472,16 +458,19 @@ mod tests {
             e.contains("`virtual-goal-transfer`") && e.contains("`ridge`"),
             "{e}"
         );
-        let s = LearnerSettings::NewtonIlcTransfer(IlcTransferSettings {
+        let s = builtin::NEWTON_ILC_TRANSFER.settings(&IlcTransferSettings {
             max_correction: f64::INFINITY,
             ..IlcTransferSettings::default()
         });
-        assert!(
-            s.validate()
-                .unwrap_err()
-                .to_string()
-                .contains("max_correction")
-        );
+        // A non-finite value has no JSON number: it is refused as a value of the wrong type.
+        let e = s.validate().unwrap_err().to_string();
+        assert!(e.contains("`newton-ilc-transfer`"), "{e}");
+        let s = builtin::NEWTON_ILC_TRANSFER.settings(&IlcTransferSettings {
+            max_correction: 3.0,
+            ..IlcTransferSettings::default()
+        });
+        let e = s.validate().unwrap_err().to_string();
+        assert!(e.contains("max_correction"), "{e}");
     }
 
     #[test]
@@ -490,34 +479,32 @@ mod tests {
             r#"{"virtual-goal-transfer": {"features": "quadratic", "ridge": 0.5}}"#,
         )
         .unwrap();
-        let LearnerSettings::VirtualGoalTransfer(c) = s else {
-            panic!("virtual-goal-transfer settings")
-        };
+        s.validate().unwrap();
+        let c: VirtualGoalTransferSettings = s.typed().unwrap();
         assert_eq!(c.features, GoalFeatures::Quadratic);
         assert_eq!(c.ridge, 0.5);
         assert_eq!(c.gain, 0.7);
-        assert!(
-            serde_json::from_str::<LearnerSettings>(
-                r#"{"newton-ilc-transfer": {"features": "cubic"}}"#
-            )
-            .is_err()
-        );
+        let s: LearnerSettings =
+            serde_json::from_str(r#"{"newton-ilc-transfer": {"features": "cubic"}}"#).unwrap();
+        assert!(s.validate().is_err());
     }
 
     #[test]
     fn json_round_trip_keeps_every_field() {
-        for name in LEARNER_NAMES {
+        for name in LEARNER_NAMES.iter() {
             let s = LearnerSettings::reference(name).unwrap();
             let text = serde_json::to_string(&s).unwrap();
             let back: LearnerSettings = serde_json::from_str(&text).unwrap();
             assert_eq!(back, s);
         }
         let partial: LearnerSettings = serde_json::from_str(r#"{"spsa": {"a": 0.5}}"#).unwrap();
-        let LearnerSettings::Spsa(c) = partial else {
-            panic!("spsa settings")
-        };
+        let c: SpsaConfig = partial.typed().unwrap();
         assert_eq!(c.a, 0.5);
         assert_eq!(c.c, SpsaConfig::default().c);
-        assert!(serde_json::from_str::<LearnerSettings>(r#"{"spsa": {"b": 0.5}}"#).is_err());
+        let unknown: LearnerSettings = serde_json::from_str(r#"{"spsa": {"b": 0.5}}"#).unwrap();
+        assert!(unknown.validate().is_err());
+        assert!(serde_json::from_str::<LearnerSettings>(r#"{}"#).is_err());
+        assert!(serde_json::from_str::<LearnerSettings>(r#"{"spsa": {}, "cem": {}}"#).is_err());
+        assert!(serde_json::from_str::<LearnerSettings>(r#"{"spsa": 3}"#).is_err());
     }
 }

@@ -45,7 +45,7 @@ impl VirtualGoalConfig {
             ..InverseSettings::default()
         };
         VirtualGoalConfig {
-            name: "virtual-goal".into(),
+            name: super::builtin::VIRTUAL_GOAL.name.into(),
             gain: 0.7,
             inverse,
         }
@@ -54,7 +54,7 @@ impl VirtualGoalConfig {
     /// The ablation without the τmax and θ̇max rows [paper, Fig. 13–14].
     pub fn without_actuator_limits(params: ModelParams) -> Self {
         let mut c = Self::paper(params);
-        c.name = "virtual-goal-nolimits".into();
+        c.name = super::builtin::VIRTUAL_GOAL_NOLIMITS.name.into();
         c.inverse.with_actuator_limits = false;
         c
     }
@@ -62,7 +62,7 @@ impl VirtualGoalConfig {
     /// Solve for the real goal every throw, never learn (k = 0).
     pub fn model_inverse(params: ModelParams) -> Self {
         let mut c = Self::paper(params);
-        c.name = "model-inverse".into();
+        c.name = super::builtin::MODEL_INVERSE.name.into();
         c.gain = 0.0;
         c
     }

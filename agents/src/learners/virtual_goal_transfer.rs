@@ -49,7 +49,7 @@ impl VirtualGoalTransfer {
     /// registry validates them).
     pub fn new(params: ModelParams, settings: VirtualGoalTransferSettings) -> Self {
         let mut config = VirtualGoalConfig::paper(params);
-        config.name = "virtual-goal-transfer".into();
+        config.name = super::builtin::VIRTUAL_GOAL_TRANSFER.name.into();
         config.gain = settings.gain;
         VirtualGoalTransfer {
             inner: VirtualGoalLearner::new(config).expect("reference inverse settings are valid"),

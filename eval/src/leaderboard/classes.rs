@@ -2,10 +2,9 @@
 //! group by it and "what the model is worth" ([`super::model_worth`]) compares the best
 //! learner of one class with the best of another.
 //!
-//! * **The run's learners** are registry learners: their class is
-//!   [`class_of`] of their name. A registry learner
-//!   without one is a [`LeaderboardError::Unclassed`] (a test in `agents` keeps that from
-//!   happening).
+//! * **The run's learners** are learners of the run's registry
+//!   ([`LeaderboardConfig::registry`]): their class is their entry's. A name without an
+//!   entry is a [`LeaderboardError::Unclassed`] (the plan refuses it before, as unknown).
 //! * **External learners** (episodes run elsewhere, `--external`) are classed by the first
 //!   rule that applies:
 //!   1. the `learner_class` field of their episodes
@@ -24,7 +23,7 @@
 //!   `py-model-inverse`) keep their classes without the field; an unknown name is never
 //!   guessed.
 
-use throwlab_agents::learners::{LearnerClass, class_of};
+use throwlab_agents::learners::{LearnerClass, Registry, class_of};
 
 use super::{LeaderboardConfig, LeaderboardError};
 
@@ -36,21 +35,32 @@ pub const RENAMING_PREFIXES: [&str; 2] = ["ext-", "py-"];
 /// exporters write them (`sb3-ppo`, `rllib-ppo`): class `rl`.
 pub const RL_LIBRARY_PREFIXES: [&str; 2] = ["sb3-", "rllib-"];
 
-/// The class of the run's learner `name` (a registry learner).
-pub fn class_of_run_learner(name: &str) -> Result<LearnerClass, LeaderboardError> {
-    class_of(name).ok_or_else(|| LeaderboardError::Unclassed {
-        learner: name.to_owned(),
-    })
+/// The class of the run's learner `name`, from its entry in the run's `registry`.
+pub fn class_of_run_learner(
+    registry: &Registry,
+    name: &str,
+) -> Result<LearnerClass, LeaderboardError> {
+    registry
+        .class_of(name)
+        .ok_or_else(|| LeaderboardError::Unclassed {
+            learner: name.to_owned(),
+        })
 }
 
-/// The class an external learner's name alone gives (rules 2 and 3 of the module docs),
-/// `None` when it gives none.
+/// The class an external learner's name alone gives (rules 2 and 3 of the module docs,
+/// the built-in learners' names), `None` when it gives none.
 pub fn class_of_external_name(name: &str) -> Option<LearnerClass> {
-    class_of(name)
+    class_of_external_name_in(&Registry::builtin(), name)
+}
+
+/// [`class_of_external_name`] with the names of `registry` (and the built-in ones).
+pub fn class_of_external_name_in(registry: &Registry, name: &str) -> Option<LearnerClass> {
+    let known = |n: &str| registry.class_of(n).or_else(|| class_of(n));
+    known(name)
         .or_else(|| {
             RENAMING_PREFIXES
                 .iter()
-                .find_map(|p| name.strip_prefix(p).and_then(class_of))
+                .find_map(|p| name.strip_prefix(p).and_then(known))
         })
         .or_else(|| {
             RL_LIBRARY_PREFIXES
@@ -84,7 +94,7 @@ pub fn external_classes(
                 }
             }
             given
-                .or_else(|| class_of_external_name(name))
+                .or_else(|| class_of_external_name_in(&config.registry, name))
                 .ok_or_else(|| LeaderboardError::ExternalUnclassed {
                     learner: name.clone(),
                 })
@@ -110,8 +120,9 @@ mod tests {
         for unknown in ["my-agent", "ext-", "py-ppo2", "nevergrad-ngopt", "SB3-ppo"] {
             assert_eq!(c(unknown), None, "{unknown}");
         }
-        assert!(class_of_run_learner("newton-ilc").is_ok());
-        let e = class_of_run_learner("nope").unwrap_err().to_string();
-        assert!(e.contains("`nope`") && e.contains("LEARNER_CLASSES"), "{e}");
+        let r = Registry::builtin();
+        assert!(class_of_run_learner(&r, "newton-ilc").is_ok());
+        let e = class_of_run_learner(&r, "nope").unwrap_err().to_string();
+        assert!(e.contains("`nope`") && e.contains("registry"), "{e}");
     }
 }

@@ -19,9 +19,14 @@
 //! and run, except the timing columns (update µs, cost per episode, wall time); so are
 //! the bootstrap intervals, whose generators are seeded from their cell and scores.
 
+use std::sync::Arc;
+
 use serde::{Deserialize, Serialize};
+use throwlab_agents::learners::builtin::{
+    MODEL_INVERSE, NEWTON_ILC, NEWTON_ILC_TRANSFER, VIRTUAL_GOAL, VIRTUAL_GOAL_TRANSFER,
+};
 use throwlab_agents::learners::{
-    BuildError, LEARNER_NAMES, LearnerClass, LearnerSettings, UnknownLearner,
+    BuildError, LearnerClass, LearnerSettings, Registry, UnknownLearner,
 };
 use throwlab_agents::model::ModelParams;
 use throwlab_env::NoisePreset;
@@ -31,6 +36,7 @@ use crate::metrics::SegmentSummary;
 use crate::record::EpisodeLog;
 use crate::runner::RunError;
 use crate::scenario::ScenarioKind;
+use crate::tuned::TunedFile;
 
 pub mod classes;
 pub mod model_worth;
@@ -57,7 +63,7 @@ pub const MAX_SEEDS: u64 = 100_000;
 /// What to run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LeaderboardConfig {
-    /// Learner names (registry names).
+    /// Learner names (names of [`registry`](Self::registry)).
     pub learners: Vec<String>,
     /// Scenarios.
     pub scenarios: Vec<ScenarioKind>,
@@ -84,16 +90,31 @@ pub struct LeaderboardConfig {
     /// scenario; at most one per learner. Default none.
     pub settings: Vec<LearnerSettings>,
     /// Use the committed tuned settings ([`crate::tuned::tuned_settings`]) of a learner on
-    /// a scenario where there is a file and no given settings. Default on.
+    /// a scenario where there is a file and no given settings, or one of
+    /// [`tuned_files`](Self::tuned_files). Default on.
     pub tuned: bool,
+    /// Tuned settings files beside the committed ones (e.g. a user's learner tuned by
+    /// [`crate::tune::tune`]), used like them for their learner on their scenario, ahead
+    /// of a committed file; the cell reports `tuned: <path>`. Default none.
+    pub tuned_files: Vec<TunedFile>,
+    /// The learners the run builds by name: their settings, classes and builders. Default
+    /// [`Registry::builtin`]; a registry with a user's learners runs them beside the
+    /// built-ins, through the same scenarios, metrics and output.
+    pub registry: Arc<Registry>,
 }
 
 impl Default for LeaderboardConfig {
-    /// The full run: every registered learner, every scenario, presets paper, windy and
+    /// The full run: every built-in learner run by default
+    /// ([`Registry::default_names`]), every scenario, presets paper, windy and
     /// noisy-camera, 32 seeds.
     fn default() -> Self {
+        let registry = Registry::builtin();
         LeaderboardConfig {
-            learners: LEARNER_NAMES.iter().map(|s| (*s).to_owned()).collect(),
+            learners: registry
+                .default_names()
+                .iter()
+                .map(|s| (*s).to_owned())
+                .collect(),
             scenarios: ScenarioKind::ALL.to_vec(),
             presets: vec![
                 NoisePreset::Paper,
@@ -107,6 +128,8 @@ impl Default for LeaderboardConfig {
             statistics: true,
             settings: Vec::new(),
             tuned: true,
+            tuned_files: Vec::new(),
+            registry,
         }
     }
 }
@@ -185,8 +208,8 @@ pub enum LeaderboardError {
     },
     /// A learner of the run has no class (SPEC §10).
     #[error(
-        "learner `{learner}` has no class; add it to LEARNER_CLASSES in \
-         agents/src/learners/class.rs"
+        "learner `{learner}` has no class; register it (with its class) in the run's \
+         registry"
     )]
     Unclassed {
         /// The learner.
@@ -436,11 +459,11 @@ pub struct Leaderboard {
 /// The learners of the first-throw figure (issue #14), where they are in the run: the
 /// model alone, the base learners and the transfer learners.
 pub const FIRST_THROW_LEARNERS: [&str; 5] = [
-    "model-inverse",
-    "newton-ilc",
-    "virtual-goal",
-    "newton-ilc-transfer",
-    "virtual-goal-transfer",
+    MODEL_INVERSE.name,
+    NEWTON_ILC.name,
+    VIRTUAL_GOAL.name,
+    NEWTON_ILC_TRANSFER.name,
+    VIRTUAL_GOAL_TRANSFER.name,
 ];
 
 /// First throws at unseen goals of one (scenario, preset): per learner, (goal m, ‖e‖ mm).
