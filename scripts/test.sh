@@ -22,10 +22,16 @@ ray_install=$!
 stage "cargo fmt --check"
 cargo fmt --all -- --check
 cargo fmt --manifest-path bindings/Cargo.toml -- --check
+cargo fmt --manifest-path examples/byo-learner/Cargo.toml -- --check
 stage "cargo clippy -D warnings"
 cargo clippy --workspace --all-targets -- -D warnings
 stage "cargo test (Rust workspace)"
 cargo test --workspace
+stage "examples/byo-learner: a learner registered outside the workspace, tuned and ranked"
+# Outside the workspace (its own manifest); --target-dir shares the workspace's build, and
+# --release both runs and tests it on one build (about 3 min on 2 cores).
+cargo run --release --manifest-path examples/byo-learner/Cargo.toml --target-dir target -- target/byo-learner
+cargo test --release --manifest-path examples/byo-learner/Cargo.toml --target-dir target
 
 if [ -x bindings/run-tests.sh ] || [ -f bindings/run-tests.sh ]; then
     stage "Python package (bindings/run-tests.sh: default Python, then the lowest declared)"

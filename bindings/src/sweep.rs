@@ -121,6 +121,7 @@ impl PlanSpec {
             statistics: self.statistics,
             settings,
             tuned: !self.reference_settings,
+            ..LeaderboardConfig::default()
         })
     }
 }

@@ -2,8 +2,12 @@
 //!
 //! Everything that evaluates a learner, the same way for every learner (SPEC §10–12). It
 //! knows learners only through the [`Learner`](throwlab_agents::learner::Learner) trait
-//! and the registry [`build_learner`](throwlab_agents::learners::build_learner) of
-//! `throwlab-agents`, and runs them in the simulator of `throwlab-env`.
+//! and the learner registry [`Registry`](throwlab_agents::learners::Registry) of
+//! `throwlab-agents`, and runs them in the simulator of `throwlab-env`. The leaderboard
+//! ([`leaderboard::LeaderboardConfig::registry`]) and the tuner
+//! ([`tune::TuneConfig::registry`]) take a registry, so a learner registered by another
+//! crate runs through the same scenarios, metrics, tuning and output as the built-ins
+//! (`examples/byo-learner`).
 //!
 //! | concern | module |
 //! |---|---|

@@ -250,7 +250,12 @@ pub enum SettingsError {
     },
 }
 
-pub(super) fn check(
+pub(super) use check_range as check;
+
+/// `Ok` when `value` is finite and in [min, max], else the [`SettingsError::OutOfRange`]
+/// naming `learner` and `field`: the range check of a [`Settings::validate`], for the
+/// built-in learners and any other.
+pub fn check_range(
     learner: &'static str,
     field: &'static str,
     value: f64,
