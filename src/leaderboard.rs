@@ -6,7 +6,6 @@
 
 use std::path::PathBuf;
 
-use throwlab::agents::learners::LEARNER_NAMES;
 use throwlab::agents::model::ModelParams;
 use throwlab::env::NoisePreset;
 use throwlab::eval::leaderboard::{self, LeaderboardConfig, Thresholds};
@@ -82,7 +81,7 @@ pub fn run(args: LeaderboardArgs) -> Result<(), CliError> {
             .collect::<Result<_, _>>()?
     };
     let learners = if args.learners.is_empty() {
-        LEARNER_NAMES.iter().map(|s| (*s).to_owned()).collect()
+        defaults.learners.clone()
     } else {
         args.learners.clone()
     };
@@ -115,6 +114,7 @@ pub fn run(args: LeaderboardArgs) -> Result<(), CliError> {
         statistics: !args.no_statistics,
         settings,
         tuned: !args.reference_settings,
+        ..defaults
     };
     crate::output::output_folder(&args.out)?;
     let board = leaderboard::run(&config)?;
