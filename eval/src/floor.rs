@@ -593,13 +593,7 @@ mod tests {
             x: [1e308, 1e308],
             y: [0.30, 0.36],
         };
-        assert_eq!(
-            field(FloorConfig {
-                region: far,
-                ..d()
-            }),
-            "region.x"
-        );
+        assert_eq!(field(FloorConfig { region: far, ..d() }), "region.x");
         let e = noise_floor(&FloorConfig {
             learner: "nope".into(),
             ..d()
