@@ -65,4 +65,18 @@ pub trait Learner: Send {
     fn training_throws(&self) -> u64 {
         0
     }
+
+    /// Why this learner cannot go on, if it has failed since this was last asked; taking
+    /// the failure clears it. For learners that wrap foreign code (a Python object from
+    /// the bindings: an exception raised in its `propose`, `learn` or `reset`, or a
+    /// command it returned that is not one): they report the failure here instead of
+    /// panicking, and return any valid command from the failed `propose`, which is not
+    /// thrown. The runner asks after `reset`, after every `propose` (before the throw) and
+    /// after every `learn`, and ends the episode at the first failure with
+    /// `RunError::Learner` of `throwlab-eval`, naming the learner, the throw and the seed;
+    /// the failed episode's log is not returned. Rust learners do not fail: the default is
+    /// `None`, and it changes nothing of their episodes.
+    fn failure(&mut self) -> Option<String> {
+        None
+    }
 }

@@ -56,6 +56,38 @@ pub enum RunError {
         #[source]
         source: ObserverError,
     },
+    /// The learner reported a failure ([`Learner::failure`]); the episode was aborted
+    /// there.
+    #[error(transparent)]
+    Learner(#[from] LearnerFailure),
+}
+
+/// A learner's failure ([`Learner::failure`]), where the runner met it.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("learner `{learner}` failed at {at} (seed {seed}): {message}")]
+pub struct LearnerFailure {
+    /// The learner's name.
+    pub learner: String,
+    /// The episode seed.
+    pub seed: u64,
+    /// Where: [`Hook::Start`] (its `reset`) or [`Hook::Throw`] with the 1-based throw
+    /// whose `propose` or `learn` failed.
+    pub at: Hook,
+    /// What the learner said.
+    pub message: String,
+}
+
+/// Err with the learner's failure, if it reports one.
+fn check_learner(learner: &mut dyn Learner, seed: u64, at: Hook) -> Result<(), LearnerFailure> {
+    match learner.failure() {
+        None => Ok(()),
+        Some(message) => Err(LearnerFailure {
+            learner: learner.name().to_owned(),
+            seed,
+            at,
+            message,
+        }),
+    }
 }
 
 /// Calls `hook` on every observer in order; the first error stops and is returned.
@@ -97,7 +129,9 @@ impl Runner {
     }
 
     /// One episode of `learner` on `scenario` with `seed`, the observers called at its
-    /// start, after every throw and at its end. An observer's error aborts the episode.
+    /// start, after every throw and at its end. An observer's error aborts the episode,
+    /// and so does a learner's failure ([`Learner::failure`], [`RunError::Learner`]): the
+    /// observers have seen the throws before it, none after.
     pub fn run_episode(
         &self,
         scenario: &Scenario,
@@ -113,7 +147,7 @@ impl Runner {
     }
 
     /// The throw loop; `event` sees the start, every record and the end.
-    fn episode<E: From<EnvError>>(
+    fn episode<E: From<EnvError> + From<LearnerFailure>>(
         &self,
         scenario: &Scenario,
         learner: &mut dyn Learner,
@@ -123,6 +157,7 @@ impl Runner {
         let mut env = ThrowEnv::new(scenario.env_for_seed(seed)).map_err(EnvError::from)?;
         let mut observation = env.reset(Some(seed));
         learner.reset(seed);
+        check_learner(learner, seed, Hook::Start)?;
         let scale = u_scale(&self.params);
         let mut log = EpisodeLog {
             learner: learner.name().to_owned(),
@@ -144,6 +179,7 @@ impl Runner {
             let t0 = Instant::now();
             let command = learner.propose(&context);
             let propose_micros = micros_since(t0);
+            check_learner(learner, seed, Hook::Throw(i + 1))?;
             debug_assert!(
                 command.validate().is_ok(),
                 "{} proposed {command:?}",
@@ -169,6 +205,7 @@ impl Runner {
                     .unwrap_or(0.0);
                 [command.alpha, command.beta, command.theta_s, t]
             });
+            check_learner(learner, seed, Hook::Throw(i + 1))?;
             let delta_u = previous_u.map_or(0.0, |p| {
                 (0..4)
                     .map(|k| ((u[k] - p[k]) / scale[k]).powi(2))
@@ -203,6 +240,12 @@ impl Runner {
     /// Episodes for every seed in `seeds`, in parallel (rayon), each with a fresh learner
     /// from `make_learner` and no observers; results in seed order, identical for any
     /// thread count.
+    ///
+    /// # Panics
+    ///
+    /// If a learner reports a failure ([`Learner::failure`]; no Rust learner of the
+    /// registry does): run learners that can fail with [`Runner::run_episode`], which
+    /// returns it as [`RunError::Learner`].
     pub fn run_seeds<F>(
         &self,
         scenario: &Scenario,
@@ -227,7 +270,12 @@ impl Runner {
             .par_iter()
             .map(|&seed| {
                 let mut learner = make_learner();
-                let log = self.episode(scenario, learner.as_mut(), seed, |_: Event<'_>| Ok(()));
+                let log = self
+                    .episode(scenario, learner.as_mut(), seed, |_: Event<'_>| Ok(()))
+                    .map_err(|e| match e {
+                        RunError::Env(e) => e,
+                        other => panic!("{other}; run learners that can fail with run_episode"),
+                    });
                 if let Some(b) = &bar {
                     b.inc(1);
                 }
@@ -282,7 +330,8 @@ mod tests {
 
     impl Observer for Counting {
         fn on_start(&mut self, info: &EpisodeStart<'_>) -> Result<(), ObserverError> {
-            assert_eq!((info.learner, info.seed, info.throws), ("fixed", 3, 32));
+            assert!(["fixed", "failing"].contains(&info.learner));
+            assert_eq!((info.seed, info.throws), (3, 32));
             self.calls.push("start");
             Ok(())
         }
@@ -354,6 +403,91 @@ mod tests {
             "later observers do not see the failed throw"
         );
         assert!(!o.calls.contains(&"end"));
+    }
+
+    /// Throws like [`Fixed`] and fails in `propose` (`Some(n)`: of 1-based throw n; `Some(0)`:
+    /// in `reset`) or after `learn` of throw `learn_fails_at`.
+    #[derive(Default)]
+    struct Failing {
+        propose_fails_at: Option<u32>,
+        learn_fails_at: Option<u32>,
+        failure: Option<String>,
+    }
+
+    impl Learner for Failing {
+        fn name(&self) -> &str {
+            "failing"
+        }
+        fn reset(&mut self, _seed: u64) {
+            if self.propose_fails_at == Some(0) {
+                self.failure = Some("reset raised".into());
+            }
+        }
+        fn propose(&mut self, context: &ThrowContext) -> ArmCommand {
+            if self.propose_fails_at == Some(context.throw_index + 1) {
+                self.failure = Some("propose raised".into());
+            }
+            ArmCommand::new(-2400.0, 184.0, -0.1)
+        }
+        fn learn(&mut self, outcome: &ThrowOutcome) {
+            if self.learn_fails_at == Some(outcome.throw_index + 1) {
+                self.failure = Some("learn raised".into());
+            }
+        }
+        fn failure(&mut self) -> Option<String> {
+            self.failure.take()
+        }
+    }
+
+    #[test]
+    fn a_learner_failure_aborts_the_episode_at_its_throw() {
+        let runner = Runner::new(ModelParams::default());
+        let cases = [
+            (Some(0), None, Hook::Start, 0, "reset raised"),
+            (Some(5), None, Hook::Throw(5), 4, "propose raised"),
+            (None, Some(7), Hook::Throw(7), 6, "learn raised"),
+        ];
+        for (propose_fails_at, learn_fails_at, at, seen, message) in cases {
+            let mut learner = Failing {
+                propose_fails_at,
+                learn_fails_at,
+                failure: None,
+            };
+            let mut o = Counting::default();
+            let e = runner
+                .run_episode(&paper(), &mut learner, 3, &mut [&mut o])
+                .unwrap_err();
+            let RunError::Learner(f) = &e else {
+                panic!("{e:?}")
+            };
+            assert_eq!(
+                f,
+                &LearnerFailure {
+                    learner: "failing".into(),
+                    seed: 3,
+                    at,
+                    message: message.into()
+                }
+            );
+            assert_eq!(o.throws, seen, "the observers saw the throws before it");
+            assert_eq!(o.calls.contains(&"start"), at != Hook::Start);
+            assert!(!o.calls.contains(&"end"));
+        }
+        let e = runner
+            .run_episode(
+                &paper(),
+                &mut Failing {
+                    propose_fails_at: Some(5),
+                    ..Failing::default()
+                },
+                3,
+                &mut [],
+            )
+            .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "learner `failing` failed at throw 5 (seed 3): propose raised"
+        );
     }
 
     #[test]
