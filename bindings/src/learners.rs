@@ -13,6 +13,7 @@ use throwlab_agents::learners::{LEARNER_NAMES, LearnerSettings, build_learner_wi
 use throwlab_agents::model::ModelParams;
 use throwlab_env::{ActionBox, ArmCommand, NoisePreset, OBS_DIM};
 use throwlab_eval::metrics::{EPSILON, episode_metrics};
+use throwlab_eval::record::EpisodeLog;
 use throwlab_eval::runner::Runner;
 use throwlab_eval::scenario::{Scenario, ScenarioKind};
 
@@ -81,7 +82,7 @@ pub fn learner_settings(py: Python<'_>, name: &str, scenario: Option<&str>) -> P
     Ok(serde_json::json!({"settings": fields, "source": source}).to_string())
 }
 
-fn scenario_of(py: Python<'_>, scenario: &str, preset: &str) -> PyResult<Scenario> {
+pub(crate) fn scenario_of(py: Python<'_>, scenario: &str, preset: &str) -> PyResult<Scenario> {
     let kind: ScenarioKind =
         scenario
             .parse()
@@ -184,12 +185,23 @@ pub fn run_scenario<'py>(
         .map_err(|e| env_error(py, &e))?;
     let out = PyList::empty(py);
     for log in &logs {
-        let d = json_to_py(py, &to_json(log)?)?.cast_into::<PyDict>()?;
-        let metrics = episode_metrics(&scenario, log, epsilon);
-        d.set_item("metrics", json_to_py(py, &to_json(&metrics)?)?)?;
-        out.append(d)?;
+        out.append(episode_dict(py, &scenario, log, epsilon)?)?;
     }
     Ok(out)
+}
+
+/// An episode as `run_scenario` gives it: the `EpisodeLog` as plain Python values and its
+/// per-segment `metrics` at tolerance `epsilon` (m).
+pub(crate) fn episode_dict<'py>(
+    py: Python<'py>,
+    scenario: &Scenario,
+    log: &EpisodeLog,
+    epsilon: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = json_to_py(py, &to_json(log)?)?.cast_into::<PyDict>()?;
+    let metrics = episode_metrics(scenario, log, epsilon);
+    d.set_item("metrics", json_to_py(py, &to_json(&metrics)?)?)?;
+    Ok(d)
 }
 
 /// One Rust learner, stepped by hand. Use `throwlab.Learner` instead.

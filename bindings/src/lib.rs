@@ -9,13 +9,19 @@
 //! Batch steps release the GIL and run on rayon; their outputs are written into numpy
 //! arrays that the caller allocated once.
 
+mod byo;
 mod config;
+mod errors;
 mod learners;
 mod stats;
 mod sweep;
 mod vector;
 pub use config::observation_bounds_of;
 use config::{config_json, observation_bounds, parse_config, preset_config, resolve_config};
+pub(crate) use errors::{
+    INVALID_ACTION, INVALID_CONFIG, LEARNER_ERROR, THROWLAB_ERROR, action_error, config_error,
+    env_error, invalid_action, raise,
+};
 use vector::PyVecThrowEnv;
 
 use numpy::ndarray::Array3;
@@ -23,28 +29,18 @@ use numpy::{
     IntoPyArray, PyArray1, PyArray3, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2,
     PyReadwriteArray1, PyReadwriteArray2, PyUntypedArrayMethods,
 };
-use pyo3::exceptions::{PyException, PyIndexError, PyRuntimeError, PyValueError};
+use pyo3::exceptions::PyRuntimeError;
 use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
-use pyo3::types::{PyDict, PyString, PyTuple, PyType};
+use pyo3::types::{PyDict, PyString};
 
 use throwlab_env::{
-    ACTION_DIM, ActionBox, ActionError, ArmCommand, ConfigError, EnvConfig, EnvError,
-    GOAL_TOLERANCE, GoalSchedule, MAX_REWARD_CLIP, NO_MEASUREMENT_REWARD, OBS_DIM, ObservationMode,
-    RAW_ERROR_CLIP, REWARD_CLIP, RewardMode, SCALED_ERROR_CLIP, STANDARD_GOAL_REGION, ThrowEnv,
-    ThrowReport, ThrowStatus, VecThrowEnv, overlay_toml, render_rgb, render_svg,
+    ACTION_DIM, ActionBox, ArmCommand, ConfigError, EnvConfig, EnvError, GOAL_TOLERANCE,
+    GoalSchedule, MAX_REWARD_CLIP, NO_MEASUREMENT_REWARD, OBS_DIM, ObservationMode, RAW_ERROR_CLIP,
+    REWARD_CLIP, RewardMode, SCALED_ERROR_CLIP, STANDARD_GOAL_REGION, ThrowEnv, ThrowReport,
+    ThrowStatus, VecThrowEnv, overlay_toml, render_rgb, render_svg,
 };
-
-// ---------------------------------------------------------------------------------------
-// Exceptions: ThrowlabError(Exception) and subclasses that are also ValueError /
-// RuntimeError (multiple bases, so they are made with `type(...)` at import).
-
-pub(crate) static THROWLAB_ERROR: PyOnceLock<Py<PyType>> = PyOnceLock::new();
-pub(crate) static INVALID_ACTION: PyOnceLock<Py<PyType>> = PyOnceLock::new();
-pub(crate) static INVALID_CONFIG: PyOnceLock<Py<PyType>> = PyOnceLock::new();
-pub(crate) static RESET_NEEDED: PyOnceLock<Py<PyType>> = PyOnceLock::new();
-pub(crate) static CONCURRENT_USE: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 
 /// The most environments one vector env holds: larger `num_envs` are refused before
 /// anything is allocated.
@@ -56,52 +52,6 @@ fn not_picklable(what: &str) -> PyErr {
         "{what} cannot be pickled (its state is native); copy.copy or copy.deepcopy it in \
          this process, or rebuild it from its configuration and seed"
     ))
-}
-
-fn make_exception<'py>(
-    py: Python<'py>,
-    name: &str,
-    bases: Vec<Bound<'py, PyType>>,
-    doc: &str,
-) -> PyResult<Bound<'py, PyType>> {
-    let ns = PyDict::new(py);
-    ns.set_item("__module__", "throwlab._native")?;
-    ns.set_item("__doc__", doc)?;
-    let bases = PyTuple::new(py, bases)?;
-    let ty = py
-        .import("builtins")?
-        .getattr("type")?
-        .call1((name, bases, ns))?;
-    Ok(ty.cast_into::<PyType>()?)
-}
-
-pub(crate) fn raise(py: Python<'_>, cell: &PyOnceLock<Py<PyType>>, message: String) -> PyErr {
-    match cell.get(py) {
-        Some(ty) => PyErr::from_type(ty.bind(py).clone(), message),
-        None => PyRuntimeError::new_err(message),
-    }
-}
-
-pub(crate) fn config_error(py: Python<'_>, e: &ConfigError) -> PyErr {
-    raise(py, &INVALID_CONFIG, e.to_string())
-}
-
-fn action_error(py: Python<'_>, e: &ActionError) -> PyErr {
-    raise(py, &INVALID_ACTION, e.to_string())
-}
-
-pub(crate) fn env_error(py: Python<'_>, e: &EnvError) -> PyErr {
-    match e {
-        EnvError::Config(c) => config_error(py, c),
-        EnvError::Action(a) => action_error(py, a),
-        EnvError::NeedsReset => raise(py, &RESET_NEEDED, e.to_string()),
-        EnvError::IndexOutOfRange { .. } => PyIndexError::new_err(e.to_string()),
-        other => raise(py, &THROWLAB_ERROR, other.to_string()),
-    }
-}
-
-fn invalid_action(py: Python<'_>, message: String) -> PyErr {
-    raise(py, &INVALID_ACTION, message)
 }
 
 // ---------------------------------------------------------------------------------------
@@ -504,50 +454,7 @@ impl PyThrowEnv {
 /// The private native module of `throwlab`.
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    let py = m.py();
-    let base = make_exception(
-        py,
-        "ThrowlabError",
-        vec![py.get_type::<PyException>()],
-        "Base class of every error that throwlab raises.",
-    )?;
-    let invalid_action = make_exception(
-        py,
-        "InvalidActionError",
-        vec![base.clone(), py.get_type::<PyValueError>()],
-        "An action the environment rejects (wrong shape or dtype, non-finite, out of range). \
-         The environment is unchanged.",
-    )?;
-    let invalid_config = make_exception(
-        py,
-        "InvalidConfigError",
-        vec![base.clone(), py.get_type::<PyValueError>()],
-        "A configuration that cannot be simulated; the message names the field.",
-    )?;
-    let reset_needed = make_exception(
-        py,
-        "ResetNeededError",
-        vec![base.clone(), py.get_type::<PyRuntimeError>()],
-        "step() was called before reset() or after the episode ended.",
-    )?;
-    let concurrent_use = make_exception(
-        py,
-        "ConcurrentUseError",
-        vec![base.clone(), py.get_type::<PyRuntimeError>()],
-        "An environment was used from two threads at once: one env must not be stepped \
-         (reset, rendered) from two threads at the same time; give each thread its own env \
-         or serialise the calls with a lock.",
-    )?;
-    m.add("ThrowlabError", &base)?;
-    m.add("ConcurrentUseError", &concurrent_use)?;
-    m.add("InvalidActionError", &invalid_action)?;
-    m.add("InvalidConfigError", &invalid_config)?;
-    m.add("ResetNeededError", &reset_needed)?;
-    let _ = THROWLAB_ERROR.set(py, base.unbind());
-    let _ = INVALID_ACTION.set(py, invalid_action.unbind());
-    let _ = INVALID_CONFIG.set(py, invalid_config.unbind());
-    let _ = RESET_NEEDED.set(py, reset_needed.unbind());
-    let _ = CONCURRENT_USE.set(py, concurrent_use.unbind());
+    errors::register(m)?;
 
     m.add("OBS_DIM", OBS_DIM)?;
     m.add("ACTION_DIM", ACTION_DIM)?;
@@ -585,6 +492,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(learners::learner_names, m)?)?;
     m.add_function(wrap_pyfunction!(learners::scenario_names, m)?)?;
     m.add_function(wrap_pyfunction!(learners::run_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(byo::run_object_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(learners::learner_settings, m)?)?;
     m.add_class::<sweep::PyLeaderboardPlan>()?;
     m.add_class::<sweep::PyLeaderboard>()?;

@@ -2,6 +2,7 @@
 //! parallel by rayon with the GIL released, into buffers shared with NumPy.
 
 use super::*;
+use pyo3::exceptions::{PyIndexError, PyValueError};
 
 /// N throwing environments stepped in parallel (the Rust `VecThrowEnv`). Use
 /// `throwlab.ThrowVectorEnv` or `throwlab.sb3.ThrowVecEnv` instead.

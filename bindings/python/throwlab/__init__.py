@@ -6,6 +6,9 @@
 - :class:`Learner`, :func:`run_scenario`: the Rust learners (virtual-goal, model-inverse,
   the baselines; :func:`learner_names`) stepped by hand or run by the Rust runner on the
   scenarios of SPEC §11 (:func:`scenario_names`).
+- Bring your own learner: :func:`run_scenario` also runs any Python object with
+  ``reset``/``propose``/``learn`` (:mod:`throwlab.byo`) by the Rust runner, and
+  :func:`leaderboard` ranks such learners beside the Rust ones.
 - :mod:`throwlab.sb3`: ``ThrowVecEnv``, the native vector env as a stable-baselines3
   ``VecEnv`` (import it explicitly; it needs stable-baselines3).
 
@@ -17,7 +20,8 @@ env.
 Errors: every error is a :class:`ThrowlabError`; bad actions raise
 :class:`InvalidActionError` and bad configurations :class:`InvalidConfigError` (both also
 ``ValueError``); ``step`` before ``reset`` raises :class:`ResetNeededError` (also
-``RuntimeError``). Every bad argument (a negative seed, ``num_envs`` beyond
+``RuntimeError``); a Python learner that raises gives a :class:`LearnerError` (its
+exception as ``__cause__``). Every bad argument (a negative seed, ``num_envs`` beyond
 :data:`MAX_NUM_ENVS`, a frame size of 0) is an :class:`InvalidConfigError` or
 :class:`InvalidActionError` naming it, never an ``OverflowError`` or a crash.
 
@@ -47,9 +51,11 @@ from ._native import (
     ConcurrentUseError,
     InvalidActionError,
     InvalidConfigError,
+    LearnerError,
     ResetNeededError,
     ThrowlabError,
 )
+from .byo import PythonLearner, leaderboard
 from .env import ThrowEnv
 from .learners import (
     EPSILON,
@@ -77,10 +83,13 @@ __all__ = [
     "InvalidActionError",
     "InvalidConfigError",
     "Learner",
+    "LearnerError",
+    "PythonLearner",
     "ResetNeededError",
     "ThrowEnv",
     "ThrowVectorEnv",
     "ThrowlabError",
+    "leaderboard",
     "learner_names",
     "learner_settings",
     "run_scenario",

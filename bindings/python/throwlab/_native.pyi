@@ -13,6 +13,7 @@ __all__ = [
     "InvalidConfigError",
     "ResetNeededError",
     "ConcurrentUseError",
+    "LearnerError",
     "OBS_DIM",
     "ACTION_DIM",
     "MAX_NUM_ENVS",
@@ -38,6 +39,7 @@ __all__ = [
     "learner_settings",
     "scenario_names",
     "run_scenario",
+    "run_object_scenario",
     "iqm_interval",
     "probability_of_improvement",
     "performance_profile",
@@ -78,6 +80,9 @@ class ResetNeededError(ThrowlabError, RuntimeError):
 
 class ConcurrentUseError(ThrowlabError, RuntimeError):
     """An environment was used from two threads at once; give each thread its own env."""
+
+class LearnerError(ThrowlabError):
+    """A Python learner run by the Rust runner failed (its exception is the __cause__)."""
 
 def resolve_config(file_text: str | None = None, overrides_json: str | None = None) -> str: ...
 def preset_config(preset: str) -> str: ...
@@ -155,6 +160,15 @@ def run_scenario(
     epsilon: float = ...,
     settings_json: str | None = None,
     tuned: bool = True,
+) -> list[dict[str, Any]]: ...
+def run_object_scenario(
+    obj: Any,
+    name: str,
+    training_throws: int,
+    scenario: str,
+    preset: str,
+    seeds: list[int],
+    epsilon: float,
 ) -> list[dict[str, Any]]: ...
 def learner_settings(name: str, scenario: str | None = None) -> str: ...
 def iqm_interval(

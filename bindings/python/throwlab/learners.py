@@ -42,6 +42,7 @@ from numpy.typing import ArrayLike, NDArray
 from . import _native
 from ._native import InvalidConfigError
 from ._options import U32_MAX, U64_MAX, check_int, exclusive
+from .byo import PythonLearner, check_epsilon, check_learner, run_learner
 
 __all__ = [
     "EPSILON",
@@ -242,7 +243,7 @@ class Learner:
 
 
 def run_scenario(
-    learner: str,
+    learner: str | PythonLearner,
     scenario: str = "paper",
     preset: str = "paper",
     seeds: Iterable[int] = (0,),
@@ -255,6 +256,15 @@ def run_scenario(
     by the Rust runner (``Runner::run_seeds``: in parallel, the GIL released; results in
     seed order and independent of the thread count).
 
+    ``learner`` is a registry name (:func:`learner_names`) or a Python learner: any
+    object with ``reset(seed)``, ``propose(goal, observation, throw_index) -> (alpha,
+    beta, theta_s)`` and ``learn(goal, command, measured_apex, throw_index)``
+    (:mod:`throwlab.byo`), run by the same runner (``Runner::run_episode``, one seed
+    after another on the same object) with the same env seeds, records and metrics. An
+    exception in one of its methods raises :class:`throwlab.LearnerError` (the exception
+    as its ``__cause__``) and a command that is not one :class:`throwlab.InvalidActionError`,
+    both naming the learner, the throw and the seed; nothing is returned then.
+
     Each episode is a dict of plain Python values, the Rust ``EpisodeLog`` as JSON has it
     (``learner``, ``scenario``, ``preset``, ``seed``, ``training_throws``, ``throws``) plus
     ``metrics``. Each throw: ``throw`` (1-based), ``segment``, ``goal`` [x, y],
@@ -263,17 +273,47 @@ def run_scenario(
     ``saturated_ticks``, ``violation``, ``update_micros``. ``metrics``: one dict per goal
     segment (``segment``, ``throws``, ``throws_to_epsilon``, ``held_fraction``,
     ``final_error_mm``, ``violations``, ``saturated_ticks``, ``failed_throws``,
-    ``median_update_micros``) at tolerance ``epsilon`` (m).
+    ``median_update_micros``) at tolerance ``epsilon`` (m, finite and > 0).
 
     ``settings`` sets some of the learner's fields; without it the learner runs with the
     committed tuned settings of the scenario where there are some and ``tuned`` is true
-    (as ``throwlab leaderboard`` does), else its reference settings.
+    (as ``throwlab leaderboard`` does), else its reference settings. Neither applies to a
+    Python learner (``settings`` with one raises :class:`throwlab.InvalidConfigError`).
 
     Unknown learner, scenario or preset names raise :class:`throwlab.InvalidConfigError`
-    naming the allowed ones. Episode seed ``s`` seeds the env's Rust RNG with ``s`` itself:
-    ``ThrowEnv.reset(options={"rust_seed": s})`` reproduces it.
+    naming the allowed ones; so do bad ``seeds`` (not integers in [0, 2**64), a bool,
+    repeated, None, none at all) and a bad ``epsilon`` (0, negative, NaN, inf, a bool, a
+    str), before any work. Episode seed ``s`` seeds the env's Rust RNG with ``s``
+    itself: ``ThrowEnv.reset(options={"rust_seed": s})`` reproduces it.
     """
+    seed_list = _seed_list(seeds)
+    eps = check_epsilon(epsilon)
+    if not isinstance(learner, str):
+        if settings is not None:
+            raise InvalidConfigError(
+                "settings apply to a Rust learner (a registry name); a Python learner "
+                "configures itself"
+            )
+        return run_learner(learner, str(scenario), str(preset), seed_list, eps)
+    return _native.run_scenario(
+        str(learner),
+        str(scenario),
+        str(preset),
+        seed_list,
+        eps,
+        _settings_json(settings),
+        bool(tuned),
+    )
+
+
+def _seed_list(seeds: Iterable[int]) -> list[int]:
+    """``seeds`` as a list of distinct integers in [0, 2**64); else InvalidConfigError."""
+    if seeds is None or isinstance(seeds, (str, bytes)) or not isinstance(seeds, Iterable):
+        raise InvalidConfigError(
+            f"seeds must be an iterable of integers in [0, 2**64), got {seeds!r}"
+        )
     seed_list: list[int] = []
+    seen: set[int] = set()
     for s in seeds:
         if len(seed_list) == MAX_SEEDS:
             raise InvalidConfigError(f"seeds: at most {MAX_SEEDS} seeds (MAX_SEEDS) per call")
@@ -281,13 +321,10 @@ def run_scenario(
             0 <= s <= np.iinfo(np.uint64).max
         ):
             raise InvalidConfigError(f"seeds must be integers in [0, 2**64), got {s!r}")
+        if int(s) in seen:
+            raise InvalidConfigError(f"seeds: seed {int(s)} is given twice; give each seed once")
+        seen.add(int(s))
         seed_list.append(int(s))
-    return _native.run_scenario(
-        str(learner),
-        str(scenario),
-        str(preset),
-        seed_list,
-        float(epsilon),
-        _settings_json(settings),
-        bool(tuned),
-    )
+    if not seed_list:
+        raise InvalidConfigError("seeds is empty; give at least one seed")
+    return seed_list

@@ -50,6 +50,7 @@ from typing import Any, TextIO
 from . import _native
 from ._native import Leaderboard, LeaderboardPlan, ThrowlabError
 from ._ray import import_ray
+from .byo import load_learner, python_external
 
 __all__ = [
     "DEFAULT_PRESETS",
@@ -115,13 +116,17 @@ def make_plan(
     reference_settings: bool = False,
     statistics: bool = True,
     external: Sequence[str | os.PathLike[str]] = (),
+    external_episodes: Sequence[tuple[str, str]] = (),
 ) -> LeaderboardPlan:
     """The checked plan of a sweep: ``throwlab leaderboard``'s arguments and defaults.
 
     ``None`` means the default: every registered learner, every scenario, the presets
     :data:`DEFAULT_PRESETS`. ``learner_configs`` and ``external`` are files (a learner
-    settings TOML each, an ``EpisodeLog`` JSON-lines file each). A bad argument raises
-    :class:`throwlab.InvalidConfigError` naming it; an unreadable file ``OSError``.
+    settings TOML each, an ``EpisodeLog`` JSON-lines file each); ``external_episodes``
+    are such JSON lines as text, each with the name of its origin (e.g.
+    :func:`throwlab.byo.python_external`'s, the episodes of Python learners). A bad
+    argument raises :class:`throwlab.InvalidConfigError` naming it; an unreadable file
+    ``OSError``.
     """
     return LeaderboardPlan(
         list(learners) if learners is not None else _native.learner_names(),
@@ -131,7 +136,7 @@ def make_plan(
         learner_configs=[(Path(p).read_text(), str(p)) for p in learner_configs],
         reference_settings=reference_settings,
         statistics=statistics,
-        external=[(Path(p).read_text(), str(p)) for p in external],
+        external=[(Path(p).read_text(), str(p)) for p in external] + list(external_episodes),
     )
 
 
@@ -404,6 +409,18 @@ def _parser() -> argparse.ArgumentParser:
         help="episodes run elsewhere (EpisodeLog JSON lines); repeatable",
     )
     p.add_argument(
+        "--learner",
+        action="append",
+        default=[],
+        metavar="MODULE:CLASS",
+        dest="python_learners",
+        help=(
+            "a Python learner (reset/propose/learn; throwlab.byo), built by calling CLASS "
+            "with no arguments; its episodes are run first by the Rust runner in this "
+            "process and ranked beside the Rust learners; repeatable"
+        ),
+    )
+    p.add_argument(
         "--reference-settings",
         action="store_true",
         help="ignore the committed tuned settings (eval/tuned/)",
@@ -424,15 +441,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.address is not None and not args.ray:
         parser.error("--address needs --ray")
     try:
+        scenarios = args.scenarios or _native.scenario_names()
+        presets = args.presets or list(DEFAULT_PRESETS)
+        python_learners = [load_learner(spec) for spec in args.python_learners]
+        if python_learners and not (isinstance(args.seeds, int) and args.seeds >= 1):
+            raise _native.InvalidConfigError(f"--seeds = {args.seeds}; give at least 1")
         plan = make_plan(
             args.learners,
-            args.scenarios,
-            args.presets,
+            scenarios,
+            presets,
             args.seeds,
             learner_configs=args.learner_config,
             reference_settings=args.reference_settings,
             statistics=not args.no_statistics,
             external=args.external,
+            external_episodes=python_external(python_learners, scenarios, presets, args.seeds),
         )
         shards_of(plan, args.shard_size)
         if args.ray:
