@@ -5,7 +5,8 @@
 #
 # 1. the full run: the virtual environment at <repo>/.venv (created with $PYTHON, default
 #    python3), the pinned bindings/requirements-test.txt (stable-baselines3 and torch among
-#    them: every test runs);
+#    them) and bindings/requirements-peers.txt (the optimisers of throwlab.peers): every
+#    test runs;
 # 2. the minimal run: <repo>/.venv-py<XY> created with the lowest Python that
 #    bindings/pyproject.toml declares (requires-python), with only the pinned
 #    bindings/requirements-min.txt (the required dependencies, pytest, maturin), and
@@ -46,9 +47,16 @@ run_suite() (
     unset CONDA_PREFIX PYTHONHOME
 
     # Install what is missing or differs from the pins; quiet when all is installed.
-    if ! "$py" "$here/pins-installed.py" "$requirements"; then
-        echo "run-tests: installing pinned requirements ($(basename "$requirements"))"
-        "$py" -m pip install --disable-pip-version-check -q -r "$requirements"
+    # REQUIREMENTS may name several files, separated by ':' (installed together).
+    missing=0 pip_args=()
+    IFS=: read -r -a files <<<"$requirements"
+    for f in "${files[@]}"; do
+        "$py" "$here/pins-installed.py" "$f" || missing=1
+        pip_args+=(-r "$f")
+    done
+    if [ "$missing" = 1 ]; then
+        echo "run-tests: installing pinned requirements ($requirements)"
+        "$py" -m pip install --disable-pip-version-check -q "${pip_args[@]}"
     fi
 
     echo "run-tests: building the native module (release) for $("$py" -V)"
@@ -78,7 +86,8 @@ status=0
 echo "run-tests: full run"
 # Not `run_suite ... || status=$?`: that would switch off `set -e` inside the run.
 set +e
-run_suite "${VENV:-$repo/.venv}" "${PYTHON:-python3}" "$here/requirements-test.txt" \
+run_suite "${VENV:-$repo/.venv}" "${PYTHON:-python3}" \
+    "$here/requirements-test.txt:$here/requirements-peers.txt" \
     "$target" "$@"
 status=$?
 set -e

@@ -13,6 +13,7 @@ mod byo;
 mod config;
 mod errors;
 mod learners;
+mod space;
 mod stats;
 mod sweep;
 mod vector;
@@ -493,6 +494,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(learners::scenario_names, m)?)?;
     m.add_function(wrap_pyfunction!(learners::run_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(byo::run_object_scenario, m)?)?;
+    space::register(m)?;
     m.add_function(wrap_pyfunction!(learners::learner_settings, m)?)?;
     m.add_class::<sweep::PyLeaderboardPlan>()?;
     m.add_class::<sweep::PyLeaderboard>()?;

@@ -1,0 +1,203 @@
+"""The optimisers users try first (pycma, nevergrad NGOpt, Optuna TPE and CmaEsSampler,
+scikit-optimize GP-BO; ``throwlab.peers``) as leaderboard rows beside the Rust black-box
+learners (spsa, fdsa, cmaes, cem, pgpe), on the ``budget`` and ``paper`` scenarios (preset
+``paper``). Writes ``docs/leaderboard-peers``::
+
+    python bindings/examples/peers_compare.py                      # the committed run
+    python bindings/examples/peers_compare.py --seeds 2 --quick --out out/peers-quick
+
+1. Tuning: each peer's initial step / box is chosen from a small grid on the ``budget``
+   scenario, tuning seeds 1000..1031 (skopt-gp: 1000..1007, its GP is slow), with the
+   score of ``throwlab tune`` (eval/src/tune.rs: IQM of throws to ε / (len + 1) +
+   max(IQM final error / ε, 1), lower is better; ties to the first grid point). Every
+   grid point's score goes to ``tuning.csv``.
+2. Evaluation: the chosen settings on seeds 0..N-1 of ``budget`` and ``paper``, run by
+   the Rust runner (``throwlab.run_scenario``), ranked by the leaderboard as external
+   rows beside the Rust learners (their committed tuned settings where there are some,
+   as ``throwlab leaderboard`` runs them). The folder gets the leaderboard's own output
+   and a README naming the versions and the chosen settings.
+
+``--quick``: one grid point per peer, 2 tuning seeds, skopt-gp at 10 calls (for CI).
+Episodes run in ``--workers`` processes (default 2).
+"""
+
+from __future__ import annotations
+
+import argparse
+import concurrent.futures
+import csv
+import importlib.metadata
+import json
+import os
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+import throwlab
+from throwlab.byo import episodes_jsonl
+from throwlab.peers import PEERS, make_peer
+from throwlab.sweep import make_plan, run_sweep
+
+RUST = ["spsa", "fdsa", "cmaes", "cem", "pgpe"]
+SCENARIOS = ["budget", "paper"]
+PRESET = "paper"
+GRIDS: dict[str, list[dict[str, Any]]] = {
+    "pycma": [{"sigma0": s} for s in (0.005, 0.01, 0.02, 0.04)],
+    "nevergrad-ngopt": [{"width": w} for w in (0.005, 0.01, 0.02, 0.05)],
+    "optuna-tpe": [{"width": w} for w in (0.005, 0.01, 0.02, 0.05)],
+    "optuna-cmaes": [{"width": 0.2, "sigma0": s} for s in (0.005, 0.01, 0.02)],
+    "skopt-gp": [{"width": w, "calls": 30} for w in (0.01, 0.03)],
+}
+TUNING_SEEDS = {name: 32 for name in GRIDS} | {"skopt-gp": 8}
+PACKAGES = ["cma", "nevergrad", "optuna", "cmaes", "scikit-optimize", "scikit-learn", "numpy"]
+
+
+def iqm(values: list[float]) -> float:
+    """Interquartile mean (rliable's: the mean of the middle 50 %, trimmed 25 % each end)."""
+    x = np.sort(np.asarray(values, dtype=np.float64))
+    k = int(np.floor(0.25 * len(x)))
+    return float(np.mean(x[k : len(x) - k])) if len(x) > 2 * k else float(np.mean(x))
+
+
+def score(episodes: list[dict[str, Any]]) -> tuple[float, float, float]:
+    """(score, IQM throws to ε, IQM final error mm) as ``throwlab tune`` scores a trial."""
+    segments = len(episodes[0]["metrics"])
+    total = tte_all = fin_all = 0.0
+    for k in range(segments):
+        ms = [e["metrics"][k] for e in episodes]
+        n = ms[0]["throws"]
+        tte = iqm([m["throws_to_epsilon"] or n + 1 for m in ms])
+        fin = iqm([m["final_error_mm"] for m in ms])
+        total += tte / (n + 1) + max(fin / (throwlab.EPSILON * 1e3), 1.0)
+        tte_all, fin_all = tte_all + tte, fin_all + fin
+    return total / segments, tte_all / segments, fin_all / segments
+
+
+def run_job(job: tuple[str, dict[str, Any], str, list[int]]) -> tuple[list[dict[str, Any]], float]:
+    """Episodes (with metrics) of one peer with ``settings`` on ``scenario``, and seconds."""
+    name, settings, scenario, seeds = job
+    t0 = time.perf_counter()
+    episodes = throwlab.run_scenario(make_peer(name, settings), scenario, PRESET, seeds)
+    return episodes, time.perf_counter() - t0
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--seeds", type=int, default=32, help="evaluation seeds 0..N (default 32)")
+    p.add_argument("--quick", action="store_true", help="one grid point, 2 tuning seeds (CI)")
+    p.add_argument("--out", type=Path, default=Path("docs/leaderboard-peers"))
+    p.add_argument("--peers", default=",".join(PEERS), help="comma-separated; default all")
+    p.add_argument("--workers", type=int, default=2, help="processes (default 2)")
+    args = p.parse_args(argv)
+    peers = [n.strip() for n in args.peers.split(",") if n.strip()]
+    unknown = [n for n in peers if n not in PEERS]
+    if unknown or args.seeds < 1 or args.workers < 1:
+        p.error(f"unknown peers {unknown} (use {', '.join(PEERS)})" if unknown else "give >= 1")
+    grids = {n: GRIDS[n][:1] if args.quick else GRIDS[n] for n in peers}
+    if args.quick:
+        grids["skopt-gp"] = [{"width": 0.03, "calls": 10}]
+    tuning_seeds = {n: list(range(1000, 1000 + (2 if args.quick else TUNING_SEEDS[n]))) for n in peers}
+    t0 = time.perf_counter()
+    rows: list[dict[str, Any]] = []
+    chosen: dict[str, dict[str, Any]] = {}
+    seconds: dict[str, float] = {}
+    with concurrent.futures.ProcessPoolExecutor(max_workers=args.workers) as pool:
+        jobs = [(n, s, "budget", tuning_seeds[n]) for n in peers for s in grids[n]]
+        for (name, settings, _, seeds), (episodes, sec) in zip(jobs, pool.map(run_job, jobs)):
+            sc, tte, fin = score(episodes)
+            rows.append(
+                {"peer": name, "settings": json.dumps(settings, sort_keys=True),
+                 "seeds": f"{seeds[0]}..{seeds[-1]}", "score": sc,
+                 "throws_to_epsilon_iqm": tte, "final_error_mm_iqm": fin, "seconds": round(sec, 1)}
+            )
+            print(f"tune {name} {settings}: score {sc:.4f} (throws to eps IQM {tte:.1f}, final "
+                  f"{fin:.2f} mm) in {sec:.0f} s", file=sys.stderr, flush=True)
+        for name in peers:
+            mine = [r for r in rows if r["peer"] == name]
+            best = min(mine, key=lambda r: r["score"])  # min keeps the first of ties
+            chosen[name] = json.loads(best["settings"])
+        evaluation = list(range(args.seeds))
+        jobs = [(n, chosen[n], s, evaluation) for n in peers for s in SCENARIOS]
+        external = []
+        for (name, _, scenario, _), (episodes, sec) in zip(jobs, pool.map(run_job, jobs)):
+            external.append((episodes_jsonl(episodes), f"{name} on {scenario}"))
+            seconds[f"{name}/{scenario}"] = sec
+            print(f"evaluate {name} on {scenario}: {sec:.0f} s", file=sys.stderr, flush=True)
+    plan = make_plan(RUST, SCENARIOS, [PRESET], args.seeds, external_episodes=external)
+    board = run_sweep(plan, workers=args.workers, progress=None)
+    args.out.mkdir(parents=True, exist_ok=True)
+    board.write(args.out)
+    with open(args.out / "tuning.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    write_readme(args, board, chosen, tuning_seeds, seconds, time.perf_counter() - t0)
+    for scenario in SCENARIOS:
+        print(f"{scenario} / {PRESET}, {args.seeds} seeds:")
+        print(board.markdown_cell_table(scenario, PRESET))
+    print(f"wrote {args.out}")
+    return 0
+
+
+def write_readme(
+    args: argparse.Namespace,
+    board: Any,
+    chosen: dict[str, dict[str, Any]],
+    tuning_seeds: dict[str, list[int]],
+    seconds: dict[str, float],
+    wall: float,
+) -> None:
+    versions = []
+    for package in PACKAGES:
+        try:
+            versions.append(f"{package} {importlib.metadata.version(package)}")
+        except importlib.metadata.PackageNotFoundError:
+            versions.append(f"{package} (not installed)")
+    lines = [
+        "# The optimisers users try first, beside the Rust black-box learners",
+        "",
+        f"Written by `python bindings/examples/peers_compare.py{' --quick' if args.quick else ''}"
+        f" --seeds {args.seeds} --out {args.out}` in {wall:.0f} s "
+        f"(Python {sys.version.split()[0]}; {', '.join(versions)}).",
+        "",
+        "The peers (`throwlab.peers`) run as Python learners by the Rust runner, on the same "
+        "scenarios, env seeds and metrics as the Rust learners, and are ranked here as "
+        "external rows (`leaderboard.md`, `.json`, `.csv`, figures). Each works per goal on "
+        "the offset from the `model-inverse` prior in the scaled command z, every point "
+        "projected onto F inside h_M in Rust, loss ‖e‖² with (0.5 m)² for a throw without "
+        "measurement (as spsa, fdsa, cmaes, cem, pgpe). Rust learners: their committed "
+        "tuned settings (eval/tuned/budget), reference settings on paper.",
+        "",
+        "| peer | chosen on `budget`, tuning seeds | settings |",
+        "|---|---|---|",
+    ]
+    for name, settings in chosen.items():
+        s = tuning_seeds[name]
+        lines.append(f"| `{name}` | {s[0]}..{s[-1]} | `{json.dumps(settings, sort_keys=True)}` |")
+    lines += [
+        "",
+        "Every grid point tried and its score: `tuning.csv` (the score of `throwlab tune`).",
+        "",
+        "Censored: `skopt-gp` fits its GP for its first `calls` throws of a goal only, then "
+        "keeps throwing the best point it saw (its GP refit is too slow for 400 throws × 32 "
+        "seeds here); on `paper` (17 and 15 throws per goal) that budget is never reached. "
+        "NGOpt is given a 400-throw budget and the function declared noisy, whatever the "
+        "scenario (a learner does not know the scenario's length). Optuna TPE is told the "
+        "loss of the point it suggested; the throw is its projection onto F.",
+        "",
+        "Seconds per (peer, scenario) for all evaluation seeds: "
+        + ", ".join(f"{k} {v:.0f}" for k, v in seconds.items())
+        + ".",
+        "",
+    ]
+    for scenario in SCENARIOS:
+        lines += [f"## {scenario} / {PRESET}, {args.seeds} seeds", "",
+                  board.markdown_cell_table(scenario, PRESET), ""]
+    (args.out / "README.md").write_text("\n".join(lines))
+
+
+if __name__ == "__main__":
+    sys.exit(main())
