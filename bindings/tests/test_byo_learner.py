@@ -405,11 +405,26 @@ def test_the_sweep_command_takes_a_python_learner(
             k: v for k, v in b.items() if k not in timing
         }
     assert "my-inverse" in capsys.readouterr().out
+    (tmp_path / "my_failing.py").write_text(
+        "class Boom:\n"
+        "    def reset(self, seed): pass\n"
+        "    def propose(self, goal, observation, throw_index): raise RuntimeError('no')\n"
+        "    def learn(self, goal, command, measured_apex, throw_index): pass\n"
+    )
+    code = sweep.main(
+        ["--learners", "spsa", "--learner", "my_failing:Boom", "--scenarios", "paper",
+         "--presets", "paper", "--seeds", "1", "--quiet", "--out", str(tmp_path / "no")]
+    )
+    assert code == 1 and not (tmp_path / "no").exists()
+    assert "learner `Boom` failed at throw 1 (seed 0): propose raised RuntimeError: no" in (
+        capsys.readouterr().err
+    )
     for bad in ["my_learners", "my_learners:Nope", "no_such_module:X"]:
         with pytest.raises(SystemExit) as exit_info:
             sweep.main(["--learner", bad, "--scenarios", "paper", "--presets", "paper"])
         assert exit_info.value.code == 2
     sys.modules.pop("my_learners", None)
+    sys.modules.pop("my_failing", None)
 
 
 def test_the_readme_example_prints_what_the_readme_says(capsys: pytest.CaptureFixture[str]) -> None:

@@ -286,6 +286,7 @@ def tune_evaluate(
 
 FAILED_LOSS: float
 
+@final
 class CommandSpace:
     """The Rust black-box learners' command space (scaled z, prior, projection onto F)."""
 

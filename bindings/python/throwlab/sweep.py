@@ -30,8 +30,8 @@ How it runs:
   more times. A shard that still fails is never dropped: the sweep ends with a
   :class:`SweepError` naming every such shard (exit code 1) and writes nothing.
 
-Exit codes of the command: 0 done (and ``--check`` passed), 1 a shard failed or a
-threshold was missed, 2 bad arguments.
+Exit codes of the command: 0 done (and ``--check`` passed), 1 a shard failed, a Python
+learner (``--learner``) failed or a threshold was missed, 2 bad arguments.
 """
 
 from __future__ import annotations
@@ -446,6 +446,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         python_learners = [load_learner(spec) for spec in args.python_learners]
         if python_learners and not (isinstance(args.seeds, int) and args.seeds >= 1):
             raise _native.InvalidConfigError(f"--seeds = {args.seeds}; give at least 1")
+        try:
+            external_episodes = python_external(python_learners, scenarios, presets, args.seeds)
+        except (_native.LearnerError, _native.InvalidActionError) as e:
+            print(f"sweep failed: {e}", file=sys.stderr)
+            return 1
         plan = make_plan(
             args.learners,
             scenarios,
@@ -455,7 +460,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             reference_settings=args.reference_settings,
             statistics=not args.no_statistics,
             external=args.external,
-            external_episodes=python_external(python_learners, scenarios, presets, args.seeds),
+            external_episodes=external_episodes,
         )
         shards_of(plan, args.shard_size)
         if args.ray:
