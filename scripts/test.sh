@@ -28,10 +28,10 @@ cargo clippy --workspace --all-targets -- -D warnings
 stage "cargo test (Rust workspace)"
 cargo test --workspace
 stage "examples/byo-learner: a learner registered outside the workspace, tuned and ranked"
-# Outside the workspace (its own manifest); --target-dir shares the workspace's build, and
-# --release both runs and tests it on one build (about 3 min on 2 cores).
-cargo run --release --manifest-path examples/byo-learner/Cargo.toml --target-dir target -- target/byo-learner
-cargo test --release --manifest-path examples/byo-learner/Cargo.toml --target-dir target
+# Outside the workspace (its own manifest, the workspace's profiles); --target-dir shares
+# the dependencies of the test build above, and the test profile both runs and tests it.
+cargo run --manifest-path examples/byo-learner/Cargo.toml --target-dir target -- target/byo-learner
+cargo test --manifest-path examples/byo-learner/Cargo.toml --target-dir target
 
 if [ -x bindings/run-tests.sh ] || [ -f bindings/run-tests.sh ]; then
     stage "Python package (bindings/run-tests.sh: default Python, then the lowest declared)"
