@@ -555,14 +555,10 @@ impl Simulator {
             }
             let t_end = t + h;
             let segment = HermiteSegment::new(&s, &next, h);
-            // Camera frames inside (t, t_end] (and the window): one by one, or as a run.
-            let (mut run_start, mut run_len) = (0.0, 0usize);
-            for t_frame in clock.frames_between(t, t_end) {
-                if run_len == 0 {
-                    run_start = t_frame;
-                }
-                run_len += 1;
-            }
+            // Camera frames inside [t, t_end] (and the window), a run found without
+            // visiting its frames (`FrameClock::run_between`); taken as a run, or one by
+            // one near the field of view's edge.
+            let (run_start, run_len) = clock.run_between(t, t_end);
             if run_len > 0 {
                 let run = segment.shifted(run_start - t);
                 if self

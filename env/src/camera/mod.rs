@@ -54,76 +54,15 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use crate::config::CameraConfig;
 use crate::flight::HermiteSegment;
 
+mod clock;
 mod fit;
 mod frames;
 mod robust;
 
+pub use clock::{FrameClock, FramesBetween};
 use fit::check_apex;
 pub use fit::{FitFailure, ParabolaFit};
 pub use frames::CameraFrames;
-
-/// The camera's own clock during one throw ([`Camera::frame_clock`]): it hands out the
-/// frame times of successive intervals of the flight, each frame once, inside the
-/// observation window only.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FrameClock {
-    phase: f64,
-    period: f64,
-    next_index: i64,
-    window_start: f64,
-    window: f64,
-}
-
-impl FrameClock {
-    /// The frame period T, s.
-    pub fn period(&self) -> f64 {
-        self.period
-    }
-
-    /// The frame times in `[t0, t1]` inside the observation window, in order. Frames up to
-    /// `t1` are consumed (a later call starts after them), including those skipped for
-    /// lying before `t0` or outside the window.
-    pub fn frames_between(&mut self, t0: f64, t1: f64) -> FramesBetween<'_> {
-        FramesBetween {
-            clock: self,
-            t0,
-            t1,
-        }
-    }
-
-    /// Whether a frame at `t` falls inside the observation window (to 1e-12 s).
-    #[inline]
-    fn in_window(&self, t: f64) -> bool {
-        t >= self.window_start - 1e-12 && t <= self.window_start + self.window + 1e-12
-    }
-}
-
-/// The iterator of [`FrameClock::frames_between`].
-#[derive(Debug)]
-pub struct FramesBetween<'a> {
-    clock: &'a mut FrameClock,
-    t0: f64,
-    t1: f64,
-}
-
-impl Iterator for FramesBetween<'_> {
-    type Item = f64;
-
-    #[inline]
-    fn next(&mut self) -> Option<f64> {
-        loop {
-            let c = &mut *self.clock;
-            let t = c.phase + c.next_index as f64 * c.period;
-            if t > self.t1 {
-                return None;
-            }
-            c.next_index += 1;
-            if t >= self.t0 && c.in_window(t) {
-                return Some(t);
-            }
-        }
-    }
-}
 
 /// The camera of one simulator.
 #[derive(Debug, Clone, Copy)]
@@ -154,13 +93,13 @@ impl Camera {
         } else {
             phase
         };
-        FrameClock {
+        FrameClock::new(
             phase,
             period,
-            next_index: ((release_time - phase) / period).ceil() as i64,
-            window_start: release_time + c.start_delay,
-            window: c.window,
-        }
+            ((release_time - phase) / period).ceil() as i64,
+            release_time + c.start_delay,
+            c.window,
+        )
     }
 
     /// Whether the object at `p` is inside the field of view.
