@@ -350,15 +350,22 @@ impl Simulator {
                         ContactCheck::OnArm => None,
                         ContactCheck::ThrowingCondition => {
                             let h0 = watch.condition(sin, cos, state.velocity, a0);
+                            // The state at τ into the substep, by an RK4 step of length τ
+                            // from its start: sin/cos of the start angle from libm once (as
+                            // `ArmDynamics::rk4_step` takes them), and of the end angle once
+                            // per evaluation, shared by θ̈ and the condition.
+                            let start_trig = state.angle.sin_cos();
                             let at = |tau: f64| {
-                                let s = dynamics.rk4_step(state, a0, &profile, tau);
-                                let a = dynamics.acceleration(s, profile.at(tau));
-                                (s, a)
+                                let (s0, c0) = start_trig;
+                                let (s, _, _) =
+                                    dynamics.rk4_step_trig(state, s0, c0, a0, &profile, tau);
+                                let trig = s.angle.sin_cos();
+                                let a = dynamics.acceleration_with(s, profile.at(tau), trig.0, trig.1);
+                                (s, a, trig)
                             };
                             let tau = locate_first_root(
                                 |tau| {
-                                    let (s, a) = at(tau);
-                                    let (si, co) = s.angle.sin_cos();
+                                    let (s, a, (si, co)) = at(tau);
                                     watch.condition(si, co, s.velocity, a)
                                 },
                                 0.0,
@@ -367,8 +374,8 @@ impl Simulator {
                                 h1,
                                 tol,
                             );
-                            let (s, a) = at(tau);
-                            Some(watch.leave(t0 + tau, s.angle, s.angle.sin_cos(), s.velocity, a))
+                            let (s, a, trig) = at(tau);
+                            Some(watch.leave(t0 + tau, s.angle, trig, s.velocity, a))
                         }
                         ContactCheck::Slipped => Some(ContactOutcome::Slipped),
                         ContactCheck::JointLimit => {
