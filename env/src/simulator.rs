@@ -311,13 +311,17 @@ impl Simulator {
                 }
                 _ => dynamics.acceleration_with(state, torque, sin, cos),
             };
+            // With a lagging current loop the delivered torque is continuous across the
+            // tick boundary, so the start of this tick is the end of the last one, with the
+            // same θ̈, and it was checked there already.
+            let checked = watching && matches!(carried, Some((_, old)) if old == torque);
             for j in 0..n_sub {
                 let t0 = t + f64::from(j) * h;
                 let profile = self.current_loop.profile(command_torque, delivered);
                 let torque = profile.start();
                 // Within a tick the start of a substep is the end of the last one, which
-                // was checked; only the torque change at the tick boundary needs a check.
-                if watching && j == 0 {
+                // was checked; only a torque change at the tick boundary needs a check.
+                if watching && j == 0 && !checked {
                     let (check, _) = watch.check(state.angle, sin, cos, state.velocity, a0);
                     if matches!(
                         check,
@@ -360,7 +364,8 @@ impl Simulator {
                                 let (s, _, _) =
                                     dynamics.rk4_step_trig(state, s0, c0, a0, &profile, tau);
                                 let trig = s.angle.sin_cos();
-                                let a = dynamics.acceleration_with(s, profile.at(tau), trig.0, trig.1);
+                                let a =
+                                    dynamics.acceleration_with(s, profile.at(tau), trig.0, trig.1);
                                 (s, a, trig)
                             };
                             let tau = locate_first_root(
