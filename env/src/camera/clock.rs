@@ -113,6 +113,14 @@ impl FrameClock {
         while j > a && holds(self.time(j - 1)) {
             j -= 1;
         }
+        // The guess is off by a step or two at most: take those before the general loop
+        // (which the compiler vectorises, at a cost only worth a long walk).
+        for _ in 0..4 {
+            if j >= b || holds(self.time(j)) {
+                return j;
+            }
+            j += 1;
+        }
         while j < b && !holds(self.time(j)) {
             j += 1;
         }
