@@ -376,7 +376,7 @@ impl ArmDynamics {
 /// (sin d, cos d) of a stage offset d: Taylor series for |d| ≤ 0.02 rad (truncation error
 /// below 1e-20; a stage moves the arm by at most 0.007 rad at 1 ms), else `sin_cos`.
 #[inline]
-fn offset_sin_cos(d: f64) -> (f64, f64) {
+pub(crate) fn offset_sin_cos(d: f64) -> (f64, f64) {
     if d.abs() > 0.02 {
         return d.sin_cos();
     }

@@ -33,6 +33,8 @@ use crate::report::{ThrowReport, ThrowStatus, ThrowTrace};
 use crate::servo::{MotorEnvelope, PdServo};
 use crate::trajectory::ArmCommand;
 
+mod perfect_tracking;
+
 /// How long the arm is traced after the command ends when the object never left it
 /// (trace only), s \[ours\]. After a release the trace ends sooner:
 /// [`ThrowTrace::arm_after_release`].
@@ -413,102 +415,6 @@ impl Simulator {
                 };
             }
             carried = Some((a0, delivered));
-        }
-        out
-    }
-
-    /// The `ideal` arm: it follows θd exactly, so only the release is computed. A trace
-    /// draws θd for as long as [`Simulator::arm_servo`] draws the arm.
-    fn arm_perfect_tracking(
-        &self,
-        command: &ArmCommand,
-        d: &ThrowDisturbance,
-        trace: Option<&mut ThrowTrace>,
-    ) -> ArmPhase {
-        let out = self.perfect_tracking_release(command, d);
-        if let Some(tr) = trace {
-            let period = self.config.servo.control_period;
-            let end = match out.release {
-                Some(r) => r.time + tr.arm_after_release_or_zero(),
-                None => 2.0 * command.stop_time() + TRACE_SETTLE_TIME,
-            };
-            // A saturating cast, as in `arm_servo`; never past the command and its settling.
-            let limit = 2.0 * command.stop_time() + TRACE_SETTLE_TIME;
-            let ticks = (end.min(limit) / period).ceil() as usize;
-            for k in 0..ticks {
-                let t = k as f64 * period;
-                let s = command.desired(t);
-                tr.push_tick(t, s.angle, s.angle, s.velocity, f64::NAN);
-            }
-        }
-        out
-    }
-
-    /// The release (or failure) of the `ideal` arm.
-    fn perfect_tracking_release(&self, command: &ArmCommand, d: &ThrowDisturbance) -> ArmPhase {
-        let c = &self.config;
-        let watch = self.contact_watch(d);
-        let period = c.servo.control_period;
-        let h = period / f64::from(c.integrator.arm_substeps);
-        let t_end = 2.0 * command.stop_time();
-        let steps = (t_end / h).ceil() as usize;
-        let mut out = ArmPhase {
-            release: None,
-            failure: None,
-            max_tracking_error: 0.0,
-            saturated_ticks: 0,
-        };
-        let check_at = |t: f64| {
-            let s = command.desired(t);
-            let (si, co) = s.angle.sin_cos();
-            watch.check(s.angle, si, co, s.velocity, s.acceleration)
-        };
-        let leave_at = |t: f64| {
-            let s = command.desired(t);
-            watch.leave(t, s.angle, s.angle.sin_cos(), s.velocity, s.acceleration)
-        };
-        let (first, mut h_prev) = check_at(0.0);
-        if matches!(
-            first,
-            ContactCheck::ThrowingCondition | ContactCheck::Slipped
-        ) {
-            // The condition holds at t = 0 already: released (or slipped) at once.
-            out.record(leave_at(0.0));
-            return out;
-        }
-        let mut t_prev = 0.0;
-        for k in 1..=steps {
-            let t = (k as f64 * h).min(t_end);
-            let (check, hv) = check_at(t);
-            match check {
-                ContactCheck::OnArm => {}
-                ContactCheck::ThrowingCondition => {
-                    let tr = locate_first_root(
-                        |t| {
-                            let s = command.desired(t);
-                            let (si, co) = s.angle.sin_cos();
-                            watch.condition(si, co, s.velocity, s.acceleration)
-                        },
-                        t_prev,
-                        t,
-                        h_prev,
-                        hv,
-                        c.integrator.release_time_tolerance,
-                    );
-                    out.record(leave_at(tr));
-                    return out;
-                }
-                ContactCheck::Slipped => {
-                    out.record(ContactOutcome::Slipped);
-                    return out;
-                }
-                ContactCheck::JointLimit => {
-                    out.record(ContactOutcome::JointLimit);
-                    return out;
-                }
-            }
-            h_prev = hv;
-            t_prev = t;
         }
         out
     }

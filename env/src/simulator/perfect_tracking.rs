@@ -1,0 +1,244 @@
+//! The arm phase of the `ideal` preset (SPEC §8): perfect tracking, the arm follows θd
+//! exactly, so only the release is computed, with the contact watch of SPEC §5 on a grid of
+//! the arm's substep length and the first root of h located between two grid points.
+//!
+//! ## The grid scan without a libm `sin_cos` per point
+//!
+//! The watch needs sin θ and cos θ at every grid point, and libm's `sin_cos` was half of
+//! an `ideal` throw. The scan now carries them from point to point by the angle-addition
+//! formulas with the small offset's Taylor series (as the arm's RK4 does,
+//! [`crate::arm_dynamics`]), back on libm's values every [`RESYNC_POINTS`] points. The
+//! carried values are off by a few rounding errors per point, at most 1e-14 between two
+//! syncs, so h = n + μ w and w are off by g(1 + μ)·1e-14 at most; a point whose carried
+//! h and w clear [`TRIG_TOLERANCE`]·g(1 + μ) (a hundredfold margin) is certainly one where
+//! the object stays. Any other point, and the point before it as the root's bracket, is
+//! evaluated exactly as before, with libm: the scan takes the same decisions and the
+//! release is the same, bit for bit (the determinism and model-consistency tests, and the
+//! equality of the two scans over many commands in this module's test).
+
+use super::{ArmPhase, Simulator, TRACE_SETTLE_TIME, ThrowDisturbance};
+use crate::arm_dynamics::offset_sin_cos;
+use crate::release::{ContactCheck, ContactOutcome, locate_first_root};
+use crate::report::ThrowTrace;
+use crate::trajectory::ArmCommand;
+
+/// Grid points between two libm evaluations of sin θ and cos θ in the scan.
+const RESYNC_POINTS: u32 = 32;
+
+/// Bound on the error of the carried sin θ and cos θ that the scan's margin assumes, a
+/// hundred times what [`RESYNC_POINTS`] carried points can accumulate (module doc).
+const TRIG_TOLERANCE: f64 = 1e-12;
+
+/// sin θ and cos θ carried along the grid (module doc).
+#[derive(Debug, Clone, Copy)]
+struct CarriedTrig {
+    angle: f64,
+    sin: f64,
+    cos: f64,
+    since_sync: u32,
+}
+
+impl CarriedTrig {
+    fn new(angle: f64) -> Self {
+        let (sin, cos) = angle.sin_cos();
+        CarriedTrig {
+            angle,
+            sin,
+            cos,
+            since_sync: 0,
+        }
+    }
+
+    /// sin and cos (approximately, module doc) of `angle`, the next grid point's.
+    #[inline]
+    fn advance(&mut self, angle: f64) -> (f64, f64) {
+        let d = angle - self.angle;
+        if self.since_sync >= RESYNC_POINTS || d.abs() > 0.02 {
+            *self = CarriedTrig::new(angle);
+        } else {
+            let (sd, cd) = offset_sin_cos(d);
+            let (s, c) = (self.sin, self.cos);
+            self.sin = s * cd + c * sd;
+            self.cos = c * cd - s * sd;
+            self.angle = angle;
+            self.since_sync += 1;
+        }
+        (self.sin, self.cos)
+    }
+}
+
+impl Simulator {
+    /// The `ideal` arm: it follows θd exactly, so only the release is computed. A trace
+    /// draws θd for as long as [`Simulator::arm_servo`] draws the arm.
+    pub(super) fn arm_perfect_tracking(
+        &self,
+        command: &ArmCommand,
+        d: &ThrowDisturbance,
+        trace: Option<&mut ThrowTrace>,
+    ) -> ArmPhase {
+        let out = self.perfect_tracking_release(command, d, true);
+        if let Some(tr) = trace {
+            let period = self.config.servo.control_period;
+            let end = match out.release {
+                Some(r) => r.time + tr.arm_after_release_or_zero(),
+                None => 2.0 * command.stop_time() + TRACE_SETTLE_TIME,
+            };
+            // A saturating cast, as in `arm_servo`; never past the command and its settling.
+            let limit = 2.0 * command.stop_time() + TRACE_SETTLE_TIME;
+            let ticks = (end.min(limit) / period).ceil() as usize;
+            for k in 0..ticks {
+                let t = k as f64 * period;
+                let s = command.desired(t);
+                tr.push_tick(t, s.angle, s.angle, s.velocity, f64::NAN);
+            }
+        }
+        out
+    }
+
+    /// The release (or failure) of the `ideal` arm; `carried_trig` scans the grid with
+    /// carried sin/cos (module doc), else with libm's at every point.
+    fn perfect_tracking_release(
+        &self,
+        command: &ArmCommand,
+        d: &ThrowDisturbance,
+        carried_trig: bool,
+    ) -> ArmPhase {
+        let c = &self.config;
+        let watch = self.contact_watch(d);
+        let period = c.servo.control_period;
+        let h = period / f64::from(c.integrator.arm_substeps);
+        let t_stop = command.stop_time();
+        let t_end = 2.0 * t_stop;
+        let steps = (t_end / h).ceil() as usize;
+        let mut out = ArmPhase {
+            release: None,
+            failure: None,
+            max_tracking_error: 0.0,
+            saturated_ticks: 0,
+        };
+        let check_at = |t: f64| {
+            let s = command.desired(t);
+            let (si, co) = s.angle.sin_cos();
+            watch.check(s.angle, si, co, s.velocity, s.acceleration)
+        };
+        let leave_at = |t: f64| {
+            let s = command.desired(t);
+            watch.leave(t, s.angle, s.angle.sin_cos(), s.velocity, s.acceleration)
+        };
+        let (first, mut h_prev) = check_at(0.0);
+        if matches!(
+            first,
+            ContactCheck::ThrowingCondition | ContactCheck::Slipped
+        ) {
+            // The condition holds at t = 0 already: released (or slipped) at once.
+            out.record(leave_at(0.0));
+            return out;
+        }
+        // The margin that carried sin/cos must clear (module doc).
+        let mu = watch.friction_coefficient;
+        let margin = TRIG_TOLERANCE * watch.gravity * (1.0 + mu.abs());
+        let mut trig = CarriedTrig::new(command.desired(0.0).angle);
+        // Whether `h_prev` is h at `t_prev` (else it is to be evaluated if needed).
+        let mut h_prev_known = true;
+        let mut t_prev = 0.0;
+        for k in 1..=steps {
+            let t = (k as f64 * h).min(t_end);
+            if carried_trig {
+                let s = command.desired_with_stop_time(t, t_stop);
+                let (si, co) = trig.advance(s.angle);
+                let f = watch.forces(si, co, s.velocity, s.acceleration);
+                if f.throwing_condition(mu) > margin
+                    && f.wall > margin
+                    && s.angle > watch.lower_stop
+                    && s.angle < watch.upper_stop
+                {
+                    h_prev_known = false;
+                    t_prev = t;
+                    continue;
+                }
+            }
+            let (check, hv) = check_at(t);
+            match check {
+                ContactCheck::OnArm => {}
+                ContactCheck::ThrowingCondition => {
+                    if !h_prev_known {
+                        h_prev = check_at(t_prev).1;
+                    }
+                    let tr = locate_first_root(
+                        |t| {
+                            let s = command.desired(t);
+                            let (si, co) = s.angle.sin_cos();
+                            watch.condition(si, co, s.velocity, s.acceleration)
+                        },
+                        t_prev,
+                        t,
+                        h_prev,
+                        hv,
+                        c.integrator.release_time_tolerance,
+                    );
+                    out.record(leave_at(tr));
+                    return out;
+                }
+                ContactCheck::Slipped => {
+                    out.record(ContactOutcome::Slipped);
+                    return out;
+                }
+                ContactCheck::JointLimit => {
+                    out.record(ContactOutcome::JointLimit);
+                    return out;
+                }
+            }
+            h_prev = hv;
+            h_prev_known = true;
+            t_prev = t;
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::config::SimConfig;
+    use crate::{ArmCommand, EnvConfig, NoisePreset, Simulator};
+
+    #[test]
+    fn carried_trig_scan_takes_the_libm_scans_decisions_bit_for_bit() {
+        let config: SimConfig = EnvConfig::preset(NoisePreset::Ideal).sim;
+        let sim = Simulator::new(config).unwrap();
+        let mut d = sim.nominal_disturbance();
+        let mut outcomes = [0usize; 3];
+        for i in 0..4000u64 {
+            let u = |k: u64| ((i * 2_654_435_761 + k * 40_503) % 10_007) as f64 / 10_007.0;
+            // Commands well beyond the usual ones too: slips, stops, no release.
+            let cmd = ArmCommand::new(-300.0 - 6000.0 * u(1), 20.0 + 400.0 * u(2), -1.5 * u(3));
+            d.friction_coefficient = 0.05 + 0.95 * u(4);
+            let fast = sim.perfect_tracking_release(&cmd, &d, true);
+            let exact = sim.perfect_tracking_release(&cmd, &d, false);
+            let bits = |p: &super::ArmPhase| {
+                (
+                    p.failure,
+                    p.release.map(|r| {
+                        (
+                            r.time.to_bits(),
+                            r.angle.to_bits(),
+                            r.position.map(f64::to_bits),
+                        )
+                    }),
+                )
+            };
+            assert_eq!(
+                bits(&fast),
+                bits(&exact),
+                "{cmd:?} μ {}",
+                d.friction_coefficient
+            );
+            outcomes[match (fast.failure, fast.release) {
+                (None, Some(_)) => 0,
+                (Some(_), _) => 1,
+                (None, None) => 2,
+            }] += 1;
+        }
+        // The commands reach every outcome.
+        assert!(outcomes.iter().all(|&n| n > 50), "{outcomes:?}");
+    }
+}
