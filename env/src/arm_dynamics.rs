@@ -105,7 +105,7 @@ impl CurrentLoop {
     /// The delivered torque over a substep that starts delivering `start` under the held
     /// `command` (N m). An instant loop delivers the command throughout.
     #[inline]
-    pub fn profile(&self, command: f64, start: f64) -> TorqueProfile {
+    pub fn profile(&self, command: f64, start: f64) -> TorqueProfile<'_> {
         TorqueProfile {
             command,
             gap: if self.is_instant() {
@@ -113,7 +113,7 @@ impl CurrentLoop {
             } else {
                 start - command
             },
-            current_loop: *self,
+            current_loop: self,
         }
     }
 }
@@ -126,23 +126,35 @@ fn lag_response(lag: f64, s: f64) -> [f64; 2] {
     [g, lag * (s - g)]
 }
 
+/// An instant current loop (the constants of `CurrentLoop::new(0.0, 1.0)`), for
+/// [`TorqueProfile::held`].
+static INSTANT_LOOP: CurrentLoop = CurrentLoop {
+    lag: 0.0,
+    substep: 1.0,
+    decay_full: 0.0,
+    response: [[0.0; 2]; 2],
+};
+
 /// The delivered torque τ(s) = τ_cmd + (τ₀ − τ_cmd) e^(−s/T_lag) over one substep, s from
-/// the substep's start (see [`CurrentLoop`]).
+/// the substep's start (see [`CurrentLoop`]). It refers to the loop's constants rather than
+/// copying them: it is built once per substep in the arm's inner loop.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TorqueProfile {
+pub struct TorqueProfile<'a> {
     command: f64,
     /// τ₀ − τ_cmd; exactly 0 for a held torque.
     gap: f64,
-    current_loop: CurrentLoop,
+    current_loop: &'a CurrentLoop,
 }
 
-impl TorqueProfile {
+impl TorqueProfile<'static> {
     /// A torque held constant over the substep, N m.
     #[inline]
     pub fn held(torque: f64) -> Self {
-        CurrentLoop::new(0.0, 1.0).profile(torque, torque)
+        INSTANT_LOOP.profile(torque, torque)
     }
+}
 
+impl TorqueProfile<'_> {
     /// Whether the torque is constant over the substep (the gap is 0).
     #[inline]
     pub fn is_held(&self) -> bool {
@@ -185,7 +197,7 @@ impl TorqueProfile {
     /// `h` is one.
     #[inline]
     fn responses(&self, h: f64) -> [[f64; 2]; 2] {
-        let c = &self.current_loop;
+        let c = self.current_loop;
         if h == c.substep {
             c.response
         } else {

@@ -299,7 +299,10 @@ impl Simulator {
             if watching {
                 out.saturated_ticks += u32::from(clipped);
                 let err = (desired.angle - state.angle).abs();
-                out.max_tracking_error = out.max_tracking_error.max(err);
+                // `f64::max` without its NaN handling (a NaN error is skipped either way).
+                if err > out.max_tracking_error {
+                    out.max_tracking_error = err;
+                }
             }
             if let Some(tr) = trace.as_deref_mut() {
                 tr.push_tick(t, state.angle, desired.angle, state.velocity, torque);
