@@ -15,6 +15,24 @@
 //! evaluated exactly as before, with libm: the scan takes the same decisions and the
 //! release is the same, bit for bit (the determinism and model-consistency tests, and the
 //! equality of the two scans over many commands in this module's test).
+//!
+//! ## Skipping grid points that are certainly on the arm
+//!
+//! Along θd the arm's jerk, speed and acceleration are bounded by |α|, the peak speed
+//! V = β²/(2|α|) and |β| (SPEC §3: θ̈d runs linearly from β to −β and back), so
+//! (differentiating SPEC §5's n and w)
+//!
+//! ```text
+//! |ẇ| ≤ 2 r_c V |β| + h_c |α| + g V =: B_w
+//! |ḣ| ≤ r_c |α| + 2 h_c V |β| + g V + μ B_w =: B_h,   |θ̇| ≤ V
+//! ```
+//!
+//! on the whole command. A point with h, w and the distance to the stops well clear of 0
+//! therefore vouches for the next m points, m grid steps Δ with h − B_h m Δ, w − B_w m Δ and
+//! the stops' distance − V m Δ above the margin: the original scan found each of them on
+//! the arm, and only the bracket's end before the first root is needed again (evaluated
+//! exactly when it comes). The command's last point, where θ̈d jumps to the hold's 0, is
+//! never skipped. An `ideal` throw evaluates about a quarter of its grid points.
 
 use super::{ArmPhase, Simulator, TRACE_SETTLE_TIME, ThrowDisturbance};
 use crate::arm_dynamics::offset_sin_cos;
@@ -138,20 +156,48 @@ impl Simulator {
         let mu = watch.friction_coefficient;
         let margin = TRIG_TOLERANCE * watch.gravity * (1.0 + mu.abs());
         let mut trig = CarriedTrig::new(command.desired(0.0).angle);
+        // Bounds of the grid's look-ahead (module doc), per grid step.
+        let speed = command.peak_speed().abs();
+        let (jerk, accel) = (command.alpha.abs(), command.beta.abs());
+        let (r, hc, g) = (
+            watch.center_radius,
+            watch.center_height.abs(),
+            watch.gravity,
+        );
+        let wall_rate = (2.0 * r * speed * accel + hc * jerk + g * speed) * h;
+        let condition_rate =
+            (r * jerk + 2.0 * hc * speed * accel + g * speed) * h + mu.abs() * wall_rate;
+        let angle_rate = speed * h;
+        // Grid points before this one are vouched for by an earlier point.
+        let mut skip_until = 0usize;
         // Whether `h_prev` is h at `t_prev` (else it is to be evaluated if needed).
         let mut h_prev_known = true;
         let mut t_prev = 0.0;
         for k in 1..=steps {
             let t = (k as f64 * h).min(t_end);
+            if k < skip_until {
+                h_prev_known = false;
+                t_prev = t;
+                continue;
+            }
             if carried_trig {
                 let s = command.desired_with_stop_time(t, t_stop);
                 let (si, co) = trig.advance(s.angle);
                 let f = watch.forces(si, co, s.velocity, s.acceleration);
-                if f.throwing_condition(mu) > margin
+                let hv = f.throwing_condition(mu);
+                if hv > margin
                     && f.wall > margin
                     && s.angle > watch.lower_stop
                     && s.angle < watch.upper_stop
                 {
+                    // The points this one vouches for (a saturating cast; NaN gives 0).
+                    let ahead = ((hv - margin) / condition_rate)
+                        .min((f.wall - margin) / wall_rate)
+                        .min((s.angle - watch.lower_stop - margin) / angle_rate)
+                        .min((watch.upper_stop - s.angle - margin) / angle_rate);
+                    let ahead = (ahead as usize).saturating_sub(1);
+                    // Never past the command's last point, which is always evaluated.
+                    skip_until = (k + 1).saturating_add(ahead).min(steps);
                     h_prev_known = false;
                     t_prev = t;
                     continue;
