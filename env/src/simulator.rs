@@ -4,14 +4,16 @@
 //!
 //! 1. **Rest.** The arm rests at the start angle, sagged by gravity under the PD hold
 //!    ([`crate::servo::PdServo::settle`]).
-//! 2. **Arm phase** (`arm_servo`, or `arm_perfect_tracking` for the `ideal` arm). Tick by
+//! 2. **Arm phase** (`arm_servo`, or `arm_perfect_tracking` for the `ideal` arm, in
+//!    `simulator/perfect_tracking.rs`, whose doc says how its grid scan is kept cheap). Tick by
 //!    tick the servo ([`crate::servo`]) computes the torque and the arm dynamics
 //!    ([`crate::arm_dynamics`]) integrate it; after every substep the contact watch
 //!    ([`crate::release::ContactWatch`]) decides whether the object stays, leaves
 //!    (the release instant located by root finding), slips or hits a joint stop.
 //! 3. **Flight** (`flight`). The object flies ([`crate::flight`]) while the camera's own
-//!    frame clock ([`crate::camera::FrameClock`]) hands out the frame times of each flight
-//!    step; the camera keeps the frames in view.
+//!    frame clock ([`crate::camera::FrameClock::run_between`]) hands out the run of frame
+//!    times of each flight step, found without visiting them; the camera keeps the frames in
+//!    view.
 //! 4. **Measurement.** The camera fits the apex from the kept frames
 //!    ([`crate::camera::Camera::measure`]), or reports why it has none.
 //!
