@@ -4,14 +4,16 @@
 //!
 //! 1. **Rest.** The arm rests at the start angle, sagged by gravity under the PD hold
 //!    ([`crate::servo::PdServo::settle`]).
-//! 2. **Arm phase** (`arm_servo`, or `arm_perfect_tracking` for the `ideal` arm). Tick by
+//! 2. **Arm phase** (`arm_servo`, or `arm_perfect_tracking` for the `ideal` arm, in
+//!    `simulator/perfect_tracking.rs`, whose doc says how its grid scan is kept cheap). Tick by
 //!    tick the servo ([`crate::servo`]) computes the torque and the arm dynamics
 //!    ([`crate::arm_dynamics`]) integrate it; after every substep the contact watch
 //!    ([`crate::release::ContactWatch`]) decides whether the object stays, leaves
 //!    (the release instant located by root finding), slips or hits a joint stop.
 //! 3. **Flight** (`flight`). The object flies ([`crate::flight`]) while the camera's own
-//!    frame clock ([`crate::camera::FrameClock`]) hands out the frame times of each flight
-//!    step; the camera keeps the frames in view.
+//!    frame clock ([`crate::camera::FrameClock::run_between`]) hands out the run of frame
+//!    times of each flight step, found without visiting them; the camera keeps the frames in
+//!    view.
 //! 4. **Measurement.** The camera fits the apex from the kept frames
 //!    ([`crate::camera::Camera::measure`]), or reports why it has none.
 //!
@@ -32,6 +34,8 @@ use crate::release::{ContactCheck, ContactOutcome, ContactWatch, ReleaseState, l
 use crate::report::{ThrowReport, ThrowStatus, ThrowTrace};
 use crate::servo::{MotorEnvelope, PdServo};
 use crate::trajectory::ArmCommand;
+
+mod perfect_tracking;
 
 /// How long the arm is traced after the command ends when the object never left it
 /// (trace only), s \[ours\]. After a release the trace ends sooner:
@@ -297,7 +301,10 @@ impl Simulator {
             if watching {
                 out.saturated_ticks += u32::from(clipped);
                 let err = (desired.angle - state.angle).abs();
-                out.max_tracking_error = out.max_tracking_error.max(err);
+                // `f64::max` without its NaN handling (a NaN error is skipped either way).
+                if err > out.max_tracking_error {
+                    out.max_tracking_error = err;
+                }
             }
             if let Some(tr) = trace.as_deref_mut() {
                 tr.push_tick(t, state.angle, desired.angle, state.velocity, torque);
@@ -311,13 +318,17 @@ impl Simulator {
                 }
                 _ => dynamics.acceleration_with(state, torque, sin, cos),
             };
+            // With a lagging current loop the delivered torque is continuous across the
+            // tick boundary, so the start of this tick is the end of the last one, with the
+            // same θ̈, and it was checked there already.
+            let checked = watching && matches!(carried, Some((_, old)) if old == torque);
             for j in 0..n_sub {
                 let t0 = t + f64::from(j) * h;
                 let profile = self.current_loop.profile(command_torque, delivered);
                 let torque = profile.start();
                 // Within a tick the start of a substep is the end of the last one, which
-                // was checked; only the torque change at the tick boundary needs a check.
-                if watching && j == 0 {
+                // was checked; only a torque change at the tick boundary needs a check.
+                if watching && j == 0 && !checked {
                     let (check, _) = watch.check(state.angle, sin, cos, state.velocity, a0);
                     if matches!(
                         check,
@@ -350,15 +361,23 @@ impl Simulator {
                         ContactCheck::OnArm => None,
                         ContactCheck::ThrowingCondition => {
                             let h0 = watch.condition(sin, cos, state.velocity, a0);
+                            // The state at τ into the substep, by an RK4 step of length τ
+                            // from its start: sin/cos of the start angle from libm once (as
+                            // `ArmDynamics::rk4_step` takes them), and of the end angle once
+                            // per evaluation, shared by θ̈ and the condition.
+                            let start_trig = state.angle.sin_cos();
                             let at = |tau: f64| {
-                                let s = dynamics.rk4_step(state, a0, &profile, tau);
-                                let a = dynamics.acceleration(s, profile.at(tau));
-                                (s, a)
+                                let (s0, c0) = start_trig;
+                                let (s, _, _) =
+                                    dynamics.rk4_step_trig(state, s0, c0, a0, &profile, tau);
+                                let trig = s.angle.sin_cos();
+                                let a =
+                                    dynamics.acceleration_with(s, profile.at(tau), trig.0, trig.1);
+                                (s, a, trig)
                             };
                             let tau = locate_first_root(
                                 |tau| {
-                                    let (s, a) = at(tau);
-                                    let (si, co) = s.angle.sin_cos();
+                                    let (s, a, (si, co)) = at(tau);
                                     watch.condition(si, co, s.velocity, a)
                                 },
                                 0.0,
@@ -367,8 +386,8 @@ impl Simulator {
                                 h1,
                                 tol,
                             );
-                            let (s, a) = at(tau);
-                            Some(watch.leave(t0 + tau, s.angle, s.angle.sin_cos(), s.velocity, a))
+                            let (s, a, trig) = at(tau);
+                            Some(watch.leave(t0 + tau, s.angle, trig, s.velocity, a))
                         }
                         ContactCheck::Slipped => Some(ContactOutcome::Slipped),
                         ContactCheck::JointLimit => {
@@ -401,102 +420,6 @@ impl Simulator {
                 };
             }
             carried = Some((a0, delivered));
-        }
-        out
-    }
-
-    /// The `ideal` arm: it follows θd exactly, so only the release is computed. A trace
-    /// draws θd for as long as [`Simulator::arm_servo`] draws the arm.
-    fn arm_perfect_tracking(
-        &self,
-        command: &ArmCommand,
-        d: &ThrowDisturbance,
-        trace: Option<&mut ThrowTrace>,
-    ) -> ArmPhase {
-        let out = self.perfect_tracking_release(command, d);
-        if let Some(tr) = trace {
-            let period = self.config.servo.control_period;
-            let end = match out.release {
-                Some(r) => r.time + tr.arm_after_release_or_zero(),
-                None => 2.0 * command.stop_time() + TRACE_SETTLE_TIME,
-            };
-            // A saturating cast, as in `arm_servo`; never past the command and its settling.
-            let limit = 2.0 * command.stop_time() + TRACE_SETTLE_TIME;
-            let ticks = (end.min(limit) / period).ceil() as usize;
-            for k in 0..ticks {
-                let t = k as f64 * period;
-                let s = command.desired(t);
-                tr.push_tick(t, s.angle, s.angle, s.velocity, f64::NAN);
-            }
-        }
-        out
-    }
-
-    /// The release (or failure) of the `ideal` arm.
-    fn perfect_tracking_release(&self, command: &ArmCommand, d: &ThrowDisturbance) -> ArmPhase {
-        let c = &self.config;
-        let watch = self.contact_watch(d);
-        let period = c.servo.control_period;
-        let h = period / f64::from(c.integrator.arm_substeps);
-        let t_end = 2.0 * command.stop_time();
-        let steps = (t_end / h).ceil() as usize;
-        let mut out = ArmPhase {
-            release: None,
-            failure: None,
-            max_tracking_error: 0.0,
-            saturated_ticks: 0,
-        };
-        let check_at = |t: f64| {
-            let s = command.desired(t);
-            let (si, co) = s.angle.sin_cos();
-            watch.check(s.angle, si, co, s.velocity, s.acceleration)
-        };
-        let leave_at = |t: f64| {
-            let s = command.desired(t);
-            watch.leave(t, s.angle, s.angle.sin_cos(), s.velocity, s.acceleration)
-        };
-        let (first, mut h_prev) = check_at(0.0);
-        if matches!(
-            first,
-            ContactCheck::ThrowingCondition | ContactCheck::Slipped
-        ) {
-            // The condition holds at t = 0 already: released (or slipped) at once.
-            out.record(leave_at(0.0));
-            return out;
-        }
-        let mut t_prev = 0.0;
-        for k in 1..=steps {
-            let t = (k as f64 * h).min(t_end);
-            let (check, hv) = check_at(t);
-            match check {
-                ContactCheck::OnArm => {}
-                ContactCheck::ThrowingCondition => {
-                    let tr = locate_first_root(
-                        |t| {
-                            let s = command.desired(t);
-                            let (si, co) = s.angle.sin_cos();
-                            watch.condition(si, co, s.velocity, s.acceleration)
-                        },
-                        t_prev,
-                        t,
-                        h_prev,
-                        hv,
-                        c.integrator.release_time_tolerance,
-                    );
-                    out.record(leave_at(tr));
-                    return out;
-                }
-                ContactCheck::Slipped => {
-                    out.record(ContactOutcome::Slipped);
-                    return out;
-                }
-                ContactCheck::JointLimit => {
-                    out.record(ContactOutcome::JointLimit);
-                    return out;
-                }
-            }
-            h_prev = hv;
-            t_prev = t;
         }
         out
     }
@@ -555,14 +478,10 @@ impl Simulator {
             }
             let t_end = t + h;
             let segment = HermiteSegment::new(&s, &next, h);
-            // Camera frames inside (t, t_end] (and the window): one by one, or as a run.
-            let (mut run_start, mut run_len) = (0.0, 0usize);
-            for t_frame in clock.frames_between(t, t_end) {
-                if run_len == 0 {
-                    run_start = t_frame;
-                }
-                run_len += 1;
-            }
+            // Camera frames inside [t, t_end] (and the window), a run found without
+            // visiting its frames (`FrameClock::run_between`); taken as a run, or one by
+            // one near the field of view's edge.
+            let (run_start, run_len) = clock.run_between(t, t_end);
             if run_len > 0 {
                 let run = segment.shifted(run_start - t);
                 if self
