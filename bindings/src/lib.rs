@@ -10,6 +10,7 @@
 //! arrays that the caller allocated once.
 
 mod config;
+mod goal;
 mod learners;
 mod stats;
 mod sweep;
@@ -580,6 +581,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(observation_bounds, m)?)?;
     m.add_class::<PyThrowEnv>()?;
     m.add_class::<PyVecThrowEnv>()?;
+    m.add_function(wrap_pyfunction!(goal::vec_goals_into, m)?)?;
     m.add("EPSILON", throwlab_eval::metrics::EPSILON)?;
     m.add_class::<learners::PyLearner>()?;
     m.add_function(wrap_pyfunction!(learners::learner_names, m)?)?;

@@ -196,3 +196,10 @@ impl PyVecThrowEnv {
         Err(not_picklable("throwlab._native.VecThrowEnv"))
     }
 }
+
+impl PyVecThrowEnv {
+    /// The Rust vector env (for the goal-conditioned form, `goal.rs`).
+    pub(crate) fn inner(&self) -> &VecThrowEnv {
+        &self.vec
+    }
+}

@@ -51,6 +51,7 @@ from ._native import (
     ThrowlabError,
 )
 from .env import ThrowEnv
+from .goal_env import NO_MEASUREMENT_GOAL, InvalidGoalError, ThrowGoalEnv, ThrowGoalVectorEnv
 from .learners import (
     EPSILON,
     Learner,
@@ -67,6 +68,7 @@ __all__ = [
     "EPSILON",
     "GOAL_TOLERANCE",
     "MAX_NUM_ENVS",
+    "NO_MEASUREMENT_GOAL",
     "NO_MEASUREMENT_REWARD",
     "OBSERVATION_MODES",
     "OBS_DIM",
@@ -76,9 +78,12 @@ __all__ = [
     "ConcurrentUseError",
     "InvalidActionError",
     "InvalidConfigError",
+    "InvalidGoalError",
     "Learner",
     "ResetNeededError",
     "ThrowEnv",
+    "ThrowGoalEnv",
+    "ThrowGoalVectorEnv",
     "ThrowVectorEnv",
     "ThrowlabError",
     "learner_names",
@@ -103,3 +108,13 @@ for _id, _kwargs in _IDS.items():
             kwargs=_kwargs,
             nondeterministic=False,
         )
+
+# The goal-conditioned form (SPEC §7, issue 25): dict observations for HER.
+if "throwlab/ThrowGoal-v0" not in gymnasium.registry:
+    gymnasium.register(
+        id="throwlab/ThrowGoal-v0",
+        entry_point="throwlab.goal_env:ThrowGoalEnv",
+        vector_entry_point="throwlab.goal_env:ThrowGoalVectorEnv",
+        kwargs={"goals": "random"},
+        nondeterministic=False,
+    )

@@ -32,6 +32,7 @@ __all__ = [
     "observation_bounds",
     "ThrowEnv",
     "VecThrowEnv",
+    "vec_goals_into",
     "EPSILON",
     "Learner",
     "learner_names",
@@ -145,6 +146,12 @@ class VecThrowEnv:
     def __deepcopy__(self, memo: Any) -> VecThrowEnv: ...
     def __reduce__(self) -> tuple[Any, ...]: ...
 
+def vec_goals_into(
+    env: VecThrowEnv,
+    goals: NDArray[np.float64],
+    last_goals: NDArray[np.float64],
+    measured_apexes: NDArray[np.float64],
+) -> None: ...
 def learner_names() -> list[str]: ...
 def scenario_names() -> list[str]: ...
 def run_scenario(
