@@ -126,7 +126,8 @@ def main() -> None:
         ap.error("--seeds must be in 0..10000 (the evaluation goals use seed 30000)")
     torch.set_num_threads(args.threads)
     recipe = load_recipe()
-    name = "sac" if args.her == "none" else f"sac-her-{args.her}" + ("-G" if args.region == "G" else "")
+    name = "sac" if args.her == "none" else f"sac-her-{args.her}"
+    name += "-G" if args.region == "G" and args.her != "none" else ""
     results, errors = [], []
     for seed in args.seeds:
         model, budget = make_model(
@@ -137,7 +138,9 @@ def main() -> None:
         wall = time.perf_counter() - t0
         result = evaluate(model, args.eval_throws)
         errors.append(result.pop("errors_mm"))
-        result.update(seed=seed, training_throws=int(model.num_timesteps), wall_seconds=round(wall, 1))
+        result.update(
+            seed=seed, training_throws=int(model.num_timesteps), wall_seconds=round(wall, 1)
+        )
         results.append(result)
         print(
             f"{name} seed {seed}: {result['training_throws']} throws in {wall:.0f} s; median "
@@ -156,7 +159,10 @@ def main() -> None:
         "wall_seconds": round(sum(r["wall_seconds"] for r in results), 1),
         "per_seed": results,
     }
-    print(f"{name}: median {summary['median_error_mm']:.2f} mm, p90 {summary['p90_error_mm']:.2f} mm")
+    print(
+        f"{name}: median {summary['median_error_mm']:.2f} mm, "
+        f"p90 {summary['p90_error_mm']:.2f} mm"
+    )
     if args.json:
         print(json.dumps(summary))
 

@@ -67,7 +67,9 @@ def test_compute_reward_equals_the_step_reward_and_throw_v0s(
     batch = env.compute_reward(t["achieved"], t["desired"], [{}] * 1000)
     assert batch.shape == (1000,) and batch.dtype == np.float64
     np.testing.assert_array_equal(batch, t["rewards"])
-    grid = env.compute_reward(t["achieved"].reshape(10, 100, 2), t["desired"].reshape(10, 100, 2), None)
+    grid = env.compute_reward(
+        t["achieved"].reshape(10, 100, 2), t["desired"].reshape(10, 100, 2), None
+    )
     np.testing.assert_array_equal(grid.ravel(), t["rewards"])
     # Throw-v0's reward (Rust): equal up to the rounding of the scaled goals' round trip
     np.testing.assert_allclose(t["rewards"], t["flat_rewards"], rtol=0, atol=1e-9)
@@ -142,7 +144,9 @@ def test_vector_env_equals_a_sync_vector_env_bit_for_bit(rng: np.random.Generato
     n, opts = 4, {"goals": "random", "max_throws": 3}
     native = gym.make_vec("throwlab/ThrowGoal-v0", num_envs=n, max_throws=3)
     assert isinstance(native.unwrapped, ThrowGoalVectorEnv)
-    sync = gym.vector.SyncVectorEnv([lambda: ThrowGoalEnv(**opts) for _ in range(n)])  # type: ignore[arg-type]
+    sync = gym.vector.SyncVectorEnv(
+        [lambda: ThrowGoalEnv(**opts) for _ in range(n)]  # type: ignore[arg-type]
+    )
     assert native.single_observation_space == sync.single_observation_space
     o1, _ = native.reset(seed=11)
     o2, _ = sync.reset(seed=11)
@@ -181,7 +185,9 @@ def test_sb3_vec_env_form_and_her_interface(rng: np.random.Generator) -> None:
     for k in KEYS:
         assert nobs[k].tobytes() == ref_next[k].tobytes()
     # the call HerReplayBuffer makes
-    (again,) = venv.env_method("compute_reward", nobs["achieved_goal"], obs["desired_goal"], infos, indices=[0])
+    (again,) = venv.env_method(
+        "compute_reward", nobs["achieved_goal"], obs["desired_goal"], infos, indices=[0]
+    )
     np.testing.assert_array_equal(again.astype(np.float32), rewards)
     # the episode's end: terminal_observation is the last throw's dict, then a fresh one
     nobs2, rewards2, dones2, infos2 = venv.step(random_actions(rng, (n, 3)))
@@ -219,7 +225,8 @@ def test_compute_terminated_reproduces_terminate_on_success(rng: np.random.Gener
     seen = 0
     for _ in range(300):
         nobs, _, term, trunc, info = env.step(random_actions(rng, (3,)))
-        assert term == bool(env.compute_terminated(nobs["achieved_goal"], obs["desired_goal"], info))
+        ended = env.compute_terminated(nobs["achieved_goal"], obs["desired_goal"], info)
+        assert term == bool(ended)
         assert term == info["is_success"]
         assert not env.compute_truncated(nobs["achieved_goal"], obs["desired_goal"], info)
         seen += term

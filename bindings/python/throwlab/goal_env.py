@@ -376,7 +376,9 @@ class ThrowGoalEnv(gym.Env[GoalObs, NDArray[np.float32]], _GoalMethods, NativeEn
         return self._env.render_svg(width, height)
 
 
-class ThrowGoalVectorEnv(VectorEnv[GoalObs, NDArray[np.float32], NDArray[Any]], _GoalMethods, NativeEnv):
+class ThrowGoalVectorEnv(
+    VectorEnv[GoalObs, NDArray[np.float32], NDArray[Any]], _GoalMethods, NativeEnv
+):
     """``num_envs`` :class:`ThrowGoalEnv` stepped in parallel in Rust: the goal form of
     :class:`throwlab.ThrowVectorEnv` (same keyword arguments, seeding and ``NEXT_STEP``
     autoreset; ``gymnasium.make_vec("throwlab/ThrowGoal-v0", num_envs=64)`` gives it).
@@ -462,7 +464,8 @@ class ThrowGoalVectorEnv(VectorEnv[GoalObs, NDArray[np.float32], NDArray[Any]], 
         desired[~thrown] = NO_MEASUREMENT_GOAL
         rewards = np.where(thrown, g.reward_of(self._achieved, desired), rewards)
         e = info["error_m"]
-        info["is_success"] = info["measured"] & (np.nan_to_num(e, nan=np.inf) <= g.success_tolerance)
+        close = np.nan_to_num(e, nan=np.inf) <= g.success_tolerance
+        info["is_success"] = info["measured"] & close
         info["_is_success"] = thrown.copy()
         return self._obs(flat), rewards, terminated, truncated, info
 

@@ -75,8 +75,9 @@ class ThrowGoalVecEnv(_GoalMethods, ThrowVecEnv):
 
     @exclusive
     def reset(self) -> GoalObs:  # type: ignore[override]
-        flat_reset = cast(Callable[[ThrowVecEnv], np.ndarray], ThrowVecEnv.reset.__wrapped__)  # type: ignore[attr-defined]
-        flat = flat_reset(self)
+        # ThrowVecEnv.reset without its lock (this call holds it)
+        unlocked = getattr(ThrowVecEnv.reset, "__wrapped__")
+        flat = cast(Callable[[ThrowVecEnv], np.ndarray], unlocked)(self)
         self._read_goals()
         return self._dict(flat, np.full((self.num_envs, GOAL_DIM), NO_MEASUREMENT_GOAL))
 
