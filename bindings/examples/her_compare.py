@@ -14,6 +14,23 @@ without measurement counts as infinite).
 (others fall back to the transition's own goal). ``--json``: the last line is one JSON
 object (``median_error_mm``, ``p90_error_mm``, ``miss_share``, ``training_throws``,
 ``wall_seconds``, ``per_seed``).
+
+Measured (issue 25; training seed 0, 10,000 throws, 16 gradient steps per 8 throws, 512
+goals of seed 30000; 2-core machine shared with other runs, so wall times are loose):
+
+| variant | median mm | p90 mm | misses | training s |
+|---|---|---|---|---|
+| ``--her none`` (DictReplayBuffer) | 4.28 | 10.60 | 0 | 1110 |
+| ``--her future`` (HerReplayBuffer, 80 % relabelled) | 3.67 | 11.64 | 0 | 1376 |
+| ``--her future --region G`` (RegionHerReplayBuffer, relabelled goals in G) | 2.46 | 6.55 | 0 | 738 |
+
+One seed each (issue 25's numbers at this budget: 3.2 / p90 11.7 without, 2.5 / p90 6.0
+with HER): plain HER helps the median a little and not the tail; relabelling only with
+goals in G roughly halves the tail. Commands:
+
+    nice -n 10 python bindings/examples/her_compare.py --her none --timesteps 10000 --seeds 0 --json
+    nice -n 10 python bindings/examples/her_compare.py --her future --timesteps 10000 --seeds 0 --json
+    nice -n 10 python bindings/examples/her_compare.py --her future --region G --timesteps 10000 --seeds 0 --json
 """
 
 from __future__ import annotations

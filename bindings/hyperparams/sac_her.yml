@@ -12,7 +12,9 @@
 # (later) throws, but the observation's last error stays relative to the episode's goal.
 # n_sampled_goal 4: 80 % of each batch relabelled. her_compare.py --her none trains the same
 # recipe with a plain DictReplayBuffer; --region G uses throwlab.her.RegionHerReplayBuffer
-# (relabelled goals restricted to G). Results: her_compare.py's docstring.
+# (relabelled goals restricted to G). Measured (seed 0, 10000 throws, 512 goals of seed
+# 30000; her_compare.py's docstring): no HER 4.28 mm (p90 10.60), HER future 3.67 (p90
+# 11.64), HER future with goals in G 2.46 (p90 6.55).
 throwlab/ThrowGoal-v0:
   n_timesteps: 10000.0
   policy: MultiInputPolicy
