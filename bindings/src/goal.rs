@@ -35,7 +35,10 @@ pub(crate) fn vec_goals_into(
     let lg = last_goals.as_slice_mut().expect("checked contiguous");
     let ma = measured_apexes.as_slice_mut().expect("checked contiguous");
     for (i, r) in vec.reports().iter().enumerate() {
-        let goal = vec.env(i).map_err(|e| PyIndexError::new_err(e.to_string()))?.goal();
+        let goal = vec
+            .env(i)
+            .map_err(|e| PyIndexError::new_err(e.to_string()))?
+            .goal();
         g[2 * i..2 * i + 2].copy_from_slice(&goal);
         let last = r.as_ref().map_or([f64::NAN; 2], |r| r.goal);
         lg[2 * i..2 * i + 2].copy_from_slice(&last);
