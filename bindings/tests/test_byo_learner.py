@@ -371,6 +371,7 @@ def test_the_sweep_command_takes_a_python_learner(
 
             class MyInverse:
                 name = "my-inverse"
+                learner_class = "model-based"
 
                 def __init__(self):
                     self.inner = throwlab.Learner("model-inverse")
@@ -436,3 +437,18 @@ def test_the_readme_example_prints_what_the_readme_says(capsys: pytest.CaptureFi
     out = capsys.readouterr().out
     assert out.startswith(printed), out
     assert "| 1 | `py-virtual-goal` |" in out
+
+
+def test_a_learner_class_places_a_python_learner_and_a_bad_one_is_named() -> None:
+    obj = Counting()
+    obj.name = "my-counting"
+    with pytest.raises(throwlab.ThrowlabError, match="learner_class"):
+        throwlab.leaderboard(["spsa"], ["paper"], ["paper"], 1, python_learners=[obj])
+    setattr(obj, "learner_class", "model-free")
+    board = throwlab.leaderboard(
+        ["spsa"], ["paper"], ["paper"], 1, python_learners=[obj], statistics=False
+    )
+    assert board_cells(board)["my-counting"]["learner_class"] == "model-free"
+    setattr(obj, "learner_class", "clever")
+    with pytest.raises(throwlab.InvalidConfigError, match="learner_class"):
+        throwlab.leaderboard(["spsa"], ["paper"], ["paper"], 1, python_learners=[obj])

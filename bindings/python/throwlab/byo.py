@@ -12,7 +12,10 @@ of shape (8,), raw layout of ``throwlab_env::env``), ``throw_index`` 0-based, ``
 the (alpha, beta, theta_s) that was thrown and ``measured_apex`` the camera's (x, y) in m,
 or None when the throw gave no measurement. Optional attributes: ``name`` (str, default
 the class name), ``training_throws`` (int >= 0, throws spent before the episode; default
-0), both read once when a run starts, and ``trajectory_parameter`` (None or the model's
+0), both read once when a run starts, ``learner_class`` (its class on the leaderboard:
+``"model-based"``, ``"model-free"``, ``"black-box"`` or ``"rl"``, SPEC §10; a learner put
+on the board needs one unless its name is ``py-`` plus a registry name), and
+``trajectory_parameter`` (None or the model's
 u = (alpha, beta, theta_s, t_t), read after every throw for the ‖Δu‖ column; without it
 the runner completes u from the command, as for the Rust model-free learners).
 
@@ -123,6 +126,22 @@ def run_learner(
     return episodes
 
 
+LEARNER_CLASSES = ("model-based", "model-free", "black-box", "rl")
+
+
+def learner_class_of(obj: Any) -> str | None:
+    """The ``learner_class`` attribute of ``obj`` (None without one); a value that is not a
+    class name raises :class:`throwlab.InvalidConfigError`."""
+    value = getattr(obj, "learner_class", None)
+    if value is None:
+        return None
+    if not isinstance(value, str) or value not in LEARNER_CLASSES:
+        raise InvalidConfigError(
+            f"learner.learner_class = {value!r}; use one of {', '.join(LEARNER_CLASSES)}"
+        )
+    return value
+
+
 def episodes_jsonl(episodes: Iterable[dict[str, Any]]) -> str:
     """Episodes of :func:`throwlab.run_scenario` as the runner's ``EpisodeLog`` JSON lines
     (their ``metrics`` left out; floats written exactly), what ``throwlab leaderboard
@@ -148,11 +167,15 @@ def python_external(
     out = []
     for obj in learners:
         name, _ = check_learner(obj)
-        text = "".join(
-            episodes_jsonl(run_scenario(obj, scenario, preset, range(seeds)))
+        learner_class = learner_class_of(obj)
+        runs = [
+            run_scenario(obj, scenario, preset, range(seeds))
             for scenario in scenarios
             for preset in presets
-        )
+        ]
+        if learner_class is not None:
+            runs = [[{**e, "learner_class": learner_class} for e in run] for run in runs]
+        text = "".join(episodes_jsonl(run) for run in runs)
         out.append((text, f"Python learner `{name}`"))
     return out
 

@@ -72,6 +72,9 @@ class AskTellLearner:
     goal, made by ``make(seed)`` with a seed derived from the episode's; see the module
     doc for the command space and the loss."""
 
+    #: They see only the loss ‖e‖² (SPEC §10).
+    learner_class = "black-box"
+
     def __init__(self, name: str, make: Callable[[int], AskTell], salt: int = 0) -> None:
         self.name = name
         self._make = make
