@@ -41,8 +41,19 @@ pub struct LeaderboardArgs {
     /// Episodes run elsewhere, one EpisodeLog as JSON per line (e.g. from
     /// `bindings/examples/sb3_compare.py --episodes`), ranked beside the Rust learners on
     /// their scenario and preset (which must be part of the run). Repeatable.
+    /// Each episode is replayed in the simulator (its commands, scenario, preset and seed)
+    /// and refused when what it records is not what the simulator measures.
     #[arg(long)]
     pub external: Vec<PathBuf>,
+    /// Rank external episodes that do not replay (recorded with another simulator
+    /// version), re-derived only (goals, error from goal and apex, violation from command
+    /// and h_M) and marked † in every table.
+    #[arg(long)]
+    pub unverified_external: bool,
+    /// Accept external episodes on seeds outside the run's 0..N (e.g. sb3_compare.py's
+    /// 10000 + seed); the tables say which seeds each such cell covers.
+    #[arg(long)]
+    pub external_any_seed: bool,
     /// A learner settings file (TOML: one table named after the learner, e.g. `[spsa]`,
     /// see `throwlab::agents::learners::settings`); used for that learner on every
     /// scenario instead of its tuned or reference settings. Repeatable, one per learner.
@@ -92,11 +103,7 @@ pub fn run(args: LeaderboardArgs) -> Result<(), CliError> {
         .transpose()?;
     let mut external = Vec::new();
     for path in &args.external {
-        let text = std::fs::read_to_string(path).map_err(CliError::io("read", path))?;
-        external.extend(leaderboard::parse_external_episodes(
-            &text,
-            &path.display().to_string(),
-        )?);
+        external.extend(leaderboard::read_external_episodes(path)?);
     }
     let settings = args
         .learner_config
@@ -111,6 +118,8 @@ pub fn run(args: LeaderboardArgs) -> Result<(), CliError> {
         params: ModelParams::default(),
         progress: !args.quiet,
         external,
+        unverified_external: args.unverified_external,
+        external_any_seed: args.external_any_seed,
         statistics: !args.no_statistics,
         settings,
         tuned: !args.reference_settings,

@@ -23,12 +23,36 @@ impl fmt::Display for Readable {
     }
 }
 
+/// How many characters of a user's value an error message echoes ([`Clipped`]).
+pub const ECHO_CHARS: usize = 80;
+
+/// A user's value (a name, a setting, a line of a file) as an error message echoes it:
+/// whole when at most [`ECHO_CHARS`] characters, else its first [`ECHO_CHARS`] characters
+/// and `… (N bytes)`, so that a 50 MB value does not become a 50 MB message. Every error
+/// of the workspace that echoes a value goes through it (or [`clip`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Clipped<'a>(pub &'a str);
+
+impl fmt::Display for Clipped<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.0.char_indices().nth(ECHO_CHARS) {
+            None => f.write_str(self.0),
+            Some((end, _)) => write!(f, "{}… ({} bytes)", &self.0[..end], self.0.len()),
+        }
+    }
+}
+
+/// [`Clipped`] as a `String`.
+pub fn clip(text: &str) -> String {
+    Clipped(text).to_string()
+}
+
 /// A value given as text, shown readably: text that parses as a number is printed as
 /// [`Readable`], other text unchanged.
 fn readable_text(text: &str) -> String {
     match text.parse::<f64>() {
         Ok(v) => Readable(v).to_string(),
-        Err(_) => text.to_owned(),
+        Err(_) => clip(text),
     }
 }
 

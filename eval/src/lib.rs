@@ -22,6 +22,7 @@
 //! | the leaderboard: run, rank, report, thresholds (SPEC §11) | [`leaderboard`] |
 //! | learner settings files and the committed tuned settings | [`tuned`] |
 //! | tuning a learner's settings on held-out seeds (`throwlab tune`) | [`tune`] |
+//! | replaying an episode in the simulator to check what it says (external episodes) | [`verify`] |
 //!
 //! ```
 //! use throwlab_agents::learners::build_learner;
@@ -51,5 +52,6 @@ pub mod scenario;
 pub mod stats;
 pub mod tune;
 pub mod tuned;
+pub mod verify;
 
 pub use leaderboard::CHECK_COMMAND;

@@ -33,7 +33,6 @@ use throwlab_env::NoisePreset;
 
 use crate::figures::{FigureError, SeedCurves};
 use crate::metrics::SegmentSummary;
-use crate::record::EpisodeLog;
 use crate::runner::RunError;
 use crate::scenario::ScenarioKind;
 use crate::tuned::TunedFile;
@@ -48,7 +47,11 @@ pub mod thresholds;
 
 pub use model_worth::{ClassBest, ModelWorthRow, PairedDifference, SeedThrows};
 pub use report::figure_stem;
-pub use run::{EpisodeResult, JobId, LeaderboardPlan, check_episode, parse_external_episodes, run};
+pub use run::{
+    EpisodeResult, ExternalEpisode, JobId, LeaderboardPlan, MAX_EXTERNAL_FILE_BYTES,
+    MAX_EXTERNAL_LINE_BYTES, MAX_EXTERNAL_NAME_CHARS, check_episode, check_learner_name,
+    parse_external_episodes, read_external_episodes, run,
+};
 pub use statistics::{ImprovementTable, StatisticsRow};
 pub use thresholds::{
     Bound, CHECK_COMMAND, CheckScope, LearnerThresholds, Metric, THRESHOLDS_FILE, ThresholdFailure,
@@ -75,13 +78,27 @@ pub struct LeaderboardConfig {
     pub params: ModelParams,
     /// Show an indicatif progress bar.
     pub progress: bool,
-    /// Episodes run outside this process, in the runner's [`EpisodeLog`] form (for
+    /// Episodes run outside this process, in the runner's [`EpisodeLog`](crate::record::EpisodeLog) form (for
     /// example stable-baselines3 agents from `bindings/examples/sb3_compare.py
     /// --episodes`): each (learner, scenario, preset) that has episodes becomes a cell
     /// beside the Rust learners, with the same metrics. Their learner names must differ
     /// from `learners`, and their scenario and preset must be part of the run. Default
-    /// none.
-    pub external: Vec<EpisodeLog>,
+    /// none. Each is replayed in the simulator before it is ranked
+    /// ([`crate::verify::replay`]): an episode whose recorded measurements are not the
+    /// simulator's for its commands and seed is refused
+    /// ([`LeaderboardError::ExternalMismatch`]). Its seed must be one of the run's
+    /// (0..[`seeds`](Self::seeds)) unless [`external_any_seed`](Self::external_any_seed);
+    /// all episodes of one learner spend the same `training_throws`.
+    pub external: Vec<ExternalEpisode>,
+    /// Rank external episodes that do not replay (recorded with another simulator
+    /// version): they are only re-derived ([`crate::verify::rederive`]: the scenario's
+    /// goals, error from goal and apex, violation from command and h_M) and their learners
+    /// are marked † (unverified) in every table. Default off (`--unverified-external`).
+    pub unverified_external: bool,
+    /// Accept external episodes on seeds outside the run's 0..[`seeds`](Self::seeds)
+    /// (e.g. `bindings/examples/sb3_compare.py`'s 10000 + seed); the tables say how many
+    /// of the run's seeds each such cell covers. Default off (`--external-any-seed`).
+    pub external_any_seed: bool,
     /// Compute the stratified-bootstrap 95 % intervals (per segment and over all cells;
     /// [`crate::stats`]). Off, the intervals are NaN (null in JSON) and the IQMs and the
     /// probability of improvement remain. Default on.
@@ -125,6 +142,8 @@ impl Default for LeaderboardConfig {
             params: ModelParams::default(),
             progress: false,
             external: Vec::new(),
+            unverified_external: false,
+            external_any_seed: false,
             statistics: true,
             settings: Vec::new(),
             tuned: true,
@@ -178,7 +197,7 @@ pub enum LeaderboardError {
         /// Its last tuning seed.
         last: u64,
     },
-    /// A line of an external episodes file is not an [`EpisodeLog`].
+    /// A line of an external episodes file is not an [`EpisodeLog`](crate::record::EpisodeLog).
     #[error(
         "{input}, line {line}: not an episode log ({error}); write one EpisodeLog as JSON \
          per line (see `bindings/examples/sb3_compare.py --episodes`)"
@@ -188,11 +207,103 @@ pub enum LeaderboardError {
         input: String,
         /// 1-based line.
         line: usize,
-        /// The JSON error.
-        #[source]
-        error: serde_json::Error,
+        /// The JSON error (clipped, [`throwlab_env::clip`]).
+        error: String,
     },
-    /// A line of an external episodes file is an [`EpisodeLog`] with a value that cannot be
+    /// An external episodes input, or one of its lines, is larger than its limit.
+    #[error(
+        "{input}: {what} is {bytes} bytes, beyond the limit of {limit} bytes; split the \
+         input or shorten the episode (one EpisodeLog per line)"
+    )]
+    ExternalTooLarge {
+        /// The input's name.
+        input: String,
+        /// `the file`, `the input` or `line N`.
+        what: String,
+        /// Its size.
+        bytes: usize,
+        /// The limit ([`MAX_EXTERNAL_FILE_BYTES`] or [`MAX_EXTERNAL_LINE_BYTES`]).
+        limit: usize,
+    },
+    /// An external episode whose recorded values are not what the simulator measures for
+    /// its commands and seed (or, unverified, do not follow from its own values).
+    #[error(
+        "{input}, line {line}: the episode of `{learner}` (seed {seed}) {} at throw {throw}: \
+         field `{field}` {reason}; {}",
+        if *replayed { "does not replay" } else { "contradicts itself" },
+        if *replayed {
+            "give the episode as the simulator recorded it (episodes of another simulator \
+             version can be ranked unverified with --unverified-external)"
+        } else {
+            "give the episode as the simulator recorded it"
+        }
+    )]
+    ExternalMismatch {
+        /// The input's name.
+        input: String,
+        /// 1-based line.
+        line: usize,
+        /// Its learner.
+        learner: String,
+        /// Its seed.
+        seed: u64,
+        /// The first differing throw, 1-based (0: the throw count).
+        throw: usize,
+        /// The field, e.g. `throws[3].measured_apex`.
+        field: String,
+        /// What it is and what the simulator gives.
+        reason: String,
+        /// Whether it was replayed (else re-derived, `unverified_external`).
+        replayed: bool,
+    },
+    /// An external episode on a seed outside the run's.
+    #[error(
+        "{input}, line {line}: the episode of `{learner}` is on seed {seed}, outside the \
+         run's seeds 0..{seeds}; run it on one of those seeds, raise --seeds, or accept other \
+         seeds with --external-any-seed (the tables then say which seeds a cell covers)"
+    )]
+    ExternalSeedOutsideRun {
+        /// The input's name.
+        input: String,
+        /// 1-based line.
+        line: usize,
+        /// Its learner.
+        learner: String,
+        /// Its seed.
+        seed: u64,
+        /// The run's seeds (0..seeds).
+        seeds: u64,
+    },
+    /// External episodes of one learner with different training budgets.
+    #[error(
+        "external episodes of `{learner}` spend {first} training throws ({first_at}) and \
+         {other} ({other_at}); give one learner's episodes one budget, or name the budgets \
+         apart (e.g. `{learner}-{other}`)"
+    )]
+    ExternalTrainingThrows {
+        /// The learner.
+        learner: String,
+        /// The budget of its first episode.
+        first: u64,
+        /// Where that episode is.
+        first_at: String,
+        /// Another budget.
+        other: u64,
+        /// Where that episode is.
+        other_at: String,
+    },
+    /// A name given twice in a list of the run (learners, scenarios, presets).
+    #[error(
+        "{argument} names `{value}` twice; give each once (a repeated name runs its \
+         episodes again and ranks them against themselves)"
+    )]
+    Duplicate {
+        /// The argument, e.g. `--learners`.
+        argument: &'static str,
+        /// The repeated value (clipped).
+        value: String,
+    },
+    /// A line of an external episodes file is an [`EpisodeLog`](crate::record::EpisodeLog) with a value that cannot be
     /// ranked (a negative or non-finite error, a bad learner name, throws out of order, a
     /// repeated episode).
     #[error("{input}, line {line}: field `{field}` {reason}")]
@@ -357,6 +468,11 @@ pub struct Cell {
     pub settings: String,
     /// Mean wall time of one episode (learner + simulator), ms (timing).
     pub episode_millis: f64,
+    /// For a cell of external episodes whose seeds are not the run's 0..seeds, which it
+    /// covers, e.g. `4 of 32 seeds` (shown beside the learner in the tables); empty (and
+    /// absent from JSON) otherwise.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub coverage: String,
     /// Throws to ε per seed and segment, for the paired comparisons of
     /// [`model_worth`]; not serialised.
     #[serde(skip)]
@@ -441,6 +557,10 @@ pub struct Leaderboard {
     /// in order of first appearance.
     #[serde(default)]
     pub external_learners: Vec<String>,
+    /// External learners ranked unverified ([`LeaderboardConfig::unverified_external`]),
+    /// marked † in every table; absent from JSON when none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub unverified_learners: Vec<String>,
     /// Wall time of the whole run, s (timing).
     pub wall_seconds: f64,
     /// Worker threads used (timing context).

@@ -48,6 +48,34 @@ pub const PROFILE_STEM: &str = "performance_profile";
 pub const PROFILE_TAUS_MM: (f64, f64) = (0.5, 300.0);
 
 impl Leaderboard {
+    /// A learner as the tables show it: `` `name` ``, with ` †` when it is unverified
+    /// ([`Leaderboard::unverified_learners`])
+    /// and ` ‡` when some of its cells do not have the run's seeds ([`Cell::coverage`]).
+    pub fn shown(&self, learner: &str) -> String {
+        let mut s = format!("`{learner}`");
+        if self.unverified_learners.iter().any(|l| l == learner) {
+            s.push_str(" †");
+        }
+        if self
+            .cells
+            .iter()
+            .any(|c| c.learner == learner && !c.coverage.is_empty())
+        {
+            s.push_str(" ‡");
+        }
+        s
+    }
+
+    /// [`shown`](Self::shown) with the cell's seed coverage, e.g. `` `sb3-ppo` (3 of 32
+    /// seeds) ``, where its seeds are not the run's.
+    fn shown_cell(&self, c: &Cell) -> String {
+        if c.coverage.is_empty() {
+            self.shown(&c.learner)
+        } else {
+            format!("{} ({})", self.shown(&c.learner), c.coverage)
+        }
+    }
+
     /// The cells of one (scenario, preset), ranked.
     pub fn cell_group(&self, scenario: &str, preset: &str) -> Vec<&Cell> {
         self.cells
@@ -92,9 +120,9 @@ impl Leaderboard {
             let g = &c.segments;
             let _ = writeln!(
                 s,
-                "| {} | `{}` | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 c.rank,
-                c.learner,
+                self.shown_cell(c),
                 c.learner_class,
                 join(g, |x| f1(x.throws_to_epsilon_median)),
                 join(g, |x| f1(x.throws_to_epsilon_p90)),
@@ -150,9 +178,26 @@ impl Leaderboard {
                  {}.\n",
                 self.external_learners
                     .iter()
-                    .map(|n| format!("`{n}`"))
+                    .map(|n| self.shown(n))
                     .collect::<Vec<_>>()
                     .join(", ")
+            );
+        }
+        if self.cells.iter().any(|c| !c.coverage.is_empty()) {
+            let _ = writeln!(
+                s,
+                "‡ some cells of this learner do not have the run's seeds 0..{}: the cell \
+                 tables say which they cover; its ranks there rest on those seeds only.\n",
+                self.seeds
+            );
+        }
+        if !self.unverified_learners.is_empty() {
+            let _ = writeln!(
+                s,
+                "† unverified: these external episodes were not replayed in this simulator \
+                 (`--unverified-external`, e.g. recorded with another simulator version); \
+                 their goals, errors and violations were re-derived, their measured apexes \
+                 are as recorded.\n"
             );
         }
         let _ = writeln!(
@@ -187,9 +232,9 @@ impl Leaderboard {
         for r in overall {
             let _ = writeln!(
                 s,
-                "| {} | `{}` | {} | {:.1} | {:.2} | {:.1} | {} | {} |",
+                "| {} | {} | {} | {:.1} | {:.2} | {:.1} | {} | {} |",
                 r.rank,
-                r.learner,
+                self.shown(&r.learner),
                 r.learner_class,
                 r.throws_to_epsilon,
                 r.success_rate,
@@ -243,8 +288,8 @@ impl Leaderboard {
         for c in &self.costs {
             let _ = writeln!(
                 s,
-                "| `{}` | {} | {} | {} | {:.2} | {:.2} | {:.0} | {:.0} |",
-                c.learner,
+                "| {} | {} | {} | {} | {:.2} | {:.2} | {:.0} | {:.0} |",
+                self.shown(&c.learner),
                 c.episodes,
                 c.throws,
                 c.training_throws,
@@ -296,8 +341,8 @@ impl Leaderboard {
                 .collect();
             let _ = writeln!(
                 s,
-                "| `{}` | {} | {} |",
-                c.learner,
+                "| {} | {} | {} |",
+                self.shown_cell(c),
                 settings_label(&c.settings),
                 cols.join(" | ")
             );
@@ -330,7 +375,7 @@ impl Leaderboard {
         let _ = writeln!(s, "| learner | scenario | settings |");
         let _ = writeln!(s, "|---|---|---|");
         for (l, sc, set) in rows {
-            let _ = writeln!(s, "| `{l}` | {sc} | {} |", settings_label(set));
+            let _ = writeln!(s, "| {} | {sc} | {} |", self.shown(l), settings_label(set));
         }
         let _ = writeln!(s);
     }
@@ -357,8 +402,8 @@ impl Leaderboard {
         for r in &self.overall_statistics {
             let _ = writeln!(
                 s,
-                "| `{}` | {} | {} | {} | {} |",
-                r.learner,
+                "| {} | {} | {} | {} | {} |",
+                self.shown(&r.learner),
                 r.tasks,
                 r.runs,
                 iqm_ci(r.final_error_mm_iqm, r.final_error_mm_ci95),
@@ -381,14 +426,14 @@ impl Leaderboard {
                 "| P(row < column) | {} |",
                 t.learners
                     .iter()
-                    .map(|l| format!("`{l}`"))
+                    .map(|l| self.shown(l))
                     .collect::<Vec<_>>()
                     .join(" | ")
             );
             let _ = writeln!(s, "|---|{}", "---:|".repeat(t.learners.len()));
             for (l, row) in t.learners.iter().zip(&t.probability) {
                 let cells: Vec<String> = row.iter().map(|p| format!("{p:.2}")).collect();
-                let _ = writeln!(s, "| `{l}` | {} |", cells.join(" | "));
+                let _ = writeln!(s, "| {} | {} |", self.shown(l), cells.join(" | "));
             }
         }
         let _ = writeln!(

@@ -16,7 +16,6 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use throwlab_agents::learners::{LearnerClass, LearnerSettings};
-use throwlab_env::Readable;
 
 use super::classes::{class_of_run_learner, external_classes};
 use super::model_worth::{model_worth_rows, seed_throws};
@@ -40,8 +39,11 @@ mod external;
 mod tests;
 
 use cells::*;
-use external::check_external;
-pub use external::{check_episode, parse_external_episodes};
+use external::{check_external, seed_coverage};
+pub use external::{
+    ExternalEpisode, MAX_EXTERNAL_FILE_BYTES, MAX_EXTERNAL_LINE_BYTES, MAX_EXTERNAL_NAME_CHARS,
+    check_episode, check_learner_name, parse_external_episodes, read_external_episodes,
+};
 
 /// Runs the leaderboard: [`LeaderboardPlan::new`], every job in parallel (rayon), then
 /// [`LeaderboardPlan::assemble`].
@@ -124,8 +126,9 @@ pub struct LeaderboardPlan {
 }
 
 impl LeaderboardPlan {
-    /// Checks `config` (something to run, the seed limit, settings, tuned files against
-    /// the seeds, every learner buildable, external episodes) and plans its jobs.
+    /// Checks `config` (something to run, no name given twice, the seed limit, settings,
+    /// tuned files against the seeds, every learner buildable, external episodes replayed)
+    /// and plans its jobs.
     pub fn new(config: &LeaderboardConfig) -> Result<Self, LeaderboardError> {
         if config.learners.is_empty()
             || config.scenarios.is_empty()
@@ -134,6 +137,9 @@ impl LeaderboardPlan {
         {
             return Err(LeaderboardError::NothingToRun);
         }
+        check_unique("--learners", config.learners.iter().map(String::as_str))?;
+        check_unique("--scenarios", config.scenarios.iter().map(|k| k.name()))?;
+        check_unique("--presets", config.presets.iter().map(|p| p.name()))?;
         if config.seeds > MAX_SEEDS {
             return Err(LeaderboardError::TooManySeeds {
                 seeds: config.seeds,
@@ -295,6 +301,11 @@ impl LeaderboardPlan {
         let scenarios = &self.scenarios;
         let settings = &self.settings;
         let external_learners = self.external_learners.clone();
+        let unverified_learners = if config.unverified_external {
+            external_learners.clone()
+        } else {
+            Vec::new()
+        };
         let results: Vec<(EpisodeLog, f64)> =
             results.into_iter().map(|r| (r.log, r.seconds)).collect();
         let seeds = config.seeds as usize;
@@ -378,6 +389,7 @@ impl LeaderboardPlan {
                 let logs: Vec<&EpisodeLog> = config
                     .external
                     .iter()
+                    .map(|e| &e.log)
                     .filter(|l| {
                         &l.learner == name
                             && l.scenario == scenario.kind.name()
@@ -389,6 +401,7 @@ impl LeaderboardPlan {
                 }
                 let mut cell = cell_of(name, class, scenario, &logs, 0.0, config.statistics);
                 cell.settings = "external".into();
+                cell.coverage = seed_coverage(&logs, config.seeds);
                 cells.push(cell);
                 curves[si].1.push((name.clone(), error_curves(&logs)));
                 episodes.extend(logs);
@@ -430,12 +443,30 @@ impl LeaderboardPlan {
             model_worth,
             costs,
             external_learners,
+            unverified_learners,
             wall_seconds: 0.0,
             threads: 0,
             curves,
             first_throws,
         }
     }
+}
+
+/// A [`LeaderboardError::Duplicate`] for the first value of `values` given twice.
+fn check_unique<'a>(
+    argument: &'static str,
+    values: impl Iterator<Item = &'a str>,
+) -> Result<(), LeaderboardError> {
+    let mut seen = std::collections::HashSet::new();
+    for v in values {
+        if !seen.insert(v) {
+            return Err(LeaderboardError::Duplicate {
+                argument,
+                value: throwlab_env::clip(v),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// The settings of every (learner, scenario) job group, learner-major: given settings,

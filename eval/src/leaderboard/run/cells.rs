@@ -58,6 +58,7 @@ pub(super) fn cell_of(
         segments,
         training_throws: logs.first().map_or(0, |l| l.training_throws),
         settings: String::new(),
+        coverage: String::new(),
         episode_millis: seconds / logs.len().max(1) as f64 * 1e3,
         per_seed: seed_throws(logs, &per_seed),
     }
