@@ -146,7 +146,8 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(error) => {
-            eprintln!("error: {error}");
+            // Every message bounded, whatever it echoes (issue 24 item 9).
+            eprintln!("error: {}", throwlab::env::clip_message(&error.to_string()));
             ExitCode::FAILURE
         }
     }

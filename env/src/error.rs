@@ -47,6 +47,51 @@ pub fn clip(text: &str) -> String {
     Clipped(text).to_string()
 }
 
+/// The longest line [`clip_message`] leaves whole, characters.
+pub const MESSAGE_LINE_CHARS: usize = 1000;
+
+/// The most lines [`clip_message`] keeps.
+pub const MESSAGE_LINES: usize = 40;
+
+/// A message that embeds a user's values where they cannot be told apart (a parser's
+/// error: serde's `invalid type: string "…"`, TOML's snippet of the offending line),
+/// bounded: a line of at most [`MESSAGE_LINE_CHARS`] characters is kept whole, a longer
+/// one has every quoted part (`` `…` `` or `"…"`) [`clip`]ped and is then cut to
+/// [`MESSAGE_LINE_CHARS`] characters and `… (N bytes)`; at most [`MESSAGE_LINES`] lines.
+pub fn clip_message(message: &str) -> String {
+    let mut out: Vec<String> = Vec::new();
+    for (i, line) in message.split('\n').enumerate() {
+        if i == MESSAGE_LINES {
+            out.push(format!("… ({} bytes in all)", message.len()));
+            break;
+        }
+        if line.chars().nth(MESSAGE_LINE_CHARS).is_none() {
+            out.push(line.to_owned());
+            continue;
+        }
+        let mut quoted = String::new();
+        let mut rest = line;
+        while let Some(start) = rest.find(['`', '"']) {
+            let q = &rest[start..start + 1];
+            quoted.push_str(&rest[..=start]);
+            rest = &rest[start + 1..];
+            let end = rest.find(q).unwrap_or(rest.len());
+            quoted.push_str(&clip(&rest[..end]));
+            rest = &rest[end..];
+            if !rest.is_empty() {
+                quoted.push_str(q);
+                rest = &rest[1..];
+            }
+        }
+        quoted.push_str(rest);
+        out.push(match quoted.char_indices().nth(MESSAGE_LINE_CHARS) {
+            None => quoted,
+            Some((end, _)) => format!("{}… ({} bytes)", &quoted[..end], line.len()),
+        });
+    }
+    out.join("\n")
+}
+
 /// A value given as text, shown readably: text that parses as a number is printed as
 /// [`Readable`], other text unchanged.
 fn readable_text(text: &str) -> String {
@@ -100,7 +145,7 @@ pub enum ConfigError {
         name: String,
     },
     /// The TOML text does not parse or does not match the config's shape.
-    #[error("config file does not parse: {message}")]
+    #[error("config file does not parse: {}", clip_message(message))]
     Toml {
         /// The parser's message (it names the line and the key).
         message: String,

@@ -74,7 +74,7 @@ pub use env::{
     ACTION_DIM, ActionBox, EnvConfig, MAX_THROWS, NO_MEASUREMENT_REWARD, OBS_DIM, Observation,
     Step, ThrowEnv, overlay_toml,
 };
-pub use error::{ActionError, Clipped, ConfigError, EnvError, Readable, clip};
+pub use error::{ActionError, Clipped, ConfigError, EnvError, Readable, clip, clip_message};
 pub use goals::{
     GOAL_TOLERANCE, GoalRegion, GoalSchedule, GoalSegment, PAPER_SEGMENTS, PAPER_SWITCH_THROW,
     PAPER_THROWS, REACHABLE_GOAL_REGION, STANDARD_GOAL_REGION,

@@ -86,7 +86,8 @@ pub struct SettingsFile {
 pub enum SettingsFileError {
     /// Not TOML.
     #[error(
-        "{origin}: not TOML ({source}); write one table named after the learner, e.g. `[spsa]`"
+        "{origin}: not TOML ({}); write one table named after the learner, e.g. `[spsa]`",
+        throwlab_env::clip_message(&source.to_string())
     )]
     NotToml {
         /// File name or other origin.
@@ -107,7 +108,7 @@ pub enum SettingsFileError {
         found: String,
     },
     /// The learner table does not fit a learner's settings.
-    #[error("{origin}: {message}")]
+    #[error("{origin}: {}", throwlab_env::clip_message(message))]
     BadSettings {
         /// Origin.
         origin: String,
@@ -115,7 +116,7 @@ pub enum SettingsFileError {
         message: String,
     },
     /// The `[tuning]` table is malformed.
-    #[error("{origin}: bad [tuning] table: {message}")]
+    #[error("{origin}: bad [tuning] table: {}", throwlab_env::clip_message(message))]
     BadTuning {
         /// Origin.
         origin: String,

@@ -9,7 +9,7 @@
 use std::f64::consts::{FRAC_PI_2, PI};
 
 use super::{MAX_DELAY_TICKS, SimConfig};
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Readable};
 use crate::trajectory::MAX_STOP_TIME;
 
 /// Smallest control period, s \[ours\]: 100 kHz, 100× the paper's servo rate.
@@ -340,10 +340,11 @@ pub(crate) fn range(field: &'static str, r: [f64; 2]) -> Result<(), ConfigError>
     if r[0] < r[1] {
         Ok(())
     } else {
-        Err(invalid(
+        // The pair as given, not its span (issue 24 item 9).
+        Err(ConfigError::InvalidField {
             field,
-            r[1] - r[0],
-            "must be a non-empty range [min, max]",
-        ))
+            value: format!("[{}, {}]", Readable(r[0]), Readable(r[1])),
+            reason: "must be a non-empty range [min, max] with min < max",
+        })
     }
 }

@@ -165,7 +165,7 @@ pub fn parse_external_episodes(
             serde_json::from_str(line).map_err(|e| LeaderboardError::ExternalNotAnEpisode {
                 input: clip(source),
                 line: i + 1,
-                error: clip(&e.to_string()),
+                error: throwlab_env::clip_message(&e.to_string()),
             })?;
         let e = ExternalEpisode {
             log: episode.into(),
