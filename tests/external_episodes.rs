@@ -60,7 +60,9 @@ fn invalid_on_line_3(text: &str, field: &str) -> String {
 }
 
 /// A leaderboard of `model-inverse` on paper / paper, 1 seed, beside `external`.
-fn one_seed_paper_run(external: Vec<throwlab::eval::record::EpisodeLog>) -> LeaderboardConfig {
+fn one_seed_paper_run(
+    external: Vec<throwlab::eval::leaderboard::ExternalEpisode>,
+) -> LeaderboardConfig {
     LeaderboardConfig {
         learners: vec!["model-inverse".into()],
         scenarios: vec![ScenarioKind::Paper],
@@ -104,7 +106,10 @@ fn external_duplicates_across_files_are_rejected() {
     external.extend(one);
     let config = one_seed_paper_run(external);
     match run(&config) {
-        Err(LeaderboardError::ExternalInvalid { line: 2, field, .. }) => assert_eq!(field, "seed"),
+        Err(LeaderboardError::ExternalInvalid { line: 1, field, reason, .. }) => {
+            assert_eq!(field, "seed");
+            assert!(reason.contains("a.jsonl, line 1"), "{reason}");
+        }
         other => panic!("want a duplicate error, got {other:?}"),
     }
 }
@@ -114,9 +119,12 @@ fn external_training_throws_are_counted_in_the_cost_table() {
     let mut first = episode(0);
     first["training_throws"] = 200_192.into();
     let mut second = episode(1);
-    second["training_throws"] = 100_000.into();
+    second["training_throws"] = 200_192.into();
     let external = parse_external_episodes(&format!("{first}\n{second}\n"), "a.jsonl").unwrap();
-    let config = one_seed_paper_run(external);
+    let config = LeaderboardConfig {
+        seeds: 2,
+        ..one_seed_paper_run(external)
+    };
     let board = run(&config).unwrap();
     let cost = |name: &str| {
         board
@@ -126,13 +134,15 @@ fn external_training_throws_are_counted_in_the_cost_table() {
             .unwrap()
             .clone()
     };
-    // the largest budget over the agent's episodes, and none for the model-based learner
+    // the agent's budget (one per learner, issue #24), and none for the model-based learner
     assert_eq!(cost("ext-model-inverse").training_throws, 200_192);
     assert_eq!(cost("model-inverse").training_throws, 0);
     assert!(
         board
             .to_markdown()
-            .contains("| `ext-model-inverse` | 2 | 64 | 200192 |")
+            .contains("| `ext-model-inverse` | 2 | 64 | 200192 |"),
+        "{}",
+        board.to_markdown()
     );
 }
 
@@ -238,8 +248,8 @@ fn committed_sb3_episodes_are_classed_without_the_field() {
     let external = parse_external_episodes(&text, path).expect("parse");
     let mut names: Vec<String> = Vec::new();
     for log in &external {
-        if !names.contains(&log.learner) {
-            names.push(log.learner.clone());
+        if !names.contains(&log.log.learner) {
+            names.push(log.log.learner.clone());
         }
     }
     let config = LeaderboardConfig {
@@ -339,7 +349,7 @@ proptest! {
             Ok(logs) => {
                 prop_assert_eq!(logs.len(), 2);
                 for log in &logs {
-                    prop_assert!(throwlab::eval::leaderboard::check_episode(log).is_ok());
+                    prop_assert!(throwlab::eval::leaderboard::check_episode(&log.log).is_ok());
                 }
             }
             Err(LeaderboardError::ExternalInvalid { line, .. })

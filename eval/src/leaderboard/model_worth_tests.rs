@@ -48,6 +48,7 @@ fn cell(learner: &str, class: LearnerClass, rank: usize, first_seed: u64, values
         segments: vec![summary(values)],
         training_throws: 0,
         settings: "reference".into(),
+        coverage: String::new(),
         episode_millis: 0.0,
         per_seed: values
             .iter()

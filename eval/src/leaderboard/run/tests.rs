@@ -192,7 +192,7 @@ fn bad_external_episodes_are_named_errors() {
         l.learner = "ext".into();
         f(&mut l);
         run(&LeaderboardConfig {
-            external: vec![l],
+            external: vec![super::ExternalEpisode::new(l, 1)],
             ..small()
         })
         .map(|_| ())

@@ -507,6 +507,7 @@ mod tests {
             epsilon: 0.005,
             cells: vec![Cell {
                 settings: "reference".into(),
+                coverage: String::new(),
                 learner: "a".into(),
                 learner_class: throwlab_agents::learners::LearnerClass::ModelBased,
                 scenario: "paper".into(),
@@ -525,6 +526,7 @@ mod tests {
             model_worth: Vec::new(),
             costs: Vec::new(),
             external_learners: Vec::new(),
+            unverified_learners: Vec::new(),
             wall_seconds: 0.0,
             threads: 1,
             curves: Vec::new(),
