@@ -106,7 +106,12 @@ fn external_duplicates_across_files_are_rejected() {
     external.extend(one);
     let config = one_seed_paper_run(external);
     match run(&config) {
-        Err(LeaderboardError::ExternalInvalid { line: 1, field, reason, .. }) => {
+        Err(LeaderboardError::ExternalInvalid {
+            line: 1,
+            field,
+            reason,
+            ..
+        }) => {
             assert_eq!(field, "seed");
             assert!(reason.contains("a.jsonl, line 1"), "{reason}");
         }

@@ -13,8 +13,8 @@ use throwlab::agents::learners::build_learner;
 use throwlab::agents::model::ModelParams;
 use throwlab::env::{NoisePreset, ThrowStatus};
 use throwlab::eval::leaderboard::{
-    ExternalEpisode, LeaderboardConfig, LeaderboardError, LeaderboardPlan,
-    parse_external_episodes, run,
+    ExternalEpisode, LeaderboardConfig, LeaderboardError, LeaderboardPlan, parse_external_episodes,
+    run,
 };
 use throwlab::eval::record::EpisodeLog;
 use throwlab::eval::runner::Runner;
@@ -67,7 +67,10 @@ fn mismatch(e: LeaderboardError, throw: usize, field: &str) -> String {
     let m = e.to_string();
     match &e {
         LeaderboardError::ExternalMismatch {
-            line, throw: t, field: f, ..
+            line,
+            throw: t,
+            field: f,
+            ..
         } => {
             assert_eq!((*line, *t), (2, throw), "{m}");
             assert_eq!(f, field, "{m}");
@@ -95,7 +98,10 @@ fn honest_external_episodes_replay_and_rank() {
         // Everything but the timing (update µs).
         assert_eq!(x.final_error_mm_per_seed, y.final_error_mm_per_seed);
         assert_eq!(x.throws_to_epsilon_per_seed, y.throws_to_epsilon_per_seed);
-        assert_eq!((x.violations, x.failed_throws), (y.violations, y.failed_throws));
+        assert_eq!(
+            (x.violations, x.failed_throws),
+            (y.violations, y.failed_throws)
+        );
     }
     assert!(a.coverage.is_empty());
 }
@@ -157,7 +163,14 @@ fn external_huge_alpha_without_a_violation_is_refused() {
 fn external_seed_outside_the_run_is_refused_unless_accepted() {
     let e = error_with(|v| v["seed"] = 40.into());
     assert!(
-        matches!(e, LeaderboardError::ExternalSeedOutsideRun { seed: 40, line: 2, .. }),
+        matches!(
+            e,
+            LeaderboardError::ExternalSeedOutsideRun {
+                seed: 40,
+                line: 2,
+                ..
+            }
+        ),
         "{e:?}"
     );
     assert!(e.to_string().contains("--external-any-seed"), "{e}");
@@ -178,7 +191,14 @@ fn external_single_episode_beside_full_cells_says_its_coverage() {
 fn external_training_throws_differing_per_episode_are_refused() {
     let e = error_with(|v| v["training_throws"] = 5.into());
     assert!(
-        matches!(e, LeaderboardError::ExternalTrainingThrows { first: 0, other: 5, .. }),
+        matches!(
+            e,
+            LeaderboardError::ExternalTrainingThrows {
+                first: 0,
+                other: 5,
+                ..
+            }
+        ),
         "{e:?}"
     );
     assert!(e.to_string().contains("ext.jsonl, line 2"), "{e}");
@@ -231,7 +251,10 @@ fn external_unverified_episodes_are_rederived_and_marked() {
         ExternalEpisode::new(moved.clone(), 2),
     ];
     let refused = LeaderboardPlan::new(&config(external.clone())).unwrap_err();
-    assert!(matches!(refused, LeaderboardError::ExternalMismatch { .. }), "{refused:?}");
+    assert!(
+        matches!(refused, LeaderboardError::ExternalMismatch { .. }),
+        "{refused:?}"
+    );
     let board = run(&LeaderboardConfig {
         unverified_external: true,
         ..config(external)
@@ -277,7 +300,11 @@ fn duplicate_names_in_the_run_are_refused_before_any_work() {
     for (config, argument, value) in [
         (
             LeaderboardConfig {
-                learners: vec!["model-inverse".into(), "model-inverse".into(), "newton-ilc".into()],
+                learners: vec![
+                    "model-inverse".into(),
+                    "model-inverse".into(),
+                    "newton-ilc".into(),
+                ],
                 ..base.clone()
             },
             "--learners",
@@ -303,7 +330,10 @@ fn duplicate_names_in_the_run_are_refused_before_any_work() {
         match LeaderboardPlan::new(&config) {
             Err(e @ LeaderboardError::Duplicate { .. }) => {
                 let m = e.to_string();
-                assert!(m.starts_with(&format!("{argument} names `{value}` twice")), "{m}");
+                assert!(
+                    m.starts_with(&format!("{argument} names `{value}` twice")),
+                    "{m}"
+                );
             }
             other => panic!("want Duplicate, got {other:?}"),
         }
@@ -371,7 +401,11 @@ fn lie(rng: &mut Rng, log: &mut EpisodeLog) -> &'static str {
         }
         3 => {
             let s = STATUSES[rng.below(4) as usize];
-            t.status = if s == t.status { ThrowStatus::NoRelease } else { s };
+            t.status = if s == t.status {
+                ThrowStatus::NoRelease
+            } else {
+                s
+            };
             "status"
         }
         4 => {
@@ -423,9 +457,13 @@ fn is_true(log: &EpisodeLog) -> bool {
             return false;
         };
         let r = &step.report;
-        format!("{:?}", (goal, r.status, r.measured_apex, r.error_norm(), step.reward))
-            == format!("{:?}", (t.goal, t.status, t.measured_apex, t.error_norm, t.reward))
-            && (r.saturated_ticks, r.outside_actuator_region) == (t.saturated_ticks, t.violation)
+        format!(
+            "{:?}",
+            (goal, r.status, r.measured_apex, r.error_norm(), step.reward)
+        ) == format!(
+            "{:?}",
+            (t.goal, t.status, t.measured_apex, t.error_norm, t.reward)
+        ) && (r.saturated_ticks, r.outside_actuator_region) == (t.saturated_ticks, t.violation)
     })
 }
 

@@ -116,7 +116,10 @@ pub enum SettingsFileError {
         message: String,
     },
     /// The `[tuning]` table is malformed.
-    #[error("{origin}: bad [tuning] table: {}", throwlab_env::clip_message(message))]
+    #[error(
+        "{origin}: bad [tuning] table: {}",
+        throwlab_env::clip_message(message)
+    )]
     BadTuning {
         /// Origin.
         origin: String,

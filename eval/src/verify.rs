@@ -79,9 +79,7 @@ impl fmt::Display for Mismatch {
                 write!(f, "has {throws} throws; the scenario has {expected}")
             }
             Mismatch::Field {
-                recorded,
-                expected,
-                ..
+                recorded, expected, ..
             } => write!(f, "is {recorded}; {expected}"),
             Mismatch::Refused { reason, .. } => {
                 write!(f, "is refused by the simulator: {reason}")
@@ -261,10 +259,12 @@ pub fn rederive(scenario: &Scenario, log: &EpisodeLog) -> Result<(), Mismatch> {
         let error = r
             .measured_apex
             .map(|a| (r.goal[0] - a[0]).hypot(r.goal[1] - a[1]));
-        field(n, "error_norm", &r.error_norm, &error, |a, b| match (a, b) {
-            (Some(a), Some(b)) => (a - b).abs() <= 1e-12,
-            (None, None) => true,
-            _ => false,
+        field(n, "error_norm", &r.error_norm, &error, |a, b| {
+            match (a, b) {
+                (Some(a), Some(b)) => (a - b).abs() <= 1e-12,
+                (None, None) => true,
+                _ => false,
+            }
         })?;
     }
     Ok(())

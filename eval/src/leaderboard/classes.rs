@@ -80,7 +80,12 @@ pub fn external_classes(
         .iter()
         .map(|name| {
             let mut given: Option<LearnerClass> = None;
-            for log in config.external.iter().map(|e| &e.log).filter(|l| &l.learner == name) {
+            for log in config
+                .external
+                .iter()
+                .map(|e| &e.log)
+                .filter(|l| &l.learner == name)
+            {
                 match (given, log.learner_class) {
                     (Some(first), Some(second)) if first != second => {
                         return Err(LeaderboardError::ExternalClassConflict {

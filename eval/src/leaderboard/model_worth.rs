@@ -337,7 +337,11 @@ impl Leaderboard {
         );
         let _ = writeln!(s, "|---|---|---|---|---|---|---|---:|");
         let best = |b: &Option<ClassBest>, class: LearnerClass| match b {
-            Some(b) => format!("{} ({:.1})", self.shown(&b.learner), b.throws_to_epsilon_iqm),
+            Some(b) => format!(
+                "{} ({:.1})",
+                self.shown(&b.learner),
+                b.throws_to_epsilon_iqm
+            ),
             None => format!("– (no {class} learner)"),
         };
         let delta = |d: &Option<PairedDifference>| match d {

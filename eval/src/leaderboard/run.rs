@@ -39,11 +39,11 @@ mod external;
 mod tests;
 
 use cells::*;
-use external::{check_external, seed_coverage};
 pub use external::{
     ExternalEpisode, MAX_EXTERNAL_FILE_BYTES, MAX_EXTERNAL_LINE_BYTES, MAX_EXTERNAL_NAME_CHARS,
     check_episode, check_learner_name, parse_external_episodes, read_external_episodes,
 };
+use external::{check_external, seed_coverage};
 
 /// Runs the leaderboard: [`LeaderboardPlan::new`], every job in parallel (rayon), then
 /// [`LeaderboardPlan::assemble`].

@@ -171,7 +171,11 @@ pub(super) fn check_external(
 /// (10000–10002), none of the run's 0..32`.
 pub(super) fn seed_coverage(logs: &[&EpisodeLog], seeds: u64) -> String {
     let inside = logs.iter().filter(|l| l.seed < seeds).count();
-    let outside: Vec<u64> = logs.iter().map(|l| l.seed).filter(|&s| s >= seeds).collect();
+    let outside: Vec<u64> = logs
+        .iter()
+        .map(|l| l.seed)
+        .filter(|&s| s >= seeds)
+        .collect();
     match (inside as u64 == seeds, outside.is_empty()) {
         (true, true) => String::new(),
         (_, true) => format!("{inside} of {seeds} seeds"),

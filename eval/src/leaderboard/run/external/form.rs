@@ -150,7 +150,11 @@ pub fn parse_external_episodes(
     let mut seen: HashMap<EpisodeKey, usize> = HashMap::new();
     for (i, line) in text.lines().enumerate() {
         if line.len() > MAX_EXTERNAL_LINE_BYTES {
-            return too_large(format!("line {}", i + 1), line.len(), MAX_EXTERNAL_LINE_BYTES);
+            return too_large(
+                format!("line {}", i + 1),
+                line.len(),
+                MAX_EXTERNAL_LINE_BYTES,
+            );
         }
         if line.trim().is_empty() {
             continue;
