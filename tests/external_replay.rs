@@ -66,14 +66,9 @@ fn error_with(edit: impl FnOnce(&mut Value)) -> LeaderboardError {
 fn mismatch(e: LeaderboardError, throw: usize, field: &str) -> String {
     let m = e.to_string();
     match &e {
-        LeaderboardError::ExternalMismatch {
-            line,
-            throw: t,
-            field: f,
-            ..
-        } => {
-            assert_eq!((*line, *t), (2, throw), "{m}");
-            assert_eq!(f, field, "{m}");
+        LeaderboardError::ExternalMismatch(x) => {
+            assert_eq!((x.line, x.throw), (2, throw), "{m}");
+            assert_eq!(x.field, field, "{m}");
         }
         other => panic!("want ExternalMismatch, got {other:?}"),
     }
@@ -252,7 +247,7 @@ fn external_unverified_episodes_are_rederived_and_marked() {
     ];
     let refused = LeaderboardPlan::new(&config(external.clone())).unwrap_err();
     assert!(
-        matches!(refused, LeaderboardError::ExternalMismatch { .. }),
+        matches!(refused, LeaderboardError::ExternalMismatch(_)),
         "{refused:?}"
     );
     let board = run(&LeaderboardConfig {
@@ -500,7 +495,7 @@ fn forged_external_episodes_are_never_ranked() {
                             }
                             Ok(_) => panic!("case {case}: a lie in `{field}` was accepted"),
                             Err(
-                                LeaderboardError::ExternalMismatch { .. }
+                                LeaderboardError::ExternalMismatch(_)
                                 | LeaderboardError::ExternalInvalid { .. },
                             ) => refused += 1,
                             Err(e) => panic!("case {case} (`{field}`): untyped refusal {e:?}"),

@@ -508,3 +508,76 @@ fn floor_refuses_a_malformed_region_and_maps_the_simulator_of_a_config_file() {
     assert_eq!(points(&ideal), points(&ideal_file));
     assert_ne!(points(&ideal), points(&preset));
 }
+
+#[test]
+fn leaderboard_refuses_duplicate_names_before_any_work() {
+    let dir = workdir("duplicates");
+    for (args, want) in [
+        (
+            vec!["--scenarios", "paper,paper", "--presets", "paper,paper"],
+            "--scenarios names `paper` twice",
+        ),
+        (
+            vec!["--scenarios", "paper", "--presets", "paper,windy,paper"],
+            "--presets names `paper` twice",
+        ),
+        (
+            vec!["--learners", "model-inverse,model-inverse,newton-ilc"],
+            "--learners names `model-inverse` twice",
+        ),
+    ] {
+        let mut all = vec!["leaderboard", "--quiet", "--seeds", "2"];
+        all.extend(args);
+        let o = call(&dir, &all);
+        assert!(o.elapsed < Duration::from_secs(5), "took {:?}", o.elapsed);
+        let line = refused(&o, 1);
+        assert!(line.contains(want), "{line}");
+    }
+}
+
+#[test]
+fn error_messages_clip_huge_values() {
+    let dir = workdir("clip");
+    let big = "x".repeat(50 << 20);
+    std::fs::write(dir.join("big.toml"), format!("[spsa]\na = \"{big}\"\n")).unwrap();
+    std::fs::write(
+        dir.join("key.toml"),
+        format!("[spsa]\n{} = 3\n", "y".repeat(1 << 20)),
+    )
+    .unwrap();
+    for file in ["big.toml", "key.toml"] {
+        let o = call(
+            &dir,
+            &[
+                "leaderboard",
+                "--quiet",
+                "--seeds",
+                "1",
+                "--learners",
+                "spsa",
+            ]
+            .into_iter()
+            .chain(["--learner-config", file])
+            .collect::<Vec<_>>(),
+        );
+        let line = refused(&o, 1);
+        assert!(o.stderr.len() < 2_000, "{} bytes of stderr", o.stderr.len());
+        assert!(line.contains(" bytes)"), "{line}");
+    }
+}
+
+#[test]
+fn inverted_ranges_report_the_pair() {
+    let dir = workdir("inverted");
+    std::fs::write(
+        dir.join("inv.toml"),
+        "[goals]\nkind = \"random\"\nregion = { x = [0.25, 0.10], y = [0.30, 0.36] }\n",
+    )
+    .unwrap();
+    let args = [
+        "throw", "--config", "inv.toml", "--alpha", "-2000", "--beta", "200",
+    ];
+    let o = call(&dir, &[&args[..], &["--theta-s", "-0.3"]].concat());
+    let line = refused(&o, 1);
+    assert!(line.contains("`goals.region.x` = [0.25, 0.1]"), "{line}");
+}

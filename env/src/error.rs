@@ -223,6 +223,25 @@ mod tests {
     use super::*;
 
     #[test]
+    fn echoed_values_are_clipped() {
+        assert_eq!(clip("short"), "short");
+        let long = "é".repeat(100);
+        assert_eq!(
+            clip(&long),
+            format!("{}… (200 bytes)", "é".repeat(ECHO_CHARS))
+        );
+        let m = clip_message(&format!(
+            "unknown field `{}`, expected `a`",
+            "y".repeat(5000)
+        ));
+        assert!(m.ends_with("… (5000 bytes)`, expected `a`"), "{m}");
+        let lines = clip_message(&"x\n".repeat(100));
+        assert_eq!(lines.lines().count(), MESSAGE_LINES + 1);
+        // A short message is untouched.
+        assert_eq!(clip_message("a `b` \"c\"\nd"), "a `b` \"c\"\nd");
+    }
+
+    #[test]
     fn extreme_values_print_in_scientific_notation() {
         assert_eq!(Readable(-1e-300).to_string(), "-1e-300");
         assert_eq!(Readable(1e308).to_string(), "1e308");

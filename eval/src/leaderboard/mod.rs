@@ -227,35 +227,8 @@ pub enum LeaderboardError {
     },
     /// An external episode whose recorded values are not what the simulator measures for
     /// its commands and seed (or, unverified, do not follow from its own values).
-    #[error(
-        "{input}, line {line}: the episode of `{learner}` (seed {seed}) {} at throw {throw}: \
-         field `{field}` {reason}; {}",
-        if *replayed { "does not replay" } else { "contradicts itself" },
-        if *replayed {
-            "give the episode as the simulator recorded it (episodes of another simulator \
-             version can be ranked unverified with --unverified-external)"
-        } else {
-            "give the episode as the simulator recorded it"
-        }
-    )]
-    ExternalMismatch {
-        /// The input's name.
-        input: String,
-        /// 1-based line.
-        line: usize,
-        /// Its learner.
-        learner: String,
-        /// Its seed.
-        seed: u64,
-        /// The first differing throw, 1-based (0: the throw count).
-        throw: usize,
-        /// The field, e.g. `throws[3].measured_apex`.
-        field: String,
-        /// What it is and what the simulator gives.
-        reason: String,
-        /// Whether it was replayed (else re-derived, `unverified_external`).
-        replayed: bool,
-    },
+    #[error("{0}")]
+    ExternalMismatch(Box<ExternalMismatch>),
     /// An external episode on a seed outside the run's.
     #[error(
         "{input}, line {line}: the episode of `{learner}` is on seed {seed}, outside the \
@@ -440,6 +413,40 @@ pub enum LeaderboardError {
     /// A figure could not be drawn.
     #[error(transparent)]
     Figure(#[from] FigureError),
+}
+
+/// Where and how an external episode differs from its replay
+/// ([`LeaderboardError::ExternalMismatch`]).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error(
+    "{input}, line {line}: the episode of `{learner}` (seed {seed}) {} at throw {throw}: \
+     field `{field}` {reason}; {}",
+    if *replayed { "does not replay" } else { "contradicts itself" },
+    if *replayed {
+        "give the episode as the simulator recorded it (episodes of another simulator \
+         version can be ranked unverified with --unverified-external)"
+    } else {
+        "give the episode as the simulator recorded it"
+    }
+)]
+#[non_exhaustive]
+pub struct ExternalMismatch {
+    /// The input's name.
+    pub input: String,
+    /// 1-based line.
+    pub line: usize,
+    /// Its learner.
+    pub learner: String,
+    /// Its seed.
+    pub seed: u64,
+    /// The first differing throw, 1-based (0: the throw count).
+    pub throw: usize,
+    /// The field, e.g. `throws[3].measured_apex`.
+    pub field: String,
+    /// What it is and what the simulator gives.
+    pub reason: String,
+    /// Whether it was replayed (else re-derived, `unverified_external`).
+    pub replayed: bool,
 }
 
 /// One learner on one scenario and preset, over all seeds.

@@ -152,16 +152,18 @@ pub(super) fn check_external(
         .zip(failures)
         .find_map(|((e, _), m)| m.map(|m| (e, m)))
     {
-        return Err(LeaderboardError::ExternalMismatch {
-            input: clip(&e.source),
-            line: e.line,
-            learner: e.log.learner.clone(),
-            seed: e.log.seed,
-            throw: m.throw(),
-            field: m.field(),
-            reason: m.to_string(),
-            replayed: !config.unverified_external,
-        });
+        return Err(LeaderboardError::ExternalMismatch(Box::new(
+            super::super::ExternalMismatch {
+                input: clip(&e.source),
+                line: e.line,
+                learner: e.log.learner.clone(),
+                seed: e.log.seed,
+                throw: m.throw(),
+                field: m.field(),
+                reason: m.to_string(),
+                replayed: !config.unverified_external,
+            },
+        )));
     }
     Ok(names)
 }
