@@ -23,12 +23,81 @@ impl fmt::Display for Readable {
     }
 }
 
+/// How many characters of a user's value an error message echoes ([`Clipped`]).
+pub const ECHO_CHARS: usize = 80;
+
+/// A user's value (a name, a setting, a line of a file) as an error message echoes it:
+/// whole when at most [`ECHO_CHARS`] characters, else its first [`ECHO_CHARS`] characters
+/// and `… (N bytes)`, so that a 50 MB value does not become a 50 MB message. Every error
+/// of the workspace that echoes a value goes through it (or [`clip`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Clipped<'a>(pub &'a str);
+
+impl fmt::Display for Clipped<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.0.char_indices().nth(ECHO_CHARS) {
+            None => f.write_str(self.0),
+            Some((end, _)) => write!(f, "{}… ({} bytes)", &self.0[..end], self.0.len()),
+        }
+    }
+}
+
+/// [`Clipped`] as a `String`.
+pub fn clip(text: &str) -> String {
+    Clipped(text).to_string()
+}
+
+/// The longest line [`clip_message`] leaves whole, characters.
+pub const MESSAGE_LINE_CHARS: usize = 1000;
+
+/// The most lines [`clip_message`] keeps.
+pub const MESSAGE_LINES: usize = 40;
+
+/// A message that embeds a user's values where they cannot be told apart (a parser's
+/// error: serde's `invalid type: string "…"`, TOML's snippet of the offending line),
+/// bounded: a line of at most [`MESSAGE_LINE_CHARS`] characters is kept whole, a longer
+/// one has every quoted part (`` `…` `` or `"…"`) [`clip`]ped and is then cut to
+/// [`MESSAGE_LINE_CHARS`] characters and `… (N bytes)`; at most [`MESSAGE_LINES`] lines.
+pub fn clip_message(message: &str) -> String {
+    let mut out: Vec<String> = Vec::new();
+    for (i, line) in message.split('\n').enumerate() {
+        if i == MESSAGE_LINES {
+            out.push(format!("… ({} bytes in all)", message.len()));
+            break;
+        }
+        if line.chars().nth(MESSAGE_LINE_CHARS).is_none() {
+            out.push(line.to_owned());
+            continue;
+        }
+        let mut quoted = String::new();
+        let mut rest = line;
+        while let Some(start) = rest.find(['`', '"']) {
+            let q = &rest[start..start + 1];
+            quoted.push_str(&rest[..=start]);
+            rest = &rest[start + 1..];
+            let end = rest.find(q).unwrap_or(rest.len());
+            quoted.push_str(&clip(&rest[..end]));
+            rest = &rest[end..];
+            if !rest.is_empty() {
+                quoted.push_str(q);
+                rest = &rest[1..];
+            }
+        }
+        quoted.push_str(rest);
+        out.push(match quoted.char_indices().nth(MESSAGE_LINE_CHARS) {
+            None => quoted,
+            Some((end, _)) => format!("{}… ({} bytes)", &quoted[..end], line.len()),
+        });
+    }
+    out.join("\n")
+}
+
 /// A value given as text, shown readably: text that parses as a number is printed as
 /// [`Readable`], other text unchanged.
 fn readable_text(text: &str) -> String {
     match text.parse::<f64>() {
         Ok(v) => Readable(v).to_string(),
-        Err(_) => text.to_owned(),
+        Err(_) => clip(text),
     }
 }
 
@@ -76,7 +145,7 @@ pub enum ConfigError {
         name: String,
     },
     /// The TOML text does not parse or does not match the config's shape.
-    #[error("config file does not parse: {message}")]
+    #[error("config file does not parse: {}", clip_message(message))]
     Toml {
         /// The parser's message (it names the line and the key).
         message: String,
@@ -152,6 +221,25 @@ pub enum EnvError {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn echoed_values_are_clipped() {
+        assert_eq!(clip("short"), "short");
+        let long = "é".repeat(100);
+        assert_eq!(
+            clip(&long),
+            format!("{}… (200 bytes)", "é".repeat(ECHO_CHARS))
+        );
+        let m = clip_message(&format!(
+            "unknown field `{}`, expected `a`",
+            "y".repeat(5000)
+        ));
+        assert!(m.ends_with("… (5000 bytes)`, expected `a`"), "{m}");
+        let lines = clip_message(&"x\n".repeat(100));
+        assert_eq!(lines.lines().count(), MESSAGE_LINES + 1);
+        // A short message is untouched.
+        assert_eq!(clip_message("a `b` \"c\"\nd"), "a `b` \"c\"\nd");
+    }
 
     #[test]
     fn extreme_values_print_in_scientific_notation() {
