@@ -66,7 +66,15 @@ fn leaderboard_error(py: Python<'_>, e: &LeaderboardError) -> PyErr {
         | LeaderboardError::ExternalInvalid { .. }
         | LeaderboardError::ExternalNameTaken { .. }
         | LeaderboardError::ExternalOutsideRun { .. }
-        | LeaderboardError::ExternalLength { .. } => config_error(py, e.to_string()),
+        | LeaderboardError::ExternalLength { .. }
+        | LeaderboardError::ExternalTooLarge { .. }
+        | LeaderboardError::ExternalMismatch(_)
+        | LeaderboardError::ExternalSeedOutsideRun { .. }
+        | LeaderboardError::ExternalTrainingThrows { .. }
+        | LeaderboardError::Duplicate { .. }
+        | LeaderboardError::Unclassed { .. }
+        | LeaderboardError::ExternalUnclassed { .. }
+        | LeaderboardError::ExternalClassConflict { .. } => config_error(py, e.to_string()),
         other => raise(py, &THROWLAB_ERROR, other.to_string()),
     }
 }
