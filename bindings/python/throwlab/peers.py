@@ -168,7 +168,7 @@ def _daemon_recast_threads() -> None:
 class NevergradOptimizer:
     """nevergrad's ``optimizer`` (default ``NGOpt``, its algorithm selector) on the box
     x ∈ [−width, width]³ with initial mutation step ``sigma`` (None: nevergrad's default
-    for the box), budget ``budget`` throws (the selector's input), one worker, and the
+    for the box, width / 3, the box spanning 6 σ), budget ``budget`` throws (the selector's input), one worker, and the
     function declared noisy (``parametrization.function.deterministic = False``: a throw
     is). With that NGOpt 1.0.12 selects, for 3 dimensions and 400 throws, a chain of a
     portfolio (DiagonalCMA, PSO, GeneticDE) for half the budget, then
@@ -216,11 +216,18 @@ class NevergradOptimizer:
 
 class OptunaOptimizer:
     """An Optuna study (ask/tell) over x ∈ [−width, width]³: ``sampler="tpe"``
-    (``TPESampler``, multivariate) or ``"cmaes"`` (``CmaEsSampler`` from x0 = 0 with
-    ``sigma0``); the prior x = 0 is enqueued as the first trial of both."""
+    (``TPESampler``, multivariate, ``n_startup_trials`` random trials first, Optuna's
+    default 10) or ``"cmaes"`` (``CmaEsSampler`` from x0 = 0 with ``sigma0``; Optuna's
+    CMA-ES works on the box mapped to [0, 1]³, so ``sigma0`` is in box units: the step in x
+    is ``sigma0`` × 2 ``width``); the prior x = 0 is enqueued as the first trial of both."""
 
     def __init__(
-        self, sampler: str, width: float, seed: int, sigma0: float | None = None
+        self,
+        sampler: str,
+        width: float,
+        seed: int,
+        sigma0: float | None = None,
+        n_startup_trials: int = 10,
     ) -> None:
         import optuna
 
@@ -229,7 +236,9 @@ class OptunaOptimizer:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # ExperimentalWarning of multivariate TPE
             if sampler == "tpe":
-                s: Any = optuna.samplers.TPESampler(seed=seed, multivariate=True)
+                s: Any = optuna.samplers.TPESampler(
+                    seed=seed, multivariate=True, n_startup_trials=n_startup_trials
+                )
             elif sampler == "cmaes":
                 s = optuna.samplers.CmaEsSampler(
                     x0={n: 0.0 for n in self._names}, sigma0=sigma0, seed=seed
@@ -304,15 +313,26 @@ class SkoptOptimizer:
 
 
 def _cma(s: Mapping[str, Any]) -> Callable[[int], AskTell]:
-    return lambda seed: CmaOptimizer(float(s["sigma0"]), seed, s.get("popsize"))
+    popsize = s.get("popsize")
+    return lambda seed: CmaOptimizer(
+        float(s["sigma0"]), seed, None if popsize is None else int(popsize)
+    )
 
 
 def _ng(s: Mapping[str, Any]) -> Callable[[int], AskTell]:
-    return lambda seed: NevergradOptimizer(float(s["width"]), seed, sigma=s.get("sigma"))
+    sigma = s.get("sigma")
+    return lambda seed: NevergradOptimizer(
+        float(s["width"]),
+        seed,
+        budget=int(s.get("budget", 400)),
+        sigma=None if sigma is None else float(sigma),
+    )
 
 
 def _tpe(s: Mapping[str, Any]) -> Callable[[int], AskTell]:
-    return lambda seed: OptunaOptimizer("tpe", float(s["width"]), seed)
+    return lambda seed: OptunaOptimizer(
+        "tpe", float(s["width"]), seed, n_startup_trials=int(s.get("n_startup_trials", 10))
+    )
 
 
 def _optuna_cma(s: Mapping[str, Any]) -> Callable[[int], AskTell]:
@@ -334,6 +354,14 @@ PEERS: dict[str, tuple[Callable[[Mapping[str, Any]], Callable[[int], AskTell]], 
 }
 
 
+#: Settings a peer takes beside its defaults (None or absent: the package's default).
+OPTIONAL_SETTINGS: dict[str, tuple[str, ...]] = {
+    "pycma": ("popsize",),
+    "nevergrad-ngopt": ("sigma", "budget"),
+    "optuna-tpe": ("n_startup_trials",),
+}
+
+
 def make_peer(name: str, settings: Mapping[str, Any] | None = None) -> AskTellLearner:
     """The peer ``name`` (one of :data:`PEERS`) as a learner, with ``settings`` over its
     defaults; an unknown name or setting raises :class:`throwlab.InvalidConfigError`."""
@@ -342,7 +370,7 @@ def make_peer(name: str, settings: Mapping[str, Any] | None = None) -> AskTellLe
     build, defaults, salt = PEERS[name]
     merged = dict(defaults)
     for key, value in (settings or {}).items():
-        if key not in defaults and key not in ("popsize", "sigma"):
+        if key not in defaults and key not in OPTIONAL_SETTINGS.get(name, ()):
             raise InvalidConfigError(f"peer `{name}` has no setting `{key}`")
         merged[key] = value
     return AskTellLearner(name, build(merged), salt)
