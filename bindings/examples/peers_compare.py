@@ -171,7 +171,8 @@ def main(argv: list[str] | None = None) -> int:
             for name in peers:
                 if name in SECONDARY:
                     tried = primary_rows(name)
-                    best = json.loads(min((r for _, r in tried), key=lambda r: r["score"])["settings"])
+                    top = min((r for _, r in tried), key=lambda r: r["score"])
+                    best = json.loads(top["settings"])
                     knob, vals = SECONDARY[name]
                     second[name] = [{**best, knob: v} for v in vals]
             tune("second", second)
@@ -274,12 +275,14 @@ def write_readme(
         "`tuning_throws` in eval/tuned/budget, e.g. 1,753,600 for `cmaes`: 256 trials of "
         "successive halving on 32 seeds).",
         "",
-        f"Censored: `skopt-gp` fits its GP for its first `calls` ({chosen.get('skopt-gp', {}).get('calls', '-')}) "
+        f"Censored: `skopt-gp` fits its GP for its first `calls` "
+        f"({chosen.get('skopt-gp', {}).get('calls', '-')}) "
         "throws of a goal only, then keeps throwing the best point it saw (its GP refit is "
         "too slow for 400 throws × 32 seeds here); on `paper` (17 and 15 throws per goal) "
         "that budget is never reached. "
-        "NGOpt is given a 400-throw budget and the function declared noisy, whatever the "
-        "scenario (a learner does not know the scenario's length). Optuna TPE is told the "
+        "NGOpt is given the declared budget of its settings (default 400) and the function "
+        "declared noisy, whatever the scenario (a learner does not know the scenario's "
+        "length). Optuna TPE is told the "
         "loss of the point it suggested; the throw is its projection onto F.",
         "",
         "Seconds per (peer, scenario) for all evaluation seeds: "

@@ -168,12 +168,13 @@ def _daemon_recast_threads() -> None:
 class NevergradOptimizer:
     """nevergrad's ``optimizer`` (default ``NGOpt``, its algorithm selector) on the box
     x ∈ [−width, width]³ with initial mutation step ``sigma`` (None: nevergrad's default
-    for the box, width / 3, the box spanning 6 σ), budget ``budget`` throws (the selector's input), one worker, and the
-    function declared noisy (``parametrization.function.deterministic = False``: a throw
-    is). With that NGOpt 1.0.12 selects, for 3 dimensions and 400 throws, a chain of a
-    portfolio (DiagonalCMA, PSO, GeneticDE) for half the budget, then
-    OptimisticNoisyOnePlusOne; declared deterministic it would select a MetaModel over
-    CmaFmin2, which fails with numpy 2.4 (``float`` of a 1-element array, in
+    for the box, width / 3, the box spanning 6 σ), budget ``budget`` throws (the
+    selector's input), one worker, and the function declared noisy
+    (``parametrization.function.deterministic = False``: a throw is). With that NGOpt
+    1.0.12 selects, for 3 dimensions and 400 throws, a chain of a portfolio (DiagonalCMA,
+    PSO, GeneticDE) for half the budget, then OptimisticNoisyOnePlusOne; declared
+    deterministic it would select a MetaModel over CmaFmin2, which fails with numpy 2.4
+    (``float`` of a 1-element array, in
     ``nevergrad.optimization.metamodel``)."""
 
     def __init__(
@@ -270,9 +271,10 @@ class SkoptOptimizer:
     expected improvement, ``acq_optimizer="sampling"`` over 2000 points, one BLAS thread)
     over x ∈ [−width, width]³ for ``calls`` throws (the prior x = 0 first, then
     ``initial_points`` random points, then the GP's proposals); after them it keeps
-    throwing its best point (lowest loss seen). The GP refit costs about 0.1-0.3 s per call
-    here, so the budget is censored at ``calls`` (30 by default, the most 32 seeds of the
-    400-throw ``budget`` scenario afford on this machine's 2 shared cores) and said so."""
+    throwing its best point (lowest loss seen). The GP refit costs about 0.1-0.5 s per call
+    here (growing with the calls told), so the budget is censored at ``calls`` (30 by
+    default; ``peers_compare.py`` uses 60, the issue author's budget, about 17 s per
+    400-throw ``budget`` episode on this machine's 2 shared cores) and said so."""
 
     def __init__(self, width: float, seed: int, calls: int = 30, initial_points: int = 8) -> None:
         import skopt  # type: ignore[import-untyped, import-not-found, unused-ignore]
