@@ -171,12 +171,13 @@ def _daemon_recast_threads() -> None:
 class NevergradOptimizer:
     """nevergrad's ``optimizer`` (default ``NGOpt``, its algorithm selector) on the box
     x ∈ [−width, width]³ with initial mutation step ``sigma`` (None: nevergrad's default
-    for the box), budget ``budget`` throws (the selector's input), one worker, and the
-    function declared noisy (``parametrization.function.deterministic = False``: a throw
-    is). With that NGOpt 1.0.12 selects, for 3 dimensions and 400 throws, a chain of a
-    portfolio (DiagonalCMA, PSO, GeneticDE) for half the budget, then
-    OptimisticNoisyOnePlusOne; declared deterministic it would select a MetaModel over
-    CmaFmin2, which fails with numpy 2.4 (``float`` of a 1-element array, in
+    for the box, width / 3, the box spanning 6 σ), budget ``budget`` throws (the
+    selector's input), one worker, and the function declared noisy
+    (``parametrization.function.deterministic = False``: a throw is). With that NGOpt
+    1.0.12 selects, for 3 dimensions and 400 throws, a chain of a portfolio (DiagonalCMA,
+    PSO, GeneticDE) for half the budget, then OptimisticNoisyOnePlusOne; declared
+    deterministic it would select a MetaModel over CmaFmin2, which fails with numpy 2.4
+    (``float`` of a 1-element array, in
     ``nevergrad.optimization.metamodel``)."""
 
     def __init__(
@@ -219,11 +220,18 @@ class NevergradOptimizer:
 
 class OptunaOptimizer:
     """An Optuna study (ask/tell) over x ∈ [−width, width]³: ``sampler="tpe"``
-    (``TPESampler``, multivariate) or ``"cmaes"`` (``CmaEsSampler`` from x0 = 0 with
-    ``sigma0``); the prior x = 0 is enqueued as the first trial of both."""
+    (``TPESampler``, multivariate, ``n_startup_trials`` random trials first, Optuna's
+    default 10) or ``"cmaes"`` (``CmaEsSampler`` from x0 = 0 with ``sigma0``; Optuna's
+    CMA-ES works on the box mapped to [0, 1]³, so ``sigma0`` is in box units: the step in x
+    is ``sigma0`` × 2 ``width``); the prior x = 0 is enqueued as the first trial of both."""
 
     def __init__(
-        self, sampler: str, width: float, seed: int, sigma0: float | None = None
+        self,
+        sampler: str,
+        width: float,
+        seed: int,
+        sigma0: float | None = None,
+        n_startup_trials: int = 10,
     ) -> None:
         import optuna
 
@@ -232,7 +240,9 @@ class OptunaOptimizer:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # ExperimentalWarning of multivariate TPE
             if sampler == "tpe":
-                s: Any = optuna.samplers.TPESampler(seed=seed, multivariate=True)
+                s: Any = optuna.samplers.TPESampler(
+                    seed=seed, multivariate=True, n_startup_trials=n_startup_trials
+                )
             elif sampler == "cmaes":
                 s = optuna.samplers.CmaEsSampler(
                     x0={n: 0.0 for n in self._names}, sigma0=sigma0, seed=seed
@@ -264,9 +274,10 @@ class SkoptOptimizer:
     expected improvement, ``acq_optimizer="sampling"`` over 2000 points, one BLAS thread)
     over x ∈ [−width, width]³ for ``calls`` throws (the prior x = 0 first, then
     ``initial_points`` random points, then the GP's proposals); after them it keeps
-    throwing its best point (lowest loss seen). The GP refit costs about 0.1-0.3 s per call
-    here, so the budget is censored at ``calls`` (30 by default, the most 32 seeds of the
-    400-throw ``budget`` scenario afford on this machine's 2 shared cores) and said so."""
+    throwing its best point (lowest loss seen). The GP refit costs about 0.1-0.5 s per call
+    here (growing with the calls told), so the budget is censored at ``calls`` (30 by
+    default; ``peers_compare.py`` uses 60, the issue author's budget, about 17 s per
+    400-throw ``budget`` episode on this machine's 2 shared cores) and said so."""
 
     def __init__(self, width: float, seed: int, calls: int = 30, initial_points: int = 8) -> None:
         import skopt  # type: ignore[import-untyped, import-not-found, unused-ignore]
@@ -307,15 +318,26 @@ class SkoptOptimizer:
 
 
 def _cma(s: Mapping[str, Any]) -> Callable[[int], AskTell]:
-    return lambda seed: CmaOptimizer(float(s["sigma0"]), seed, s.get("popsize"))
+    popsize = s.get("popsize")
+    return lambda seed: CmaOptimizer(
+        float(s["sigma0"]), seed, None if popsize is None else int(popsize)
+    )
 
 
 def _ng(s: Mapping[str, Any]) -> Callable[[int], AskTell]:
-    return lambda seed: NevergradOptimizer(float(s["width"]), seed, sigma=s.get("sigma"))
+    sigma = s.get("sigma")
+    return lambda seed: NevergradOptimizer(
+        float(s["width"]),
+        seed,
+        budget=int(s.get("budget", 400)),
+        sigma=None if sigma is None else float(sigma),
+    )
 
 
 def _tpe(s: Mapping[str, Any]) -> Callable[[int], AskTell]:
-    return lambda seed: OptunaOptimizer("tpe", float(s["width"]), seed)
+    return lambda seed: OptunaOptimizer(
+        "tpe", float(s["width"]), seed, n_startup_trials=int(s.get("n_startup_trials", 10))
+    )
 
 
 def _optuna_cma(s: Mapping[str, Any]) -> Callable[[int], AskTell]:
@@ -337,6 +359,14 @@ PEERS: dict[str, tuple[Callable[[Mapping[str, Any]], Callable[[int], AskTell]], 
 }
 
 
+#: Settings a peer takes beside its defaults (None or absent: the package's default).
+OPTIONAL_SETTINGS: dict[str, tuple[str, ...]] = {
+    "pycma": ("popsize",),
+    "nevergrad-ngopt": ("sigma", "budget"),
+    "optuna-tpe": ("n_startup_trials",),
+}
+
+
 def make_peer(name: str, settings: Mapping[str, Any] | None = None) -> AskTellLearner:
     """The peer ``name`` (one of :data:`PEERS`) as a learner, with ``settings`` over its
     defaults; an unknown name or setting raises :class:`throwlab.InvalidConfigError`."""
@@ -345,7 +375,7 @@ def make_peer(name: str, settings: Mapping[str, Any] | None = None) -> AskTellLe
     build, defaults, salt = PEERS[name]
     merged = dict(defaults)
     for key, value in (settings or {}).items():
-        if key not in defaults and key not in ("popsize", "sigma"):
+        if key not in defaults and key not in OPTIONAL_SETTINGS.get(name, ()):
             raise InvalidConfigError(f"peer `{name}` has no setting `{key}`")
         merged[key] = value
     return AskTellLearner(name, build(merged), salt)
