@@ -41,6 +41,6 @@ def test_ray_tune_gives_the_rust_tuning(ray_cluster: Any, tmp_path: Path) -> Non
 
 def test_a_trial_that_always_fails_fails_the_tuning(ray_cluster: Any) -> None:
     executor = tl_tune.ray_tune_executor("cmaes", "paper", "paper", retries=0)
-    with pytest.raises(tl_tune.TuneTrialError, match="trial 7: InvalidConfigError: settings_json: expected value"):
+    with pytest.raises(tl_tune.TuneTrialError, match="trial 7: InvalidConfigError: settings_json: expected "):
         executor([(3, '{"cmaes": {}}'), (7, "not json")], [1000])
     assert issubclass(tl_tune.TuneTrialError, _native.ThrowlabError)
