@@ -349,13 +349,16 @@ def _skopt(s: Mapping[str, Any]) -> Callable[[int], AskTell]:
 
 
 #: The peers: name -> (builder of an optimiser factory from settings, default settings,
-#: salt of its seeds).
+#: salt of its seeds). The defaults are what ``bindings/examples/peers_compare.py`` chose
+#: on ``budget``, tuning seeds 1000-1031 (skopt-gp: 1000-1007), for its main knob
+#: (``docs/leaderboard-peers/README.md``; NGOpt's tuned declared budget of 100 stays an
+#: optional setting).
 PEERS: dict[str, tuple[Callable[[Mapping[str, Any]], Callable[[int], AskTell]], dict[str, Any], int]] = {
-    "pycma": (_cma, {"sigma0": 0.01}, 1),
-    "nevergrad-ngopt": (_ng, {"width": 0.05}, 2),
-    "optuna-tpe": (_tpe, {"width": 0.05}, 3),
-    "optuna-cmaes": (_optuna_cma, {"width": 0.2, "sigma0": 0.01}, 4),
-    "skopt-gp": (_skopt, {"width": 0.03, "calls": 30}, 5),
+    "pycma": (_cma, {"sigma0": 0.08}, 1),
+    "nevergrad-ngopt": (_ng, {"width": 0.000625}, 2),
+    "optuna-tpe": (_tpe, {"width": 0.2}, 3),
+    "optuna-cmaes": (_optuna_cma, {"width": 0.2, "sigma0": 0.2}, 4),
+    "skopt-gp": (_skopt, {"width": 0.32, "calls": 60}, 5),
 }
 
 
