@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import threading
 import time
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -118,23 +118,30 @@ class ThrowVecEnv(VecEnv, NativeEnv):
         obs = b.obs.copy()
         done_idx = np.flatnonzero(dones)
         if done_idx.size:
-            now = round(time.time() - self._t0, 6)
-            for i in done_idx.tolist():
-                infos[i]["terminal_observation"] = obs[i].copy()
-                infos[i]["TimeLimit.truncated"] = bool(
-                    b.truncated[i] and not b.terminated[i]
-                )
-                infos[i]["episode"] = {
-                    "r": float(self._episode_return[i]),
-                    "l": int(self._episode_length[i]),
-                    "t": now,
-                }
-                self._native.reset_one(i, None)
-                self._episode_return[i] = 0.0
-                self._episode_length[i] = 0
-            self._native.observations_into(b.obs)
+            self._end_episodes(done_idx, infos, lambda i: obs[i].copy())
             obs[done_idx] = b.obs[done_idx]
         return obs, b.rewards.astype(np.float32), dones.copy(), infos
+
+    def _end_episodes(
+        self, done_idx: Any, infos: list[dict[str, Any]], terminal: Callable[[int], Any]
+    ) -> None:
+        """SB3's end of episode for the envs ``done_idx``: ``terminal_observation``
+        (``terminal(i)``), ``TimeLimit.truncated`` and the Monitor-style ``episode`` in their
+        infos, then a native reset of each and its fresh observation in the buffer."""
+        b = self._buf
+        now = round(time.time() - self._t0, 6)
+        for i in done_idx.tolist():
+            infos[i]["terminal_observation"] = terminal(i)
+            infos[i]["TimeLimit.truncated"] = bool(b.truncated[i] and not b.terminated[i])
+            infos[i]["episode"] = {
+                "r": float(self._episode_return[i]),
+                "l": int(self._episode_length[i]),
+                "t": now,
+            }
+            self._native.reset_one(i, None)
+            self._episode_return[i] = 0.0
+            self._episode_length[i] = 0
+        self._native.observations_into(b.obs)
 
     def close(self) -> None:
         pass

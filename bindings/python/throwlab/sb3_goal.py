@@ -14,7 +14,6 @@ model = SAC("MultiInputPolicy", venv, gamma=0.0, replay_buffer_class=HerReplayBu
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, cast
 
@@ -104,19 +103,9 @@ class ThrowGoalVecEnv(_GoalMethods, ThrowVecEnv):
         obs = self._dict(b.obs, achieved.copy())
         done_idx = np.flatnonzero(dones)
         if done_idx.size:
-            now = round(time.time() - self._t0, 6)
-            for i in done_idx.tolist():
-                infos[i]["terminal_observation"] = {k: v[i].copy() for k, v in obs.items()}
-                infos[i]["TimeLimit.truncated"] = bool(b.truncated[i] and not b.terminated[i])
-                infos[i]["episode"] = {
-                    "r": float(self._episode_return[i]),
-                    "l": int(self._episode_length[i]),
-                    "t": now,
-                }
-                self._native.reset_one(i, None)
-                self._episode_return[i] = 0.0
-                self._episode_length[i] = 0
-            self._native.observations_into(b.obs)
+            self._end_episodes(
+                done_idx, infos, lambda i: {k: v[i].copy() for k, v in obs.items()}
+            )
             self._read_goals()
             fresh = self._dict(b.obs, achieved)
             fresh["achieved_goal"][done_idx] = NO_MEASUREMENT_GOAL
