@@ -4,6 +4,10 @@
 # (torch 2.13.0 among them, which also provides libtorch for the `torch` feature).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# A build from nothing gains nothing from incremental caches, which double the debug
+# artefacts on disk (CI's disk filled at stop 29); pip's wheel cache likewise.
+export CARGO_INCREMENTAL=0
+export PIP_NO_CACHE_DIR=1
 # Each stage prints its wall time, so that a CI log shows where the minutes go.
 stage_start=$SECONDS
 stage() {
