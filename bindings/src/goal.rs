@@ -12,11 +12,12 @@ use pyo3::exceptions::{PyIndexError, PyValueError};
 /// C-contiguous.
 #[pyfunction]
 pub(crate) fn vec_goals_into(
-    env: PyRef<'_, PyVecThrowEnv>,
+    env: &Bound<'_, PyVecThrowEnv>,
     mut goals: PyReadwriteArray2<'_, f64>,
     mut last_goals: PyReadwriteArray2<'_, f64>,
     mut measured_apexes: PyReadwriteArray2<'_, f64>,
 ) -> PyResult<()> {
+    let env = shared(env, "vec_goals_into")?;
     let vec = env.inner();
     let n = vec.num_envs();
     let check = |arr: &PyReadwriteArray2<'_, f64>, name: &str| -> PyResult<()> {

@@ -13,6 +13,7 @@ mod byo;
 mod config;
 mod errors;
 mod goal;
+mod guard;
 mod learners;
 mod space;
 mod stats;
@@ -24,6 +25,7 @@ pub(crate) use errors::{
     INVALID_ACTION, INVALID_CONFIG, LEARNER_ERROR, THROWLAB_ERROR, action_error, config_error,
     env_error, invalid_action, raise,
 };
+use guard::{exclusive, shared};
 use vector::PyVecThrowEnv;
 
 use numpy::ndarray::Array3;
@@ -219,6 +221,8 @@ fn action3(py: Python<'_>, action: &PyReadonlyArray1<'_, f64>) -> PyResult<[f64;
 /// `throwlab.env.as_action`, the Python validator of anything that is not a plain
 /// float32/float64 vector (lists, ints, wrong shapes...): one source of its messages.
 static AS_ACTION: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
+/// `numpy.ndarray`, the one type whose buffer [`read_action`] reads directly.
+static NDARRAY: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
 
 fn slice3<T: numpy::Element + Copy + Into<f64>>(
     action: &Bound<'_, PyAny>,
@@ -235,7 +239,14 @@ fn slice3<T: numpy::Element + Copy + Into<f64>>(
 /// length 3 is read directly; anything else goes through `throwlab.env.as_action`, which
 /// converts it or raises InvalidActionError. Range and finiteness are checked in Rust.
 fn read_action(py: Python<'_>, action: &Bound<'_, PyAny>) -> PyResult<[f64; ACTION_DIM]> {
-    if let Some(a) = slice3::<f32>(action).or_else(|| slice3::<f64>(action)) {
+    // Only a plain ndarray is read directly: a subclass (a MaskedArray) may mean more than
+    // its buffer, so it goes through `as_action`.
+    let ndarray = NDARRAY.get_or_try_init(py, || -> PyResult<Py<PyAny>> {
+        Ok(py.import("numpy")?.getattr("ndarray")?.unbind())
+    })?;
+    if action.get_type().is(ndarray.bind(py))
+        && let Some(a) = slice3::<f32>(action).or_else(|| slice3::<f64>(action))
+    {
         return Ok(a);
     }
     let as_action = AS_ACTION.get_or_try_init(py, || -> PyResult<Py<PyAny>> {
@@ -294,26 +305,27 @@ impl PyThrowEnv {
 
     /// The configuration this environment was built from, as TOML text.
     #[getter]
-    fn config_toml(&self) -> String {
-        self.config_toml.clone()
+    fn config_toml(slf: &Bound<'_, Self>) -> PyResult<String> {
+        Ok(shared(slf, "config_toml")?.config_toml.clone())
     }
 
     /// Starts an episode; `seed` reseeds the environment's RNG, `None` continues its stream.
     #[pyo3(signature = (seed=None))]
-    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> Bound<'py, PyArray1<f32>> {
-        let obs = self.env.reset(seed);
-        obs_array(py, &obs)
+    fn reset<'py>(
+        slf: &Bound<'py, Self>,
+        seed: Option<u64>,
+    ) -> PyResult<Bound<'py, PyArray1<f32>>> {
+        let obs = exclusive(slf, "reset")?.env.reset(seed);
+        Ok(obs_array(slf.py(), &obs))
     }
 
     /// Throws a normalised action in [-1, 1]^3: a float32/float64 array of length 3, or
     /// anything `throwlab.env.as_action` accepts.
-    fn step<'py>(
-        &mut self,
-        py: Python<'py>,
-        action: &Bound<'py, PyAny>,
-    ) -> PyResult<StepTuple<'py>> {
+    fn step<'py>(slf: &Bound<'py, Self>, action: &Bound<'py, PyAny>) -> PyResult<StepTuple<'py>> {
+        let py = slf.py();
         let a = read_action(py, action)?;
-        let env = &mut self.env;
+        let mut this = exclusive(slf, "step")?;
+        let env = &mut this.env;
         let step = py.detach(|| env.step_normalized(a));
         Self::finish(py, step)
     }
@@ -322,8 +334,10 @@ impl PyThrowEnv {
     /// per step; a finished episode is reset, continuing the RNG stream). Returns the
     /// median over 16 batches of the seconds per step. The environment is left after
     /// those steps.
-    fn bench_steps(&mut self, py: Python<'_>, action: [f64; ACTION_DIM], n: u32) -> PyResult<f64> {
-        let env = &mut self.env;
+    fn bench_steps(slf: &Bound<'_, Self>, action: [f64; ACTION_DIM], n: u32) -> PyResult<f64> {
+        let py = slf.py();
+        let mut this = exclusive(slf, "bench_steps")?;
+        let env = &mut this.env;
         let mut samples = py
             .detach(|| -> Result<Vec<f64>, EnvError> {
                 let batch = n.div_ceil(16).max(1);
@@ -347,25 +361,26 @@ impl PyThrowEnv {
 
     /// Throws the raw command (alpha, beta, theta_s).
     fn step_command<'py>(
-        &mut self,
-        py: Python<'py>,
+        slf: &Bound<'py, Self>,
         alpha: f64,
         beta: f64,
         theta_s: f64,
     ) -> PyResult<StepTuple<'py>> {
-        let env = &mut self.env;
+        let py = slf.py();
+        let mut this = exclusive(slf, "step_command")?;
+        let env = &mut this.env;
         let step = py.detach(|| env.step(ArmCommand::new(alpha, beta, theta_s)));
         Self::finish(py, step)
     }
 
     /// The physical command (alpha, beta, theta_s) of a normalised action.
     fn command_of(
-        &self,
-        py: Python<'_>,
+        slf: &Bound<'_, Self>,
         action: PyReadonlyArray1<'_, f64>,
     ) -> PyResult<(f64, f64, f64)> {
+        let py = slf.py();
         let a = action3(py, &action)?;
-        let c = self
+        let c = shared(slf, "command_of")?
             .env
             .config()
             .action_box
@@ -375,53 +390,60 @@ impl PyThrowEnv {
     }
 
     /// The normalised action of a physical command (may lie outside [-1, 1]).
-    fn normalize_command(&self, alpha: f64, beta: f64, theta_s: f64) -> (f64, f64, f64) {
-        let a = self
+    fn normalize_command(
+        slf: &Bound<'_, Self>,
+        alpha: f64,
+        beta: f64,
+        theta_s: f64,
+    ) -> PyResult<(f64, f64, f64)> {
+        let a = shared(slf, "normalize_command")?
             .env
             .config()
             .action_box
             .to_normalized(&ArmCommand::new(alpha, beta, theta_s));
-        (a[0], a[1], a[2])
+        Ok((a[0], a[1], a[2]))
     }
 
     /// The current observation.
-    fn observation<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
-        obs_array(py, &self.env.observation())
+    fn observation<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyArray1<f32>>> {
+        let obs = shared(slf, "observation")?.env.observation();
+        Ok(obs_array(slf.py(), &obs))
     }
 
     /// The goal of the next throw (x, y), m.
     #[getter]
-    fn goal(&self) -> (f64, f64) {
-        pair(self.env.goal())
+    fn goal(slf: &Bound<'_, Self>) -> PyResult<(f64, f64)> {
+        Ok(pair(shared(slf, "goal")?.env.goal()))
     }
 
     /// Throws made in this episode.
     #[getter]
-    fn throws(&self) -> u32 {
-        self.env.throws()
+    fn throws(slf: &Bound<'_, Self>) -> PyResult<u32> {
+        Ok(shared(slf, "throws")?.env.throws())
     }
 
     /// Whether an episode is running.
     #[getter]
-    fn is_active(&self) -> bool {
-        self.env.is_active()
+    fn is_active(slf: &Bound<'_, Self>) -> PyResult<bool> {
+        Ok(shared(slf, "is_active")?.env.is_active())
     }
 
     /// The last throw drawn as an RGB frame, uint8 of shape (height, width, 3).
     #[pyo3(signature = (width=600, height=400))]
     fn render_rgb<'py>(
-        &self,
-        py: Python<'py>,
+        slf: &Bound<'py, Self>,
         width: u32,
         height: u32,
     ) -> PyResult<Bound<'py, PyArray3<u8>>> {
-        frame(py, &self.env, width, height)
+        frame(slf.py(), &shared(slf, "render_rgb")?.env, width, height)
     }
 
     /// The last throw drawn as an SVG document.
     #[pyo3(signature = (width=800, height=600))]
-    fn render_svg(&self, py: Python<'_>, width: u32, height: u32) -> PyResult<String> {
-        let trace = self.env.last_trace().ok_or_else(|| {
+    fn render_svg(slf: &Bound<'_, Self>, width: u32, height: u32) -> PyResult<String> {
+        let py = slf.py();
+        let this = shared(slf, "render_svg")?;
+        let trace = this.env.last_trace().ok_or_else(|| {
             raise(
                 py,
                 &INVALID_CONFIG,
@@ -433,20 +455,21 @@ impl PyThrowEnv {
     }
 
     /// An independent copy: same configuration, RNG state and episode.
-    fn __copy__(&self) -> Self {
-        PyThrowEnv {
-            env: self.env.clone(),
-            config_toml: self.config_toml.clone(),
-        }
+    fn __copy__(slf: &Bound<'_, Self>) -> PyResult<Self> {
+        let this = shared(slf, "__copy__")?;
+        Ok(PyThrowEnv {
+            env: this.env.clone(),
+            config_toml: this.config_toml.clone(),
+        })
     }
 
     /// An independent copy (as `__copy__`: the native state holds no Python objects).
-    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
-        self.__copy__()
+    fn __deepcopy__(slf: &Bound<'_, Self>, _memo: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Self::__copy__(slf)
     }
 
     /// Pickling is refused with a TypeError.
-    fn __reduce__(&self) -> PyResult<()> {
+    fn __reduce__(_slf: &Bound<'_, Self>) -> PyResult<()> {
         Err(not_picklable("throwlab._native.ThrowEnv"))
     }
 }
@@ -500,6 +523,9 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(learners::learner_settings, m)?)?;
     m.add_class::<sweep::PyLeaderboardPlan>()?;
     m.add_class::<sweep::PyLeaderboard>()?;
+    m.add_function(wrap_pyfunction!(sweep::load_thresholds, m)?)?;
+    m.add("MAX_SWEEP_SEEDS", throwlab_eval::leaderboard::MAX_SEEDS)?;
+    m.add("MAX_TRIALS", throwlab_eval::tune::MAX_TRIALS)?;
     m.add_function(wrap_pyfunction!(sweep::tune_run, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::tune_evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(stats::iqm_interval, m)?)?;

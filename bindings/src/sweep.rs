@@ -375,6 +375,15 @@ impl PyLeaderboard {
     }
 }
 
+/// Loads the thresholds file `path` (what `Leaderboard.check` reads), so that a missing
+/// or malformed one is refused before a sweep: `InvalidConfigError` naming it.
+#[pyfunction]
+pub fn load_thresholds(py: Python<'_>, path: std::path::PathBuf) -> PyResult<()> {
+    Thresholds::load(&path)
+        .map(drop)
+        .map_err(|e| config_error(py, e.to_string()))
+}
+
 // ---------------------------------------------------------------------------------------
 // Tuning
 
