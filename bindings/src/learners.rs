@@ -4,19 +4,21 @@
 
 use std::sync::Mutex;
 
-use numpy::PyArray1;
+use numpy::{PyArray1, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use throwlab_agents::learner::{Learner, ThrowContext, ThrowOutcome};
 use throwlab_agents::learners::{LEARNER_NAMES, LearnerSettings, build_learner_with};
 use throwlab_agents::model::ModelParams;
-use throwlab_env::{ActionBox, ArmCommand, NoisePreset, OBS_DIM};
+use throwlab_env::goals::MAX_GOAL_COORDINATE;
+use throwlab_env::{ActionBox, ArmCommand, NoisePreset, OBS_DIM, Readable};
 use throwlab_eval::metrics::{EPSILON, episode_metrics};
 use throwlab_eval::record::EpisodeLog;
 use throwlab_eval::runner::Runner;
 use throwlab_eval::scenario::{Scenario, ScenarioKind};
 
+use crate::guard::{exclusive, shared};
 use crate::{INVALID_ACTION, INVALID_CONFIG, env_error, parse_config, raise};
 
 fn unknown(py: Python<'_>, message: String) -> PyErr {
@@ -205,9 +207,15 @@ pub(crate) fn episode_dict<'py>(
 }
 
 /// One Rust learner, stepped by hand. Use `throwlab.Learner` instead.
+///
+/// Every input is checked here, before the learner sees it (its state is unchanged by a
+/// refused call): a goal or measured apex must be finite within ±`MAX_GOAL_COORDINATE`
+/// (`InvalidConfigError`), an observation 8 finite numbers of shape (8,) and a learnt
+/// command inside the command domain of SPEC §3 (`InvalidActionError`).
 #[pyclass(module = "throwlab._native", name = "Learner")]
 pub struct PyLearner {
-    // A Mutex only to make the class Sync; `&mut self` methods use `get_mut` (no locking).
+    // A Mutex only to make the class Sync; methods use `get_mut` (no locking) on the
+    // exclusive borrow of `guard::exclusive`.
     learner: Mutex<Box<dyn Learner>>,
     action_box: ActionBox,
     learned: u32,
@@ -215,6 +223,56 @@ pub struct PyLearner {
 
 fn pair(v: [f64; 2]) -> (f64, f64) {
     (v[0], v[1])
+}
+
+/// The (lo, hi) ranges of alpha, beta and theta_s of an action box.
+type BoxRanges = ((f64, f64), (f64, f64), (f64, f64));
+
+/// `v` as a point (m): finite, |x| and |y| at most `MAX_GOAL_COORDINATE`; else
+/// `InvalidConfigError` naming `what`.
+fn point(py: Python<'_>, v: (f64, f64), what: &str) -> PyResult<[f64; 2]> {
+    let limit = MAX_GOAL_COORDINATE;
+    if [v.0, v.1].iter().all(|c| c.is_finite() && c.abs() <= limit) {
+        return Ok([v.0, v.1]);
+    }
+    Err(unknown(
+        py,
+        format!(
+            "{what} must be (x, y) in metres, finite and within ±{limit} m \
+             (MAX_GOAL_COORDINATE), got ({}, {})",
+            Readable(v.0),
+            Readable(v.1)
+        ),
+    ))
+}
+
+/// The observation: `None` (zeros) or a float64 array of shape (8,) of finite numbers;
+/// else `InvalidActionError` naming it.
+fn observation_of(
+    py: Python<'_>,
+    observation: Option<PyReadonlyArrayDyn<'_, f64>>,
+) -> PyResult<[f64; OBS_DIM]> {
+    let Some(o) = observation else {
+        return Ok([0.0; OBS_DIM]);
+    };
+    let bad = |why: String| raise(py, &INVALID_ACTION, format!("observation{why}"));
+    if o.shape() != [OBS_DIM] {
+        return Err(bad(format!(
+            " must have shape ({OBS_DIM},) (an observation has {OBS_DIM} components), got {:?}",
+            o.shape()
+        )));
+    }
+    let mut out = [0.0; OBS_DIM];
+    for (k, (d, s)) in out.iter_mut().zip(o.as_array().iter()).enumerate() {
+        if !s.is_finite() {
+            return Err(bad(format!(
+                "[{k}] is not finite ({}); an observation holds {OBS_DIM} finite numbers",
+                Readable(*s)
+            )));
+        }
+        *d = *s;
+    }
+    Ok(out)
 }
 
 impl PyLearner {
@@ -226,28 +284,22 @@ impl PyLearner {
     }
 
     fn propose_command(
-        &mut self,
-        py: Python<'_>,
+        slf: &Bound<'_, Self>,
+        method: &str,
         goal: (f64, f64),
-        observation: Option<Vec<f64>>,
+        observation: Option<PyReadonlyArrayDyn<'_, f64>>,
         throw_index: Option<u32>,
     ) -> PyResult<ArmCommand> {
-        let observation = match observation {
-            None => [0.0; OBS_DIM],
-            Some(v) => <[f64; OBS_DIM]>::try_from(v.as_slice()).map_err(|_| {
-                raise(
-                    py,
-                    &INVALID_ACTION,
-                    format!("an observation has {OBS_DIM} components, got {}", v.len()),
-                )
-            })?,
-        };
+        let py = slf.py();
+        let goal = point(py, goal, "goal")?;
+        let observation = observation_of(py, observation)?;
+        let mut this = exclusive(slf, method)?;
         let context = ThrowContext {
-            throw_index: throw_index.unwrap_or(self.learned),
-            goal: [goal.0, goal.1],
+            throw_index: throw_index.unwrap_or(this.learned),
+            goal,
             observation,
         };
-        let learner = self.inner();
+        let learner = this.inner();
         Ok(py.detach(|| learner.propose(&context)))
     }
 }
@@ -281,96 +333,109 @@ impl PyLearner {
 
     /// The learner's registry name.
     #[getter]
-    fn name(&mut self) -> String {
-        self.inner().name().to_owned()
+    fn name(slf: &Bound<'_, Self>) -> PyResult<String> {
+        Ok(exclusive(slf, "name")?.inner().name().to_owned())
     }
 
     /// Throws this learner spent before the episode (training throws).
     #[getter]
-    fn training_throws(&mut self) -> u64 {
-        self.inner().training_throws()
+    fn training_throws(slf: &Bound<'_, Self>) -> PyResult<u64> {
+        Ok(exclusive(slf, "training_throws")?.inner().training_throws())
     }
 
     /// Outcomes learned since the last reset (the default `throw_index`).
     #[getter]
-    fn learned(&self) -> u32 {
-        self.learned
+    fn learned(slf: &Bound<'_, Self>) -> PyResult<u32> {
+        Ok(shared(slf, "learned")?.learned)
     }
 
     /// The current trajectory parameter u = (alpha, beta, theta_s, t_t), if it has one.
     #[getter]
-    fn trajectory_parameter(&mut self) -> Option<(f64, f64, f64, f64)> {
-        self.inner()
+    fn trajectory_parameter(slf: &Bound<'_, Self>) -> PyResult<Option<(f64, f64, f64, f64)>> {
+        Ok(exclusive(slf, "trajectory_parameter")?
+            .inner()
             .trajectory_parameter()
-            .map(|u| (u[0], u[1], u[2], u[3]))
+            .map(|u| (u[0], u[1], u[2], u[3])))
     }
 
     /// Starts a new episode (forgets what was learned).
-    fn reset(&mut self, seed: u64) {
-        self.inner().reset(seed);
-        self.learned = 0;
+    fn reset(slf: &Bound<'_, Self>, seed: u64) -> PyResult<()> {
+        let mut this = exclusive(slf, "reset")?;
+        this.inner().reset(seed);
+        this.learned = 0;
+        Ok(())
     }
 
     /// The raw command (alpha, beta, theta_s) for the next throw, float64 of shape (3,).
     #[pyo3(signature = (goal, observation=None, throw_index=None))]
     fn propose<'py>(
-        &mut self,
-        py: Python<'py>,
+        slf: &Bound<'py, Self>,
         goal: (f64, f64),
-        observation: Option<Vec<f64>>,
+        observation: Option<PyReadonlyArrayDyn<'py, f64>>,
         throw_index: Option<u32>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let c = self.propose_command(py, goal, observation, throw_index)?;
-        Ok(PyArray1::from_slice(py, &[c.alpha, c.beta, c.theta_s]))
+        let c = Self::propose_command(slf, "propose", goal, observation, throw_index)?;
+        Ok(PyArray1::from_slice(
+            slf.py(),
+            &[c.alpha, c.beta, c.theta_s],
+        ))
     }
 
     /// The next command as the environment's normalised action, clipped to [-1, 1]
     /// (float32 of shape (3,)).
     #[pyo3(signature = (goal, observation=None, throw_index=None))]
     fn propose_normalized<'py>(
-        &mut self,
-        py: Python<'py>,
+        slf: &Bound<'py, Self>,
         goal: (f64, f64),
-        observation: Option<Vec<f64>>,
+        observation: Option<PyReadonlyArrayDyn<'py, f64>>,
         throw_index: Option<u32>,
     ) -> PyResult<Bound<'py, PyArray1<f32>>> {
-        let c = self.propose_command(py, goal, observation, throw_index)?;
-        let a = self
+        let c = Self::propose_command(slf, "propose_normalized", goal, observation, throw_index)?;
+        let a = shared(slf, "propose_normalized")?
             .action_box
             .to_normalized(&c)
             .map(|x| x.clamp(-1.0, 1.0) as f32);
-        Ok(PyArray1::from_slice(py, &a))
+        Ok(PyArray1::from_slice(slf.py(), &a))
     }
 
     /// Learns from a throw: its goal, the command thrown and the measured apex (None when
     /// the throw gave no measurement). The error is goal - measured apex.
     #[pyo3(signature = (goal, command, measured_apex, throw_index=None))]
     fn learn(
-        &mut self,
-        py: Python<'_>,
+        slf: &Bound<'_, Self>,
         goal: (f64, f64),
         command: (f64, f64, f64),
         measured_apex: Option<(f64, f64)>,
         throw_index: Option<u32>,
-    ) {
-        let goal = [goal.0, goal.1];
-        let measured_apex = measured_apex.map(|(x, y)| [x, y]);
+    ) -> PyResult<()> {
+        let py = slf.py();
+        let goal = point(py, goal, "goal")?;
+        let measured_apex = measured_apex
+            .map(|a| point(py, a, "measured_apex"))
+            .transpose()?;
+        let command = ArmCommand::new(command.0, command.1, command.2);
+        command
+            .validate()
+            .map_err(|e| raise(py, &INVALID_ACTION, format!("command: {e}")))?;
+        let mut this = exclusive(slf, "learn")?;
         let outcome = ThrowOutcome {
-            throw_index: throw_index.unwrap_or(self.learned),
+            throw_index: throw_index.unwrap_or(this.learned),
             goal,
-            command: ArmCommand::new(command.0, command.1, command.2),
+            command,
             measured_apex,
             error: measured_apex.map(|a| [goal[0] - a[0], goal[1] - a[1]]),
         };
-        let learner = self.inner();
+        let learner = this.inner();
         py.detach(|| learner.learn(&outcome));
-        self.learned += 1;
+        this.learned += 1;
+        Ok(())
     }
 
     /// The action box `propose_normalized` maps with: ((lo, hi) of alpha, beta, theta_s).
     #[getter]
-    fn action_box(&self) -> ((f64, f64), (f64, f64), (f64, f64)) {
-        let b = &self.action_box;
-        (pair(b.alpha), pair(b.beta), pair(b.theta_s))
+    fn action_box(slf: &Bound<'_, Self>) -> PyResult<BoxRanges> {
+        let this = shared(slf, "action_box")?;
+        let b = &this.action_box;
+        Ok((pair(b.alpha), pair(b.beta), pair(b.theta_s)))
     }
 }

@@ -247,7 +247,8 @@ class Counting(Wrapped):
 
 
 @pytest.mark.parametrize(
-    "epsilon", [0, 0.0, -0.005, math.nan, math.inf, -math.inf, True, "0.005", None]
+    "epsilon",
+    [0, 0.0, -1, -0.005, 1e-300, 2.0, math.nan, math.inf, -math.inf, True, "0.005", None],
 )
 @pytest.mark.parametrize("learner", ["model-inverse", "object"])
 def test_a_bad_epsilon_is_named_before_any_work(learner: str, epsilon: Any) -> None:
@@ -258,7 +259,7 @@ def test_a_bad_epsilon_is_named_before_any_work(learner: str, epsilon: Any) -> N
 
 
 @pytest.mark.parametrize(
-    "seeds", [None, [1, 1], [0, 2, 0], [-1], [True], ["a"], [1.5], [], "12", 3, [2**64]]
+    "seeds", [None, [1, 1], [0, 2, 0], [-1], [True], ["a"], [1.5], [], "12", 3, 5, [2**64]]
 )
 @pytest.mark.parametrize("learner", ["model-inverse", "object"])
 def test_bad_seeds_are_named_before_any_work(learner: str, seeds: Any) -> None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -188,3 +189,46 @@ def test_bad_num_envs_and_reset_options() -> None:
         throwlab.ThrowEnv().reset(options={"bogus": 1})
     with pytest.raises(IndexError):
         envs.report(5)
+
+
+@pytest.mark.parametrize(
+    ("config", "field"),
+    [
+        ({"sim": {"arm": {"inertia": math.nan}}}, "sim.arm.inertia"),
+        ({"goals": {"kind": "fixed", "goal": [0.1, math.inf]}}, r"goals.goal\[1\]"),
+        ({"reward_clip": np.float64(math.nan)}, "reward_clip"),
+        ({"action_box": {"alpha": np.array([-1e3, math.nan])}}, r"action_box.alpha\[1\]"),
+        ({"sim": {"arm": {"inertia": object()}}}, "sim.arm.inertia"),
+    ],
+)
+def test_a_non_finite_python_config_override_names_its_field(config: dict, field: str) -> None:
+    with pytest.raises(throwlab.InvalidConfigError, match=f"`{field}`"):
+        throwlab.ThrowEnv(config=config)
+
+
+@pytest.mark.parametrize("row", [0, 2, 3])
+def test_a_bad_row_of_a_vector_action_names_its_env_index(row: int) -> None:
+    env = throwlab.ThrowVectorEnv(4)
+    env.reset(seed=0)
+    for bad in (math.nan, 1.5):
+        actions = np.zeros((4, 3), dtype=np.float32)
+        actions[row, 1] = bad
+        with pytest.raises(throwlab.InvalidActionError, match=rf"actions\[{row}\].*environment {row}"):
+            env.step(actions)
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_a_masked_action_element_is_refused(dtype: type) -> None:
+    env = throwlab.ThrowEnv()
+    env.reset(seed=0)
+    masked = np.ma.masked_array(np.zeros(3, dtype=dtype), mask=[0, 1, 0])
+    with pytest.raises(throwlab.InvalidActionError, match=r"action\[1\] is masked"):
+        env.step(masked)
+    assert env.throws == 0
+    vec = throwlab.ThrowVectorEnv(2)
+    vec.reset(seed=0)
+    with pytest.raises(throwlab.InvalidActionError, match=r"action\[1, 2\] is masked"):
+        vec.step(np.ma.masked_array(np.zeros((2, 3), dtype=dtype), mask=[[0, 0, 0], [0, 0, 1]]))
+    # A MaskedArray with nothing masked is its data.
+    env.step(np.ma.masked_array(np.zeros(3, dtype=dtype), mask=False))
+    assert env.throws == 1

@@ -158,11 +158,11 @@ def test_the_command_writes_the_leaderboard_files(
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["--seeds", "0"], "nothing to run"),
+        (["--seeds", "0"], "argument --seeds: 0 is out of range"),
         (["--scenarios", "nope"], "unknown scenario"),
         (["--address", "auto"], "--address needs --ray"),
-        (["--shard-size", "0"], "shard_size"),
-        (["--learner-config", "/no/such/file.toml"], "No such file"),
+        (["--shard-size", "0"], "argument --shard-size"),
+        (["--learner-config", "/no/such/file.toml"], "/no/such/file.toml is not an existing file"),
     ],
 )
 def test_bad_arguments_exit_2_with_a_message(

@@ -58,6 +58,7 @@ def test_the_command_writes_the_settings_file_and_the_trials(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     out = tmp_path / "t" / "cmaes.toml"
+    out.parent.mkdir()  # a given file's folder is not created (as `throwlab tune`)
     args = ["--learner", "cmaes", "--scenario", "paper", "--trials", "4", "--seeds", "1000..1003"]
     assert tl_tune.main([*args, "--out", str(out)]) == 0
     assert "chosen trial" in capsys.readouterr().out
@@ -73,7 +74,7 @@ def test_the_command_writes_the_settings_file_and_the_trials(
         (["--learner", "virtual-goal"], "no search space"),
         (["--learner", "spsa", "--seeds", "0..31"], "overlap"),
         (["--learner", "spsa", "--seeds", "1000"], "not a seed range"),
-        (["--learner", "spsa", "--trials", "0"], "--trials = 0"),
+        (["--learner", "spsa", "--trials", "0"], "argument --trials: 0 is out of range"),
         (["--learner", "spsa", "--scenario", "nope"], "unknown scenario"),
         (["--learner", "spsa", "--address", "auto"], "--address needs --ray"),
     ],

@@ -132,11 +132,40 @@ def build_config(
     try:
         text = json.dumps(overrides, allow_nan=False, default=_json_default)
     except (TypeError, ValueError) as e:
+        where, what = _bad_value(overrides) or ("", str(e))
         raise InvalidConfigError(
-            f"config overrides cannot be encoded ({e}): config values must be finite "
-            "numbers, strings, booleans, lists or mappings"
+            f"config field `{where}` {what}: config values must be finite numbers, "
+            "strings, booleans, lists or mappings"
         ) from e
     return _native.resolve_config(file_text, text)
+
+
+def _bad_value(value: Any, path: str = "") -> tuple[str, str] | None:
+    """The dotted path of the first value JSON cannot encode in ``value`` (a NaN or an
+    infinity, an object that is not a config value) and what is wrong with it."""
+    if isinstance(value, Mapping):
+        for key, item in value.items():
+            if not isinstance(key, str):
+                return path or "<top>", f"has a key {key!r} that is not a str"
+            found = _bad_value(item, f"{path}.{key}" if path else key)
+            if found:
+                return found
+        return None
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if isinstance(value, (list, tuple)):
+        for k, item in enumerate(value):
+            found = _bad_value(item, f"{path}[{k}]")
+            if found:
+                return found
+        return None
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not np.isfinite(value):
+        return path, f"= {value!r} is not finite"
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return None
+    return path, f"is a {type(value).__name__}, not a config value"
 
 
 def _json_default(value: Any) -> Any:

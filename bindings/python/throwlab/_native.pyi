@@ -50,6 +50,9 @@ __all__ = [
     "LeaderboardPlan",
     "Leaderboard",
     "tune_run",
+    "load_thresholds",
+    "MAX_SWEEP_SEEDS",
+    "MAX_TRIALS",
     "tune_evaluate",
 ]
 
@@ -67,6 +70,8 @@ OBSERVATION_MODES: list[str]
 REWARD_MODES: list[str]
 EPSILON: float
 BOOTSTRAP_RESAMPLES: int
+MAX_SWEEP_SEEDS: int
+MAX_TRIALS: int
 STANDARD_GOAL_REGION: tuple[tuple[float, float], tuple[float, float]]
 
 class ThrowlabError(Exception):
@@ -208,13 +213,13 @@ class Learner:
     def propose(
         self,
         goal: tuple[float, float],
-        observation: list[float] | None = None,
+        observation: NDArray[np.float64] | None = None,
         throw_index: int | None = None,
     ) -> NDArray[np.float64]: ...
     def propose_normalized(
         self,
         goal: tuple[float, float],
-        observation: list[float] | None = None,
+        observation: NDArray[np.float64] | None = None,
         throw_index: int | None = None,
     ) -> NDArray[np.float32]: ...
     def learn(
@@ -268,6 +273,7 @@ class Leaderboard:
     def cells(self) -> list[tuple[str, str]]: ...
     def check(self, path: str | os.PathLike[str]) -> tuple[list[str], str]: ...
 
+def load_thresholds(path: str | os.PathLike[str]) -> None: ...
 def tune_run(
     learner: str,
     scenario: str,

@@ -250,8 +250,14 @@ def leaderboard(
     return board
 
 
+#: The tolerances ε a run takes, m: from a micrometre (far below what the camera
+#: resolves: a smaller ε only makes every throw a miss) to a metre (the env's largest
+#: ``success_tolerance``).
+EPSILON_RANGE: tuple[float, float] = (1e-6, 1.0)
+
+
 def check_epsilon(epsilon: Any) -> float:
-    """``epsilon`` as a finite float > 0 (m); anything else raises
+    """``epsilon`` as a float in :data:`EPSILON_RANGE` (m); anything else raises
     :class:`throwlab.InvalidConfigError` naming it."""
     if isinstance(epsilon, (bool, np.bool_)) or not isinstance(
         epsilon, (int, float, np.integer, np.floating)
@@ -260,6 +266,9 @@ def check_epsilon(epsilon: Any) -> float:
             f"epsilon must be a number of metres > 0, got {type(epsilon).__name__} {epsilon!r}"
         )
     value = float(epsilon)
-    if not (math.isfinite(value) and value > 0):
-        raise InvalidConfigError(f"epsilon must be finite and > 0 (metres), got {value!r}")
+    low, high = EPSILON_RANGE
+    if not (math.isfinite(value) and low <= value <= high):
+        raise InvalidConfigError(
+            f"epsilon must be in [{low}, {high}] m (EPSILON_RANGE), got {value!r}"
+        )
     return value

@@ -47,7 +47,16 @@ def check_render_mode(render_mode: str | None) -> None:
 
 
 def as_action(action: Any, shape: tuple[int, ...]) -> NDArray[np.float64]:
-    """``action`` as a C-contiguous float64 array of ``shape``, or InvalidActionError."""
+    """``action`` as a C-contiguous float64 array of ``shape``, or InvalidActionError
+    (a ``numpy.ma.MaskedArray`` with a masked element is refused: its data there means
+    nothing)."""
+    mask: Any = getattr(action, "mask", None) if isinstance(action, np.ma.MaskedArray) else None
+    if mask is not None and np.any(mask):
+        where = np.argwhere(np.broadcast_to(mask, np.shape(action)))[0]
+        raise InvalidActionError(
+            f"action[{', '.join(str(int(i)) for i in where)}] is masked; give a value "
+            "for every component"
+        )
     try:
         a = np.asarray(action)
     except Exception as e:  # noqa: BLE001 - anything numpy cannot convert is a bad action

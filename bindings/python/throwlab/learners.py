@@ -40,7 +40,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _native
-from ._native import InvalidConfigError
+from ._native import InvalidActionError, InvalidConfigError
 from ._options import U32_MAX, U64_MAX, check_int, exclusive
 from .byo import PythonLearner, check_epsilon, check_learner, run_learner
 
@@ -101,22 +101,65 @@ def _settings_json(settings: Mapping[str, Any] | None) -> str | None:
         raise InvalidConfigError(f"settings: {e}") from e
 
 
+def _numbers(v: Any, n: int) -> tuple[float, ...]:
+    """``v`` as ``n`` floats; TypeError or ValueError if it is not ``n`` real numbers (a
+    bool or a string is not one). Finiteness and range are checked in Rust."""
+    if isinstance(v, (str, bytes)):
+        raise TypeError("a string is not a sequence of numbers")
+    items = list(v)
+    if len(items) != n:
+        raise ValueError(f"{len(items)} components")
+    for c in items:
+        if isinstance(c, (bool, np.bool_, str, bytes)):
+            raise TypeError(f"{type(c).__name__} is not a number")
+    return tuple(float(c) for c in items)
+
+
 def _pair(v: Any, what: str) -> tuple[float, float]:
     try:
-        x, y = (float(c) for c in v)
+        x, y = _numbers(v, 2)
     except (TypeError, ValueError) as e:
-        raise InvalidConfigError(f"{what} must be an (x, y) pair of numbers, got {v!r}") from e
+        raise InvalidConfigError(
+            f"{what} must be an (x, y) pair of numbers, got {_short(v)}"
+        ) from e
     return x, y
 
 
-def _observation(observation: ArrayLike | None) -> list[float] | None:
+def _observation(observation: ArrayLike | None) -> NDArray[np.float64] | None:
+    """``observation`` as a float64 array of its own shape (shape and finiteness are
+    checked in Rust); InvalidActionError if it is not an array of numbers."""
     if observation is None:
         return None
-    return [float(x) for x in np.asarray(observation, dtype=np.float64).reshape(-1)]
+    mask: Any = getattr(observation, "mask", None)
+    if isinstance(observation, np.ma.MaskedArray) and np.any(mask):
+        raise InvalidActionError("observation has masked elements; give 8 finite numbers")
+    try:
+        return np.ascontiguousarray(observation, dtype=np.float64)
+    except (TypeError, ValueError) as e:
+        raise InvalidActionError(
+            f"observation must be an array of 8 finite numbers, got {_short(observation)}"
+        ) from e
+
+
+def _short(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 80 else f"{text[:80]}… ({len(text)} characters)"
 
 
 def _throw_index(throw_index: int | None) -> int | None:
     return None if throw_index is None else check_int(throw_index, "throw_index", 0, U32_MAX)
+
+
+def _config_toml_of(env: Any) -> str:
+    """The configuration TOML of ``env`` (a :class:`throwlab.ThrowEnv`, possibly
+    wrapped), or InvalidConfigError naming ``env``."""
+    toml = getattr(getattr(env, "unwrapped", None), "config_toml", None)
+    if not isinstance(toml, str):
+        raise InvalidConfigError(
+            f"env must be a throwlab.ThrowEnv (or a wrapper of one) whose action box "
+            f"propose_normalized maps onto, got {type(env).__name__}"
+        )
+    return toml
 
 
 #: The most seeds one :func:`run_scenario` call runs.
@@ -160,7 +203,7 @@ class Learner:
         self, name: str, *, env: Any = None, settings: Mapping[str, Any] | None = None
     ) -> None:
         self._use_lock = threading.Lock()
-        config_toml = None if env is None else env.unwrapped.config_toml
+        config_toml = None if env is None else _config_toml_of(env)
         self._native = _native.Learner(str(name), config_toml, _settings_json(settings))
 
     def __repr__(self) -> str:
@@ -233,10 +276,10 @@ class Learner:
         ``info["command"]``) and the measured apex (``info["measured_apex"]``, None
         without a measurement)."""
         try:
-            a, b, t = (float(c) for c in command)
+            a, b, t = _numbers(command, 3)
         except (TypeError, ValueError) as e:
             raise InvalidConfigError(
-                f"command must be (alpha, beta, theta_s), got {command!r}"
+                f"command must be (alpha, beta, theta_s), three numbers, got {_short(command)}"
             ) from e
         apex = None if measured_apex is None else _pair(measured_apex, "measured_apex")
         self._native.learn(_pair(goal, "goal"), (a, b, t), apex, _throw_index(throw_index))
@@ -273,7 +316,7 @@ def run_scenario(
     ``saturated_ticks``, ``violation``, ``update_micros``. ``metrics``: one dict per goal
     segment (``segment``, ``throws``, ``throws_to_epsilon``, ``held_fraction``,
     ``final_error_mm``, ``violations``, ``saturated_ticks``, ``failed_throws``,
-    ``median_update_micros``) at tolerance ``epsilon`` (m, finite and > 0).
+    ``median_update_micros``) at tolerance ``epsilon`` (m, in ``throwlab.byo.EPSILON_RANGE``).
 
     ``settings`` sets some of the learner's fields; without it the learner runs with the
     committed tuned settings of the scenario where there are some and ``tuned`` is true
@@ -282,8 +325,8 @@ def run_scenario(
 
     Unknown learner, scenario or preset names raise :class:`throwlab.InvalidConfigError`
     naming the allowed ones; so do bad ``seeds`` (not integers in [0, 2**64), a bool,
-    repeated, None, none at all) and a bad ``epsilon`` (0, negative, NaN, inf, a bool, a
-    str), before any work. Episode seed ``s`` seeds the env's Rust RNG with ``s``
+    repeated, None, none at all) and a bad ``epsilon`` (0, negative, NaN, inf, outside
+    ``throwlab.byo.EPSILON_RANGE``, a bool, a str), before any work. Episode seed ``s`` seeds the env's Rust RNG with ``s``
     itself: ``ThrowEnv.reset(options={"rust_seed": s})`` reproduces it.
     """
     seed_list = _seed_list(seeds)

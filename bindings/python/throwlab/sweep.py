@@ -48,12 +48,14 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from . import _native
+from ._cli import bounded_int, output_folder, readable_file
 from ._native import Leaderboard, LeaderboardPlan, ThrowlabError
 from ._ray import import_ray
 from .byo import load_learner, python_external
 
 __all__ = [
     "DEFAULT_PRESETS",
+    "MAX_WORKERS",
     "Shard",
     "SweepError",
     "main",
@@ -65,6 +67,10 @@ __all__ = [
 
 #: The presets of a sweep when none are given (those of ``throwlab leaderboard``).
 DEFAULT_PRESETS: tuple[str, ...] = ("paper", "windy", "noisy-camera")
+
+#: The most threads a sweep without Ray runs (``--workers``, ``run_sweep(workers=...)``):
+#: a shard is seconds of Rust work, so more threads than this only cost memory.
+MAX_WORKERS = 1024
 
 #: Runs jobs ``start..stop`` of a plan and returns their results (``run_jobs``'s bytes).
 ShardRunner = Callable[[LeaderboardPlan, int, int], bytes]
@@ -264,8 +270,14 @@ def run_sweep(
     """
     if not (isinstance(retries, int) and 0 <= retries <= 10):
         raise _native.InvalidConfigError(f"retries = {retries!r}; give an integer in 0..=10")
-    if workers is not None and not (isinstance(workers, int) and workers >= 1):
-        raise _native.InvalidConfigError(f"workers = {workers!r}; give an integer >= 1")
+    if workers is not None and (
+        isinstance(workers, bool)
+        or not isinstance(workers, int)
+        or not 1 <= workers <= MAX_WORKERS
+    ):
+        raise _native.InvalidConfigError(
+            f"workers = {workers!r}; give an integer in 1..={MAX_WORKERS} (MAX_WORKERS)"
+        )
     shards = shards_of(plan, shard_size)
     runner = run_shard or _run_jobs
     t0 = time.perf_counter()
@@ -392,7 +404,12 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--presets", type=_names, help="comma-separated; default: paper,windy,noisy-camera"
     )
-    p.add_argument("--seeds", type=int, default=32, help="seeds 0..N per cell (default 32)")
+    p.add_argument(
+        "--seeds",
+        type=bounded_int(1, _native.MAX_SWEEP_SEEDS, "MAX_SEEDS"),
+        default=32,
+        help="seeds 0..N per cell (default 32)",
+    )
     p.add_argument("--out", type=Path, default=Path("out/sweep"), help="output folder")
     p.add_argument(
         "--learner-config",
@@ -427,9 +444,22 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--no-statistics", action="store_true", help="skip the bootstrap intervals")
     p.add_argument("--check", type=Path, help="thresholds file to check the results against")
-    p.add_argument("--shard-size", type=int, help="jobs per shard (default: one cell's seeds)")
-    p.add_argument("--workers", type=int, help="threads without --ray (default: CPU count)")
-    p.add_argument("--retries", type=int, default=2, help="further attempts of a failed shard")
+    p.add_argument(
+        "--shard-size",
+        type=bounded_int(1, 2**63 - 1),
+        help="jobs per shard (default: one cell's seeds)",
+    )
+    p.add_argument(
+        "--workers",
+        type=bounded_int(1, MAX_WORKERS, "MAX_WORKERS"),
+        help=f"threads without --ray (default: CPU count; at most {MAX_WORKERS})",
+    )
+    p.add_argument(
+        "--retries",
+        type=bounded_int(0, 10),
+        default=2,
+        help="further attempts of a failed shard (0..=10)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress")
     return p
 
@@ -440,6 +470,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.address is not None and not args.ray:
         parser.error("--address needs --ray")
+    if args.workers is not None and args.ray:
+        parser.error("--workers is for threads; with --ray the cluster's CPUs decide")
+    # Every path is checked before any work (the Python learners' episodes included).
+    for flag, files in (("--learner-config", args.learner_config), ("--external", args.external)):
+        for f in files:
+            if (problem := readable_file(f)) is not None:
+                parser.error(f"argument {flag}: {problem}")
+    if args.check is not None:
+        if (problem := readable_file(args.check)) is not None:
+            parser.error(f"argument --check: {problem}")
+        try:
+            _native.load_thresholds(args.check)
+        except ThrowlabError as e:
+            parser.error(f"argument --check: {e}")
+    if (problem := output_folder(args.out)) is not None:
+        parser.error(f"argument --out: {problem}")
     try:
         scenarios = args.scenarios or _native.scenario_names()
         presets = args.presets or list(DEFAULT_PRESETS)

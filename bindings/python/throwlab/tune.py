@@ -36,6 +36,7 @@ from pathlib import Path
 from typing import Any
 
 from . import _native
+from ._cli import U64_MAX, bounded_int, output_file
 from ._native import ThrowlabError
 from ._ray import import_ray
 
@@ -155,6 +156,8 @@ def tune(
     :class:`throwlab.InvalidConfigError` naming them.
     """
     path = Path(out) if out is not None else None
+    if path is not None and (problem := output_file(path)) is not None:
+        raise _native.InvalidConfigError(f"out: {problem}")
     csv_name = path.with_suffix(".trials.csv").name if path else f"{learner}.trials.csv"
     writer = "`python -m throwlab.tune --ray`" if executor else "`python -m throwlab.tune`"
     result: dict[str, Any] = _native.tune_run(
@@ -170,7 +173,6 @@ def tune(
         command=command,
     )
     if path is not None:
-        path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(result["settings_file"])
         path.with_suffix(".trials.csv").write_text(result["trials_csv"])
     return result
@@ -181,11 +183,20 @@ def _seed_range(text: str) -> tuple[int, int]:
     try:
         if not sep:
             raise ValueError
-        return int(first), int(last.removeprefix("="))
+        a, b = int(first), int(last.removeprefix("="))
     except ValueError:
+        shown = repr(text) if len(text) <= 80 else f"{text[:80]!r}… ({len(text)} characters)"
         raise argparse.ArgumentTypeError(
-            f"{text!r} is not a seed range A..B (both included), e.g. 1000..1031"
+            f"{shown} is not a seed range A..B (both included), e.g. 1000..1031"
         ) from None
+    for seed in (a, b):
+        if not 0 <= seed <= U64_MAX:
+            raise argparse.ArgumentTypeError(
+                f"seed {seed} is out of range; seeds are integers in 0..=2^64-1"
+            )
+    if b < a:
+        raise argparse.ArgumentTypeError(f"{a}..{b}: the last seed is below the first")
+    return a, b
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -199,12 +210,21 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--learner", required=True, help="spsa, fdsa, cmaes, cem, pgpe, newton-ilc, broyden-ilc")
     p.add_argument("--scenario", default="budget")
     p.add_argument("--preset", default="paper")
-    p.add_argument("--trials", type=int, default=64, help="trials (trial 0 is the reference)")
+    p.add_argument(
+        "--trials",
+        type=bounded_int(1, _native.MAX_TRIALS, "MAX_TRIALS"),
+        default=64,
+        help=f"trials (trial 0 is the reference; at most {_native.MAX_TRIALS})",
+    )
     p.add_argument("--seeds", type=_seed_range, default=TUNING_SEEDS, help="A..B, default 1000..1031")
-    p.add_argument("--sampler-seed", type=int, default=0)
+    p.add_argument("--sampler-seed", type=bounded_int(0, U64_MAX), default=0)
     p.add_argument("--out", type=Path, help="default eval/tuned/<scenario>/<learner>.toml")
     p.add_argument("--storage", help="Ray Tune storage_path (default: a temporary folder)")
-    p.add_argument("--retries", type=int, default=2, help="Ray Tune attempts after a failure")
+    p.add_argument(
+        "--retries",
+        type=bounded_int(0, 10),
+        help="Ray Tune attempts after a failure, 0..=10 (default 2; needs --ray)",
+    )
     return p
 
 
@@ -214,9 +234,29 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.address is not None and not args.ray:
         parser.error("--address needs --ray")
-    if not 0 <= args.retries <= 10:
-        parser.error(f"--retries = {args.retries}; give 0..=10")
-    out = args.out or Path(f"eval/tuned/{args.scenario}/{args.learner}.toml")
+    for flag, value in (("--storage", args.storage), ("--retries", args.retries)):
+        if value is not None and not args.ray:
+            parser.error(f"{flag} needs --ray (it configures Ray Tune)")
+    retries = 2 if args.retries is None else args.retries
+    if args.out is not None:
+        out = args.out
+    else:
+        # The default file's folder (in the repository) is created; a given one's is not.
+        # Its names are checked first: no folder is made for a scenario that is not one.
+        for flag, name, names in (
+            ("--scenario", args.scenario, _native.scenario_names()),
+            ("--learner", args.learner, _native.learner_names()),
+        ):
+            if name not in names:
+                parser.error(f"argument {flag}: unknown {flag[2:]} {name[:80]!r}; use one of "
+                             + ", ".join(names))
+        out = Path(f"eval/tuned/{args.scenario}/{args.learner}.toml")
+        try:
+            out.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            parser.error(f"argument --out: cannot create {out.parent}: {e.strerror or e}")
+    if (problem := output_file(out)) is not None:
+        parser.error(f"argument --out: {problem}")
     shown = ["python", "-m", "throwlab.tune", *(sys.argv[1:] if argv is None else argv)]
     executor = None
     try:
@@ -226,7 +266,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             if not ray.is_initialized():
                 ray.init(address=args.address, include_dashboard=False)
             executor = ray_tune_executor(
-                args.learner, args.scenario, args.preset, storage=args.storage, retries=args.retries
+                args.learner, args.scenario, args.preset, storage=args.storage, retries=retries
             )
         result = tune(
             args.learner,
