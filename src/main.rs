@@ -9,6 +9,8 @@ mod error;
 mod floor;
 mod leaderboard;
 mod output;
+#[cfg(test)]
+mod parse_fuzz;
 mod reproduce;
 mod tune;
 use error::CliError;
@@ -132,15 +134,7 @@ struct ThrowArgs {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
-    let result = match cli.command {
-        Command::Throw(args) => throw(args),
-        Command::Reproduce(args) => reproduce::run(args),
-        Command::Leaderboard(args) => leaderboard::run(args),
-        Command::NlpInstances(args) => nlp_instances(args),
-        Command::Floor(args) => floor::run(args),
-        Command::Tune(args) => tune::run(args),
-    };
+    let result = run(Cli::parse().command);
     // Standard output failing for another reason than a closed pipe (see `output`).
     let result = result.and_then(|()| output::stdout_error().map_or(Ok(()), Err));
     match result {
@@ -150,6 +144,18 @@ fn main() -> ExitCode {
             eprintln!("error: {}", throwlab::env::clip_message(&error.to_string()));
             ExitCode::FAILURE
         }
+    }
+}
+
+/// Runs one parsed command (what `main` does between parsing and reporting).
+fn run(command: Command) -> Result<(), CliError> {
+    match command {
+        Command::Throw(args) => throw(args),
+        Command::Reproduce(args) => reproduce::run(args),
+        Command::Leaderboard(args) => leaderboard::run(args),
+        Command::NlpInstances(args) => nlp_instances(args),
+        Command::Floor(args) => floor::run(args),
+        Command::Tune(args) => tune::run(args),
     }
 }
 

@@ -38,6 +38,13 @@ pub fn write_stdout(args: fmt::Arguments<'_>) {
     }
 }
 
+/// Drops every later write to standard output, as a closed pipe does (for the in-process
+/// fuzz, whose thousands of throws would flood the test log).
+#[cfg(test)]
+pub fn close_stdout() {
+    CLOSED.store(true, Ordering::Relaxed);
+}
+
 /// The failure of standard output other than a closed pipe, if there was one.
 pub fn stdout_error() -> Option<CliError> {
     let source = FAILURE.lock().ok()?.take()?;
