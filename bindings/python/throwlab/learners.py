@@ -182,6 +182,14 @@ class Learner:
     throw the command and the measured apex (or None). ``throw_index`` (0-based) defaults
     to the number of :meth:`learn` calls since the last :meth:`reset`.
 
+    Input is checked before the learner sees it, and a refused call leaves it unchanged:
+    a goal or measured apex that is not a pair of finite numbers within ±10 m
+    (``MAX_GOAL_COORDINATE``) raises :class:`throwlab.InvalidConfigError`; an observation
+    that is not 8 finite numbers of shape (8,) (a masked element included), and a
+    learnt command outside the command domain (α < 0, β > 0, −π/2 < θs < 0, finite)
+    :class:`throwlab.InvalidActionError`; each names the argument. An ``env`` that is not
+    a ``ThrowEnv`` (or a wrapper of one) raises :class:`throwlab.InvalidConfigError`.
+
     One learner must not be used from two threads at once (a call while another thread is
     inside one raises :class:`throwlab.ConcurrentUseError`); it cannot be copied or pickled
     (``TypeError``).
