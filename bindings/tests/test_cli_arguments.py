@@ -125,6 +125,9 @@ def test_tune_out_that_is_a_folder_is_refused_before_any_work(
     assert "argument --out" in err and "is a folder" in err
     with pytest.raises(throwlab.InvalidConfigError, match="out"):
         tl_tune.tune("spsa", "paper", out=tmp_path)
+    (tmp_path / "file").write_text("")
+    with pytest.raises(throwlab.InvalidConfigError, match="out: cannot create"):
+        tl_tune.tune("spsa", "paper", out=tmp_path / "file" / "x.toml")
 
 
 def test_tune_default_out_folder_is_not_made_for_an_unknown_scenario(

@@ -150,14 +150,25 @@ def tune(
 
     ``executor``: what runs each rung (:func:`ray_tune_executor`, or ``None``: Rust, on
     this machine). ``out``: the settings file to write (and ``<stem>.trials.csv``
-    beside it); ``None`` writes nothing. ``command`` is recorded in the file as the
+    beside it; its folder is created, and a path that cannot be written is refused
+    before the tuning); ``None`` writes nothing. ``command`` is recorded in the file as the
     command that made it. Returns ``tune_run``'s dict (``settings_file``, ``trials_csv``,
     ``best``, ``reference``, ``trials``, ``tuning_throws``). Bad arguments raise
     :class:`throwlab.InvalidConfigError` naming them.
     """
     path = Path(out) if out is not None else None
-    if path is not None and (problem := output_file(path)) is not None:
-        raise _native.InvalidConfigError(f"out: {problem}")
+    if path is not None:
+        # Checked before the tuning; the API creates the file's folder (the command line
+        # does not, for a path the user gave: `main`).
+        if not path.is_dir():
+            try:
+                path.parent.mkdir(parents=True, exist_ok=True)
+            except OSError as e:
+                raise _native.InvalidConfigError(
+                    f"out: cannot create {path.parent}: {e.strerror or e}"
+                ) from e
+        if (problem := output_file(path)) is not None:
+            raise _native.InvalidConfigError(f"out: {problem}")
     csv_name = path.with_suffix(".trials.csv").name if path else f"{learner}.trials.csv"
     writer = "`python -m throwlab.tune --ray`" if executor else "`python -m throwlab.tune`"
     result: dict[str, Any] = _native.tune_run(
