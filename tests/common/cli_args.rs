@@ -70,9 +70,18 @@ pub fn random_args(rng: &mut Rng) -> Vec<String> {
     match rng.next() % 5 {
         0 | 1 => {
             push(&["throw"]);
-            for flag in ["--alpha", "--beta", "--theta-s"] {
+            // Half the values plausible for their flag, so that many throws are valid.
+            for (flag, plausible) in [
+                ("--alpha", &["-2400", "-1200.5", "-4000"]),
+                ("--beta", &["184", "120", "240"]),
+                ("--theta-s", &["-0.1", "-0.5", "-1.2"]),
+            ] {
                 if rng.chance(90) {
-                    let v = rng.pick(FLOATS);
+                    let v = if rng.chance(70) {
+                        rng.pick(plausible)
+                    } else {
+                        rng.pick(FLOATS)
+                    };
                     push(&[flag, v]);
                 }
             }
