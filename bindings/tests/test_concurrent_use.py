@@ -80,7 +80,8 @@ def test_env_accessors_raise_concurrent_use_error_during_a_step() -> None:
             "native is_active": lambda: env._env.is_active,
         },
     )
-    # The env works after the refused calls.
+    # The env works after the refused calls (the busy loop may have ended its episode).
+    env.reset(seed=1)
     env.step(action)
 
 
@@ -91,10 +92,14 @@ def test_vector_env_accessors_raise_concurrent_use_error_during_a_step() -> None
     env.step(np.zeros((n, 3), dtype=np.float32))
     actions = np.zeros((n, 3), dtype=np.float32)
     native = env._native
+    goals = [np.zeros((n, 2)) for _ in range(3)]
     _refused_while_busy(
         lambda: env.step(actions),
         {
             "report": lambda: env.report(0),
+            "copy": lambda: copy.copy(env),
+            "deepcopy": lambda: copy.deepcopy(env),
+            "vec_goals_into": lambda: throwlab._native.vec_goals_into(native, *goals),
             "native num_envs": lambda: native.num_envs,
             "native reset_one": lambda: native.reset_one(0, None),
             "native copy": lambda: copy.copy(native),
