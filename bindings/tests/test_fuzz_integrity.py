@@ -68,7 +68,8 @@ def valid_command(c: Any) -> bool:
     if len(xs) != 3 or any(x is None or not math.isfinite(x) for x in xs):
         return False
     alpha, beta, theta = xs  # type: ignore[misc]
-    return alpha < 0 < beta and -math.pi / 2 < theta < 0
+    # SPEC §3's domain, and a stop time -2β/α of at most MAX_STOP_TIME = 10 s.
+    return alpha < 0 < beta and -math.pi / 2 < theta < 0 and -2 * beta / alpha <= 10.0
 
 
 def valid_observation(o: Any) -> bool:
