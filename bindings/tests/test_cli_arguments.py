@@ -57,6 +57,7 @@ def _exit_2(main: Any, argv: list[str], capsys: pytest.CaptureFixture[str]) -> s
         (["--out", "/proc/x"], "--out"),
         (["--external", "/nonexistent.jsonl"], "--external"),
         (["--learner-config", "/nonexistent.toml"], "--learner-config"),
+        (["--ray", "--workers", "4"], "--workers"),
     ],
 )
 def test_sweep_refuses_bad_arguments_before_any_work(
@@ -64,7 +65,7 @@ def test_sweep_refuses_bad_arguments_before_any_work(
 ) -> None:
     out = ["--out", str(tmp_path / "out")] if "--out" not in args else []
     err = _exit_2(sweep.main, [*BASE_SWEEP, *out, *args], capsys)
-    assert f"argument {flag}" in err
+    assert flag in err
     assert not (tmp_path / "out").exists()
 
 
