@@ -8,9 +8,10 @@ use throwlab::env::{NoisePreset, ThrowEnv, ThrowTrace, render_svg};
 use throwlab::eval::figures;
 use throwlab::eval::leaderboard::MAX_SEEDS;
 use throwlab::eval::metrics::{EPSILON, episode_metrics, summarize};
-use throwlab::eval::observer::{CsvLog, JsonLinesLog, replay};
+use throwlab::eval::observer::{CsvLog, JsonLinesLog};
 use throwlab::eval::record::EpisodeLog;
 use throwlab::eval::runner::Runner;
+use throwlab::eval::runner::replay;
 use throwlab::eval::scenario::{Scenario, ScenarioKind};
 
 use crate::ReproduceArgs;

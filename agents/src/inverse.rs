@@ -52,6 +52,12 @@
 //! 6.9e-4 m (at (0.10, 0.30)); for (0.15, 0.35) the optimum lies on the τmax row
 //! (β = τmax/I), as in paper Fig. 12.
 
+mod benchmark;
+mod problem;
+
+pub use benchmark::{InverseInstance, benchmark_instances};
+pub use problem::InverseProblem;
+
 use crate::model::{
     ActuatorMargins, ModelParams, actuator_row_count, actuator_rows, apex, throwing_condition,
 };
@@ -59,10 +65,6 @@ use crate::nlp::{
     HessianMode, Multipliers, NlpProblem, SolveStatus, SqpError, SqpSettings, SqpSettingsBuilder,
     SqpSolution, SqpSolver, multi_start_with,
 };
-use nalgebra::{DMatrix, SVector};
-use num_dual::{Dual2SVec64, DualNum, DualSVec64, gradient, hessian, jacobian};
-use rand::{RngCore, SeedableRng};
-use rand_xoshiro::SplitMix64;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::FRAC_PI_2;
 
@@ -190,182 +192,6 @@ impl InverseSolution {
     /// `true` when the SQP succeeded and the first-root check passed.
     pub fn is_ok(&self) -> bool {
         self.status.is_success() && self.first_root_ok
-    }
-}
-
-/// Eq. 19 on scaled variables `ũ = u / s`.
-#[derive(Debug, Clone)]
-pub struct InverseProblem {
-    params: ModelParams,
-    weights: Weights,
-    margins: ActuatorMargins,
-    limits: bool,
-    scale: [f64; 4],
-    row_scale: Vec<f64>,
-    goal: [f64; 2],
-    u_prev_scaled: Option<[f64; 4]>,
-}
-
-impl InverseProblem {
-    /// The problem for `goal` (m), with the Δu term referenced to `u_prev` (or dropped).
-    pub fn new(settings: &InverseSettings, goal: [f64; 2], u_prev: Option<[f64; 4]>) -> Self {
-        let p = settings.params;
-        let scale = u_scale(&p);
-        let (sa, sb, st) = (1.0 / scale[0], 1.0 / scale[1], 1.0 / scale[3]);
-        let row_scale = if settings.with_actuator_limits {
-            vec![sa, sb, sb, sa, 1.0, 1.0, st, sb]
-        } else {
-            vec![sa, sb, 1.0, 1.0, st, sb]
-        };
-        Self {
-            params: p,
-            weights: settings.weights,
-            margins: settings.margins,
-            limits: settings.with_actuator_limits,
-            scale,
-            row_scale,
-            goal,
-            u_prev_scaled: u_prev.map(|u| std::array::from_fn(|i| u[i] / scale[i])),
-        }
-    }
-
-    /// Scaled variables of `u`.
-    pub fn to_scaled(&self, u: &[f64; 4]) -> [f64; 4] {
-        std::array::from_fn(|i| u[i] / self.scale[i])
-    }
-
-    /// `u` of scaled variables.
-    pub fn to_u(&self, z: &[f64]) -> [f64; 4] {
-        std::array::from_fn(|i| z.get(i).copied().unwrap_or(f64::NAN) * self.scale[i])
-    }
-
-    fn u_of<D: DualNum<Primitive = f64>>(&self, z: &[D]) -> [D; 4] {
-        std::array::from_fn(|i| z[i].clone() * self.scale[i])
-    }
-
-    /// Residuals `r` with `J = ½‖r‖²` (eq. 19).
-    fn res<D: DualNum<Primitive = f64>>(&self, z: &[D]) -> Vec<D> {
-        let w = &self.weights;
-        let u = self.u_of(z);
-        let a = apex(&self.params, &u);
-        let mut r = Vec::with_capacity(7);
-        r.push((-a[0].clone() + self.goal[0]) * (2.0 * w.wx).sqrt());
-        r.push((-a[1].clone() + self.goal[1]) * (2.0 * w.wy).sqrt());
-        r.push(u[1].clone() / &u[0] * (2.0 * w.wt).sqrt());
-        if let Some(zp) = &self.u_prev_scaled {
-            for i in 0..4 {
-                r.push((z[i].clone() - zp[i]) * (2.0 * w.wu[i]).sqrt());
-            }
-        }
-        r
-    }
-
-    fn obj<D: DualNum<Primitive = f64>>(&self, z: &[D]) -> D {
-        self.res(z).into_iter().map(|r| r.clone() * r).sum::<D>() * 0.5
-    }
-
-    fn cin<D: DualNum<Primitive = f64>>(&self, z: &[D]) -> Vec<D> {
-        let u = self.u_of(z);
-        let mut rows = vec![D::from(0.0); actuator_row_count(self.limits)];
-        actuator_rows(&self.params, &self.margins, self.limits, &u, &mut rows);
-        rows.into_iter()
-            .zip(&self.row_scale)
-            .map(|(r, s)| r * *s)
-            .collect()
-    }
-
-    fn ceq<D: DualNum<Primitive = f64>>(&self, z: &[D]) -> D {
-        throwing_condition(&self.params, &self.u_of(z))
-    }
-}
-
-fn sv(x: &[f64]) -> SVector<f64, 4> {
-    SVector::from_fn(|i, _| x[i])
-}
-
-impl NlpProblem for InverseProblem {
-    fn num_vars(&self) -> usize {
-        4
-    }
-    fn num_eq(&self) -> usize {
-        1
-    }
-    fn num_ineq(&self) -> usize {
-        actuator_row_count(self.limits)
-    }
-    fn objective(&self, x: &[f64]) -> f64 {
-        self.obj(x)
-    }
-    fn gradient(&self, x: &[f64], g: &mut [f64]) {
-        let (_, gr) = gradient(
-            |v: SVector<DualSVec64<4>, 4>| self.obj(v.as_slice()),
-            &sv(x),
-        );
-        g.copy_from_slice(gr.as_slice());
-    }
-    fn eq_constraints(&self, x: &[f64], c: &mut [f64]) {
-        c[0] = self.ceq(x);
-    }
-    fn ineq_constraints(&self, x: &[f64], c: &mut [f64]) {
-        c.copy_from_slice(&self.cin(x));
-    }
-    fn eq_jacobian(&self, x: &[f64], jac: &mut DMatrix<f64>) {
-        let (_, gr) = gradient(
-            |v: SVector<DualSVec64<4>, 4>| self.ceq(v.as_slice()),
-            &sv(x),
-        );
-        for i in 0..4 {
-            jac[(0, i)] = gr[i];
-        }
-    }
-    fn ineq_jacobian(&self, x: &[f64], jac: &mut DMatrix<f64>) {
-        let (_, j) = jacobian(
-            |v: SVector<DualSVec64<4>, 4>| nalgebra::DVector::from_vec(self.cin(v.as_slice())),
-            &sv(x),
-        );
-        jac.copy_from(&j);
-    }
-    fn has_lagrangian_hessian(&self) -> bool {
-        true
-    }
-    fn lagrangian_hessian(
-        &self,
-        x: &[f64],
-        sigma: f64,
-        y: &[f64],
-        z: &[f64],
-        h: &mut DMatrix<f64>,
-    ) {
-        let (_, _, hs) = hessian(
-            |v: SVector<Dual2SVec64<4>, 4>| {
-                let x = v.as_slice();
-                let mut l = self.ceq(x) * y[0];
-                if sigma != 0.0 {
-                    l += self.obj(x) * sigma;
-                }
-                // Only the bilinear row −(α t_t + 2β) has curvature.
-                let last = actuator_row_count(self.limits) - 1;
-                if z[last] != 0.0 {
-                    l += self.cin(x)[last] * z[last];
-                }
-                l
-            },
-            &sv(x),
-        );
-        h.copy_from(&hs);
-    }
-    fn num_residuals(&self) -> usize {
-        if self.u_prev_scaled.is_some() { 7 } else { 3 }
-    }
-    fn residuals(&self, x: &[f64], r: &mut [f64]) {
-        r.copy_from_slice(&self.res(x));
-    }
-    fn residual_jacobian(&self, x: &[f64], jac: &mut DMatrix<f64>) {
-        let (_, j) = jacobian(
-            |v: SVector<DualSVec64<4>, 4>| nalgebra::DVector::from_vec(self.res(v.as_slice())),
-            &sv(x),
-        );
-        jac.copy_from(&j);
     }
 }
 
@@ -578,111 +404,6 @@ impl InverseSolver {
             start_index: None,
         }
     }
-}
-
-/// One instance of eq. 19 for comparing solvers (see `benches/peers/`): the inputs of a
-/// warm-started learner update and our solution.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct InverseInstance {
-    /// The virtual goal `(x̂, ŷ)` (m) of this update.
-    pub goal: [f64; 2],
-    /// The previous command `u_prev = (α, β, θs, t_t)`, the start and the Δu reference.
-    pub u_prev: [f64; 4],
-    /// Weights of eq. 19.
-    pub weights: Weights,
-    /// Nominal model.
-    pub params: ModelParams,
-    /// Margins of the strict inequalities of h_M.
-    pub margins: ActuatorMargins,
-    /// Whether the τmax and θ̇max rows of h_M are included.
-    pub with_actuator_limits: bool,
-    /// The variable scale `s` of Δũ = (u − u_prev)/s ([`u_scale`]).
-    pub scale: [f64; 4],
-    /// The scale of each h_M row in the order of [`actuator_rows`] (the SQP sees
-    /// `row · row_scale`).
-    pub row_scale: Vec<f64>,
-    /// Our solution `u`.
-    pub u: [f64; 4],
-    /// Our objective (eq. 19, with the Δu term) at `u`.
-    pub objective: f64,
-    /// Our SQP status.
-    pub status: SolveStatus,
-    /// Our SQP iterations.
-    pub iterations: u32,
-    /// h_T at `u` (m/s²).
-    pub h_t: f64,
-    /// Largest h_M row at `u` (natural units).
-    pub h_m_max: f64,
-    /// Median wall time of our warm solve (µs), over 7 repetitions from the same state.
-    pub solve_time_us: f64,
-}
-
-/// A uniform draw in [lo, hi) from the 53 high bits of a SplitMix64 output.
-fn uniform(rng: &mut SplitMix64, lo: f64, hi: f64) -> f64 {
-    lo + (hi - lo) * ((rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
-}
-
-/// `count` realistic warm-started instances of eq. 19 with our solutions, deterministic
-/// in `seed`: a goal uniform in [0.10, 0.35] × [0.30, 0.42] m (SPEC §7's G, larger than
-/// today's) is solved cold (the
-/// learner's first solve), and the virtual goal then moves by up to ±8 mm per axis (a
-/// learner update, eq. 18); the instance is the warm solve from the cold command. Every
-/// fifth instance drops the actuator-limit rows (the paper's ablation), still warm from
-/// the cold command with limits. The paper's weights and the default model are used.
-pub fn benchmark_instances(count: usize, seed: u64) -> Vec<InverseInstance> {
-    let mut rng = SplitMix64::seed_from_u64(seed ^ 0x5EED_0019);
-    let with = InverseSettings::default();
-    let without = InverseSettings {
-        with_actuator_limits: false,
-        ..InverseSettings::default()
-    };
-    let mut cold_solver = InverseSolver::new(with.clone()).expect("default settings are valid");
-    let mut out = Vec::with_capacity(count);
-    for k in 0..count {
-        let base = [uniform(&mut rng, 0.10, 0.35), uniform(&mut rng, 0.30, 0.42)];
-        let goal = [
-            base[0] + uniform(&mut rng, -0.008, 0.008),
-            base[1] + uniform(&mut rng, -0.008, 0.008),
-        ];
-        let settings = if k % 5 == 4 { &without } else { &with };
-        let mut solver = InverseSolver::new(settings.clone()).expect("default settings");
-        let cold = cold_solver.solve_cold(base);
-        let u_prev = cold.u;
-        let warm_mult = cold_solver
-            .last_multipliers
-            .clone()
-            .filter(|m| m.ineq.len() == actuator_row_count(settings.with_actuator_limits));
-        let mut times = Vec::with_capacity(7);
-        let mut sol = None;
-        for _ in 0..7 {
-            solver.last_multipliers = warm_mult.clone();
-            let t0 = std::time::Instant::now();
-            let s = solver.solve_warm(goal, u_prev);
-            times.push(t0.elapsed().as_secs_f64() * 1e6);
-            sol = Some(s);
-        }
-        times.sort_by(f64::total_cmp);
-        let sol = sol.expect("seven solves");
-        let prob = InverseProblem::new(settings, goal, Some(u_prev));
-        out.push(InverseInstance {
-            goal,
-            u_prev,
-            weights: settings.weights,
-            params: settings.params,
-            margins: settings.margins,
-            with_actuator_limits: settings.with_actuator_limits,
-            scale: prob.scale,
-            row_scale: prob.row_scale.clone(),
-            u: sol.u,
-            objective: sol.objective,
-            status: sol.status,
-            iterations: sol.iterations,
-            h_t: sol.h_t,
-            h_m_max: sol.h_m_max,
-            solve_time_us: times[times.len() / 2],
-        });
-    }
-    out
 }
 
 #[cfg(test)]

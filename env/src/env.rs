@@ -79,14 +79,15 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::{NoisePreset, SimConfig, bounded, out_of_bounds, positive};
 use crate::error::{ConfigError, EnvError};
+pub use crate::goals::MAX_THROWS;
 use crate::goals::{GOAL_TOLERANCE, GoalSchedule, PAPER_THROWS};
 use crate::report::{ThrowReport, ThrowStatus, ThrowTrace};
 use crate::simulator::Simulator;
 use crate::trajectory::ArmCommand;
 
 pub use crate::spaces::{
-    ACTION_BOX_MAX_ALPHA, ACTION_BOX_MAX_BETA, ActionBox, MAX_REWARD_CLIP, ObservationMode,
-    REWARD_CLIP, RewardMode,
+    ACTION_BOX_MAX_ALPHA, ACTION_BOX_MAX_BETA, ActionBox, MAX_REWARD_CLIP, NO_MEASUREMENT_REWARD,
+    ObservationMode, REWARD_CLIP, RewardMode,
 };
 
 /// Length of the observation vector.
@@ -95,10 +96,6 @@ pub const OBS_DIM: usize = 8;
 pub const ACTION_DIM: usize = 3;
 /// The observation (layout in the module doc).
 pub type Observation = [f64; OBS_DIM];
-/// Reward of a throw without measurement under the metre reward ([`RewardMode::Metres`]).
-pub const NO_MEASUREMENT_REWARD: f64 = -1.0;
-/// Most throws of an episode, [`EnvConfig::max_throws`] \[ours\].
-pub const MAX_THROWS: u32 = 1_000_000;
 /// Everything an environment is built from. `Default` is the paper's experiment: `paper`
 /// preset, the paper's goal switch, 32 throws.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -22,9 +22,13 @@ pub const GOAL_TOLERANCE: f64 = 0.005;
 pub const MAX_GOAL_COORDINATE: f64 = 10.0;
 /// Most goals in a `cycle` or `sequence` schedule \[ours\].
 pub const MAX_GOALS: usize = 100_000;
+/// Most throws of an episode, [`EnvConfig::max_throws`](crate::EnvConfig::max_throws)
+/// \[ours\] (here, beside the schedules it bounds, so that the environment and its goals
+/// read it from one place).
+pub const MAX_THROWS: u32 = 1_000_000;
 /// Largest `switch_at` and `throws_per_goal` \[ours\]: the most throws of an episode
-/// ([`crate::env::MAX_THROWS`]).
-pub const MAX_GOAL_THROWS: u32 = crate::env::MAX_THROWS;
+/// ([`MAX_THROWS`]).
+pub const MAX_GOAL_THROWS: u32 = MAX_THROWS;
 
 /// Both coordinates of `g` finite and within ±[`MAX_GOAL_COORDINATE`].
 fn in_box(field: &'static str, g: &[f64; 2]) -> Result<(), ConfigError> {

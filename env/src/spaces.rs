@@ -47,6 +47,8 @@ pub const ACTION_BOX_MAX_BETA: f64 = 1e4;
 pub const REWARD_CLIP: f64 = 20.0;
 /// Largest `reward_clip` \[ours\]: keeps every reward finite and far from overflow.
 pub const MAX_REWARD_CLIP: f64 = 1e6;
+/// Reward of a throw without measurement under the metre reward ([`RewardMode::Metres`]).
+pub const NO_MEASUREMENT_REWARD: f64 = -1.0;
 /// Clip of the scaled observation's error, in units of ε \[ours\]: ±20 ε = ±10 cm, the
 /// default reward clip (beyond it an error is "far" in either form).
 pub const SCALED_ERROR_CLIP: f64 = 20.0;
@@ -407,7 +409,7 @@ impl RewardMode {
     pub fn reward(self, norm: Option<f64>, clip: f64) -> f64 {
         match (self, norm) {
             (RewardMode::Metres, Some(n)) => -n,
-            (RewardMode::Metres, None) => crate::env::NO_MEASUREMENT_REWARD,
+            (RewardMode::Metres, None) => NO_MEASUREMENT_REWARD,
             (RewardMode::Epsilon, Some(n)) => -(n / GOAL_TOLERANCE).min(clip),
             (RewardMode::Epsilon, None) => -clip,
         }

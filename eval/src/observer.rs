@@ -1,7 +1,7 @@
 //! Observers of a run (SPEC §10): hooks at the start of an episode, after every throw and
 //! at its end, in argmin's observer shape. Each hook returns a `Result`; an error aborts
 //! the episode with [`crate::runner::RunError::Observer`]. Two observers write logs: CSV
-//! ([`CsvLog`]) and JSON lines ([`JsonLinesLog`]); [`replay`] feeds finished episodes to
+//! ([`CsvLog`]) and JSON lines ([`JsonLinesLog`]); [`replay`](crate::runner::replay) feeds finished episodes to
 //! observers, in order, as the runner would have.
 
 use std::io::Write;
@@ -76,21 +76,6 @@ pub trait Observer {
         let _ = log;
         Ok(())
     }
-}
-
-/// Feeds a finished episode to `observers` hook by hook, as the runner would have during
-/// the run; the first error stops it and is returned with the hook it came from.
-pub fn replay(
-    log: &EpisodeLog,
-    observers: &mut [&mut dyn Observer],
-) -> Result<(), crate::runner::RunError> {
-    use crate::runner::{Hook, notify};
-    let start = EpisodeStart::of(log, log.throws.len());
-    notify(observers, Hook::Start, |o| o.on_start(&start))?;
-    for record in &log.throws {
-        notify(observers, Hook::Throw(record.throw), |o| o.on_throw(record))?;
-    }
-    notify(observers, Hook::End, |o| o.on_end(log))
 }
 
 /// The CSV header of [`csv_row`]: the seed, then the fields of a [`ThrowRecord`]

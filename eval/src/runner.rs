@@ -102,6 +102,18 @@ pub(crate) fn notify(
     Ok(())
 }
 
+/// Feeds a finished episode to `observers` hook by hook, as the runner would have during
+/// the run (here, beside [`notify`], so that the observers never reach back into the
+/// runner); the first error stops it and is returned with the hook it came from.
+pub fn replay(log: &EpisodeLog, observers: &mut [&mut dyn Observer]) -> Result<(), RunError> {
+    let start = EpisodeStart::of(log, log.throws.len());
+    notify(observers, Hook::Start, |o| o.on_start(&start))?;
+    for record in &log.throws {
+        notify(observers, Hook::Throw(record.throw), |o| o.on_throw(record))?;
+    }
+    notify(observers, Hook::End, |o| o.on_end(log))
+}
+
 /// Microseconds since `t0`.
 fn micros_since(t0: Instant) -> f64 {
     t0.elapsed().as_secs_f64() * 1e6
@@ -373,7 +385,7 @@ mod tests {
         assert!(o.calls[1..33].iter().all(|c| *c == "throw"));
         // Replaying the log calls the same hooks.
         let mut again = Counting::default();
-        crate::observer::replay(&log, &mut [&mut again]).expect("replay");
+        replay(&log, &mut [&mut again]).expect("replay");
         assert_eq!(again.calls, o.calls);
     }
 

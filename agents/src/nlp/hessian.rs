@@ -1,5 +1,7 @@
-//! Positive-definite Hessian modification and damped BFGS.
+//! The QP Hessian of one SQP iteration ([`qp_hessian`]), its positive-definite
+//! modification and damped BFGS.
 
+use super::{HessianMode, NlpProblem, SqpSettings};
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 
 /// Makes the symmetric matrix `h` positive definite in place: its eigenvalues λ are
@@ -70,6 +72,69 @@ pub(crate) fn damped_bfgs_update(b: &mut DMatrix<f64>, s: &DVector<f64>, y: &DVe
     if new.iter().all(|v| v.is_finite()) {
         *b = new;
     }
+}
+
+/// Builds the QP Hessian at `x` for the Hessian mode of `s` (exact, BFGS, Gauss–Newton),
+/// made positive definite: by the augmentation `H + ρ J_eqᵀJ_eq` where it suffices, else by
+/// [`make_positive_definite`]. Returns ρ (0 without augmentation), `None` when `H` cannot
+/// be made positive definite.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn qp_hessian<P: NlpProblem + ?Sized>(
+    s: &SqpSettings,
+    p: &P,
+    x: &[f64],
+    y: &DVector<f64>,
+    z: &DVector<f64>,
+    bfgs: &DMatrix<f64>,
+    jeq: &DMatrix<f64>,
+    h: &mut DMatrix<f64>,
+) -> Option<f64> {
+    let n = x.len();
+    match s.hessian {
+        HessianMode::Exact => {
+            h.fill(0.0);
+            p.lagrangian_hessian(x, 1.0, y.as_slice(), z.as_slice(), h);
+        }
+        HessianMode::Bfgs => h.copy_from(bfgs),
+        HessianMode::GaussNewton | HessianMode::GaussNewtonPlain => {
+            let nr = p.num_residuals();
+            let mut jr = DMatrix::zeros(nr, n);
+            p.residual_jacobian(x, &mut jr);
+            let jtj = jr.tr_mul(&jr);
+            let shift = s.gauss_newton_shift * jtj.diagonal().amax().max(1.0);
+            h.fill(0.0);
+            if s.hessian == HessianMode::GaussNewton && p.has_lagrangian_hessian() {
+                p.lagrangian_hessian(x, 0.0, y.as_slice(), z.as_slice(), h);
+            }
+            *h += jtj;
+            for i in 0..n {
+                h[(i, i)] += shift;
+            }
+        }
+    }
+    let mut rho = 0.0;
+    if s.eq_augmentation
+        && jeq.nrows() > 0
+        && matches!(s.hessian, HessianMode::Exact | HessianMode::GaussNewton)
+        && !is_positive_definite(h, s.min_eigenvalue, s.min_eigenvalue_rel)
+    {
+        // H + ρ J_eqᵀJ_eq leaves the QP solution on {J_eq d = −c_eq} unchanged (with
+        // the gradient shifted by ρ J_eqᵀc_eq) and is positive definite for a large
+        // enough ρ whenever the reduced Hessian is (Debreu): prefer it to the
+        // eigenvalue modification, which distorts the curvature along h = 0.
+        let jtj = jeq.tr_mul(jeq);
+        let base = h.amax().max(1.0) / jtj.amax().max(f64::MIN_POSITIVE);
+        for k in 0..4 {
+            let r = base * 10f64.powi(2 * k);
+            let trial = &*h + &jtj * r;
+            if is_positive_definite(&trial, s.min_eigenvalue, s.min_eigenvalue_rel) {
+                *h = trial;
+                rho = r;
+                break;
+            }
+        }
+    }
+    make_positive_definite(h, s.min_eigenvalue, s.min_eigenvalue_rel).then_some(rho)
 }
 
 #[cfg(test)]

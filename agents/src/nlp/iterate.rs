@@ -4,7 +4,7 @@
 
 use super::NlpProblem;
 use super::qp::QpWorkspace;
-use super::solver::KktResidual;
+use super::solution::KktResidual;
 use nalgebra::{DMatrix, DVector};
 
 /// Problem values and first derivatives at one point.

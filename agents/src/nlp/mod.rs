@@ -86,13 +86,15 @@ mod multistart;
 mod problem;
 mod qp;
 mod settings;
+mod solution;
 mod solver;
 
 pub use error::SqpError;
 pub use multistart::{MultiStartSolution, multi_start, multi_start_with};
 pub use problem::NlpProblem;
 pub use settings::{HessianMode, SqpSettings, SqpSettingsBuilder};
-pub use solver::{KktResidual, Multipliers, SolveStatus, SqpSolution, SqpSolver, solve};
+pub use solution::{KktResidual, Multipliers, SolveStatus, SqpSolution};
+pub use solver::{SqpSolver, solve};
 
 #[cfg(test)]
 mod tests;

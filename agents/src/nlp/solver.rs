@@ -1,101 +1,12 @@
 //! The SQP iteration.
 
 use super::active_set::ActiveSetWorkspace;
-use super::hessian::{damped_bfgs_update, is_positive_definite, make_positive_definite};
+use super::hessian::{damped_bfgs_update, qp_hessian};
 use super::iterate::{Eval, fill_linearised_constraints, fill_p, second_order_correction};
 use super::qp::{QpStatus, QpWorkspace};
+use super::solution::{Multipliers, SolveStatus, SqpSolution};
 use super::{HessianMode, NlpProblem, SqpError, SqpSettings};
 use nalgebra::{DMatrix, DVector};
-use serde::{Deserialize, Serialize};
-
-/// How a solve ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[non_exhaustive]
-pub enum SolveStatus {
-    /// All KKT residuals are within their tolerances.
-    Solved,
-    /// Stopped early (iteration limit, no progress) but the KKT residuals are within
-    /// `acceptable_factor` times the tolerances.
-    SolvedInaccurate,
-    /// The iteration limit was reached.
-    MaxIterations,
-    /// The merit line search found no acceptable step.
-    LineSearchFailed,
-    /// The constraints look locally infeasible: the elastic QP makes no progress on the
-    /// ℓ1 constraint violation.
-    Infeasible,
-    /// A non-finite value appeared or a QP failed; `x` is the last finite iterate.
-    NumericalError,
-}
-
-impl SolveStatus {
-    /// `true` for [`SolveStatus::Solved`] and [`SolveStatus::SolvedInaccurate`].
-    pub fn is_success(self) -> bool {
-        matches!(self, Self::Solved | Self::SolvedInaccurate)
-    }
-}
-
-/// KKT residuals (∞-norms) at a point and multipliers.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
-pub struct KktResidual {
-    /// `‖∇f + J_eqᵀ y + J_inᵀ z‖∞`.
-    pub stationarity: f64,
-    /// `max(‖c_eq‖∞, ‖max(c_in, 0)‖∞)`.
-    pub feasibility: f64,
-    /// `max(maxᵢ |zᵢ c_in,i|, maxᵢ max(−zᵢ, 0))` (complementarity and dual feasibility).
-    pub complementarity: f64,
-}
-
-impl KktResidual {
-    fn within(&self, s: &SqpSettings, factor: f64) -> bool {
-        self.stationarity <= s.tol_stationarity * factor
-            && self.feasibility <= s.tol_feasibility * factor
-            && self.complementarity <= s.tol_complementarity * factor
-    }
-}
-
-/// Lagrange multipliers, in the convention of [`NlpProblem`]:
-/// `∇f + J_eqᵀ eq + J_inᵀ ineq = 0` at a KKT point, `ineq ≥ 0`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
-pub struct Multipliers {
-    /// Multipliers `y` of the equality constraints (free sign).
-    pub eq: Vec<f64>,
-    /// Multipliers `z ≥ 0` of the inequality constraints `c_in ≤ 0`.
-    pub ineq: Vec<f64>,
-}
-
-/// Result of a solve. Every number in it is finite.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SqpSolution {
-    /// How the solve ended.
-    pub status: SolveStatus,
-    /// Final iterate (the last finite one).
-    pub x: Vec<f64>,
-    /// Objective `f(x)`.
-    pub objective: f64,
-    /// Multipliers `y` of `c_eq = 0`; `L = f + yᵀc_eq + zᵀc_in`.
-    pub multipliers_eq: Vec<f64>,
-    /// Multipliers `z ≥ 0` of `c_in ≤ 0`; `L = f + yᵀc_eq + zᵀc_in`.
-    pub multipliers_ineq: Vec<f64>,
-    /// Number of SQP iterations (QP subproblems set up).
-    pub iterations: u32,
-    /// Iterations that used the elastic QP.
-    pub elastic_iterations: u32,
-    /// KKT residuals at `x` and the returned multipliers.
-    pub kkt: KktResidual,
-    /// Final ℓ1 penalty parameter of the merit function.
-    pub penalty: f64,
-}
-
-impl SqpSolution {
-    /// The multipliers, for a warm start.
-    pub fn multipliers(&self) -> Multipliers {
-        Multipliers {
-            eq: self.multipliers_eq.clone(),
-            ineq: self.multipliers_ineq.clone(),
-        }
-    }
-}
 
 /// The SQP solver. Holds the Clarabel workspaces, so repeated solves of problems of the
 /// same shape (e.g. one per throw) reuse their allocations.
@@ -273,67 +184,6 @@ impl SqpSolver {
             *slot = QpWorkspace::new(n, nh, mz, mn, s.qp_max_iter, s.qp_tol, s.qp_reuse);
         }
         slot.as_mut()
-    }
-
-    /// Builds the QP Hessian at `x`.
-    #[allow(clippy::too_many_arguments)]
-    fn hessian<P: NlpProblem + ?Sized>(
-        &self,
-        p: &P,
-        x: &[f64],
-        y: &DVector<f64>,
-        z: &DVector<f64>,
-        bfgs: &DMatrix<f64>,
-        jeq: &DMatrix<f64>,
-        h: &mut DMatrix<f64>,
-    ) -> Option<f64> {
-        let s = &self.settings;
-        let n = x.len();
-        match s.hessian {
-            HessianMode::Exact => {
-                h.fill(0.0);
-                p.lagrangian_hessian(x, 1.0, y.as_slice(), z.as_slice(), h);
-            }
-            HessianMode::Bfgs => h.copy_from(bfgs),
-            HessianMode::GaussNewton | HessianMode::GaussNewtonPlain => {
-                let nr = p.num_residuals();
-                let mut jr = DMatrix::zeros(nr, n);
-                p.residual_jacobian(x, &mut jr);
-                let jtj = jr.tr_mul(&jr);
-                let shift = s.gauss_newton_shift * jtj.diagonal().amax().max(1.0);
-                h.fill(0.0);
-                if s.hessian == HessianMode::GaussNewton && p.has_lagrangian_hessian() {
-                    p.lagrangian_hessian(x, 0.0, y.as_slice(), z.as_slice(), h);
-                }
-                *h += jtj;
-                for i in 0..n {
-                    h[(i, i)] += shift;
-                }
-            }
-        }
-        let mut rho = 0.0;
-        if s.eq_augmentation
-            && jeq.nrows() > 0
-            && matches!(s.hessian, HessianMode::Exact | HessianMode::GaussNewton)
-            && !is_positive_definite(h, s.min_eigenvalue, s.min_eigenvalue_rel)
-        {
-            // H + ρ J_eqᵀJ_eq leaves the QP solution on {J_eq d = −c_eq} unchanged (with
-            // the gradient shifted by ρ J_eqᵀc_eq) and is positive definite for a large
-            // enough ρ whenever the reduced Hessian is (Debreu): prefer it to the
-            // eigenvalue modification, which distorts the curvature along h = 0.
-            let jtj = jeq.tr_mul(jeq);
-            let base = h.amax().max(1.0) / jtj.amax().max(f64::MIN_POSITIVE);
-            for k in 0..4 {
-                let r = base * 10f64.powi(2 * k);
-                let trial = &*h + &jtj * r;
-                if is_positive_definite(&trial, s.min_eigenvalue, s.min_eigenvalue_rel) {
-                    *h = trial;
-                    rho = r;
-                    break;
-                }
-            }
-        }
-        make_positive_definite(h, s.min_eigenvalue, s.min_eigenvalue_rel).then_some(rho)
     }
 
     /// Solves the QP subproblem (normal, then elastic if needed).
@@ -516,7 +366,16 @@ impl SqpSolver {
                     nu,
                 ));
             }
-            let Some(rho) = self.hessian(p, x.as_slice(), &y, &z, &bfgs, &e.jeq, &mut h) else {
+            let Some(rho) = qp_hessian(
+                &self.settings,
+                p,
+                x.as_slice(),
+                &y,
+                &z,
+                &bfgs,
+                &e.jeq,
+                &mut h,
+            ) else {
                 let st = stop_status(&e, &y, &z, SolveStatus::NumericalError);
                 return Ok(finish(st, &x, &e, &y, &z, it, elastic_iterations, nu));
             };
