@@ -34,6 +34,8 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use throwlab_agents::learners::ppo::{PpoConfig, train};
+// The evaluation is one vector env of `--eval-throws` environments: the same bound.
+use throwlab_env::vector::MAX_NUM_ENVS;
 
 /// Evaluation goals: environments seeded 30000 + i (training uses seed ..10000); tuning
 /// uses 20000 (`--eval-seed`).
@@ -103,7 +105,9 @@ fn parse() -> Result<Args, String> {
         };
         match flag.as_str() {
             "--timesteps" => a.timesteps = value("--timesteps", 1, 100_000_000)?,
-            "--eval-throws" => a.eval_throws = value("--eval-throws", 1, 65_536)? as usize,
+            "--eval-throws" => {
+                a.eval_throws = value("--eval-throws", 1, MAX_NUM_ENVS as u64)? as usize
+            }
             "--seed" => a.seed = value("--seed", 0, 9_999)?,
             "--json" => a.json = true,
             "--residual" => a.residual = true,
@@ -112,7 +116,7 @@ fn parse() -> Result<Args, String> {
             "--learning-rate" => a.learning_rate = Some(fraction(&mut it, "--learning-rate")?),
             "--epochs" => a.epochs = Some(value("--epochs", 1, 100)?),
             "--minibatch" => a.minibatch = Some(value("--minibatch", 1, 65_536)?),
-            "--num-envs" => a.num_envs = Some(value("--num-envs", 1, 4096)?),
+            "--num-envs" => a.num_envs = Some(value("--num-envs", 1, MAX_NUM_ENVS as u64)?),
             "--horizon" => a.horizon = Some(value("--horizon", 1, 65_536)?),
             "--hidden" => a.hidden = Some(value("--hidden", 1, 4096)?),
             "--eval-seed" => a.eval_seed = value("--eval-seed", 10_000, u64::MAX / 2)?,

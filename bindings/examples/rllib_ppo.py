@@ -66,12 +66,14 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         ap.error(f"--timesteps must be in 1..={MAX_TIMESTEPS}")
     if not 0 <= args.env_runners <= 1024:
         ap.error("--env-runners must be in 0..=1024")
-    if args.envs_per_runner is not None and not 1 <= args.envs_per_runner <= 65_536:
-        ap.error("--envs-per-runner must be in 1..=65536")
+    per_runner = args.envs_per_runner
+    if per_runner is not None and not 1 <= per_runner <= throwlab.MAX_NUM_ENVS:
+        ap.error(f"--envs-per-runner must be in 1..={throwlab.MAX_NUM_ENVS}")
     if not 0 <= args.seed < 10_000:
         ap.error("--seed must be in 0..10000 (the evaluation goals use seed 30000)")
-    if not 1 <= args.eval_throws <= 65_536:
-        ap.error("--eval-throws must be in 1..=65536")
+    # The evaluation is one vector env of --eval-throws environments.
+    if not 1 <= args.eval_throws <= throwlab.MAX_NUM_ENVS:
+        ap.error(f"--eval-throws must be in 1..={throwlab.MAX_NUM_ENVS}")
     if args.num_cpus is not None and not 1 <= args.num_cpus <= 4096:
         ap.error("--num-cpus must be in 1..=4096")
     if args.num_cpus is not None and args.address:

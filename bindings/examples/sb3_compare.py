@@ -251,8 +251,9 @@ def main() -> None:
     args = ap.parse_args()
     if args.timesteps is not None and not 1 <= args.timesteps <= 100_000_000:
         ap.error("--timesteps must be in 1..=100000000")
-    if not 1 <= args.eval_throws <= 65_536:
-        ap.error("--eval-throws must be in 1..=65536")
+    # The evaluation is one vector env of --eval-throws environments.
+    if not 1 <= args.eval_throws <= throwlab.MAX_NUM_ENVS:
+        ap.error(f"--eval-throws must be in 1..={throwlab.MAX_NUM_ENVS}")
     if any(not 0 <= s < 10_000 for s in args.seeds):
         ap.error("--seeds must be in 0..10000 (the evaluation goals use seed 30000)")
     torch.set_num_threads(args.threads)

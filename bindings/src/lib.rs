@@ -44,9 +44,9 @@ use throwlab_env::{
     ThrowStatus, VecThrowEnv, overlay_toml, render_rgb, render_svg,
 };
 
-/// The most environments one vector env holds: larger `num_envs` are refused before
-/// anything is allocated.
-pub const MAX_NUM_ENVS: usize = 65_536;
+/// The most environments one vector env holds (the vector env's own bound, exported to
+/// Python as `MAX_NUM_ENVS`): larger `num_envs` are refused before anything is allocated.
+pub use throwlab_env::vector::MAX_NUM_ENVS;
 
 /// The error of pickling a native environment.
 fn not_picklable(what: &str) -> PyErr {

@@ -6,6 +6,7 @@ import threading
 import time
 
 import numpy as np
+import pytest
 from gymnasium.vector import AutoresetMode, VectorEnv
 
 import throwlab
@@ -23,6 +24,22 @@ def test_is_a_gymnasium_vector_env_with_batched_spaces() -> None:
     assert term.dtype == np.bool_ and trunc.dtype == np.bool_
     assert info["_error_norm"].all()
     np.testing.assert_array_equal(info["measured"], np.isfinite(info["error_norm"]))
+
+
+def test_max_num_envs_is_the_vector_envs_own_bound() -> None:
+    # MAX_NUM_ENVS is exported from the Rust vector env (issue 26): the bound it names is
+    # accepted and one more is refused, by the native env and by the Python wrapper.
+    assert throwlab.MAX_NUM_ENVS == throwlab._native.MAX_NUM_ENVS == 4096
+    envs = throwlab.ThrowVectorEnv(throwlab.MAX_NUM_ENVS, max_throws=1)
+    assert envs.num_envs == throwlab.MAX_NUM_ENVS
+    obs, _ = envs.reset(seed=0)
+    assert obs.shape == (throwlab.MAX_NUM_ENVS, 8)
+    envs.step(np.tile(envs.single_action_space.sample(), (throwlab.MAX_NUM_ENVS, 1)))
+    envs.close()
+    with pytest.raises(throwlab.InvalidConfigError, match="num_envs"):
+        throwlab.ThrowVectorEnv(throwlab.MAX_NUM_ENVS + 1)
+    with pytest.raises(throwlab.InvalidConfigError, match="num_envs"):
+        throwlab._native.VecThrowEnv("", throwlab.MAX_NUM_ENVS + 1, True)
 
 
 def test_next_step_autoreset() -> None:

@@ -55,7 +55,7 @@ __all__ = [
 
 OBS_DIM: int
 ACTION_DIM: int
-MAX_NUM_ENVS: int
+MAX_NUM_ENVS: int  # the Rust vector env's bound (throwlab_env::vector::MAX_NUM_ENVS)
 NO_MEASUREMENT_REWARD: float
 GOAL_TOLERANCE: float
 REWARD_CLIP: float

@@ -49,7 +49,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ._native import InvalidConfigError
-from ._options import OPTION_NAMES, check_int
+from ._options import MAX_NUM_ENVS, OPTION_NAMES, check_int
 from ._ray import import_ray
 from .env import ThrowEnv
 from .vector import ThrowVectorEnv
@@ -190,7 +190,7 @@ def make_env(env_config: Mapping[str, Any] | None = None) -> ThrowEnv | ThrowVec
     """
     options = env_options(env_config)
     if env_config is not None and _NUM_ENVS in env_config:
-        num_envs = check_int(env_config[_NUM_ENVS], "num_envs", 1, 65_536)
+        num_envs = check_int(env_config[_NUM_ENVS], "num_envs", 1, MAX_NUM_ENVS)
         return _RLlibVectorEnv(num_envs, **options)
     return ThrowEnv(**options)
 
@@ -287,7 +287,9 @@ def ppo_config(
     if num_envs_per_env_runner is None:
         per_runner = max(1, PPO_RECIPE["n_envs"] // max(1, runners))
     else:
-        per_runner = check_int(num_envs_per_env_runner, "num_envs_per_env_runner", 1, 65_536)
+        per_runner = check_int(
+            num_envs_per_env_runner, "num_envs_per_env_runner", 1, MAX_NUM_ENVS
+        )
     if seed is not None:
         seed = check_int(seed, "seed", 0, 2**31 - 1)
     env_cfg = dict(env_config) if env_config is not None else {}

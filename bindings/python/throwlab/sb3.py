@@ -56,7 +56,7 @@ class ThrowVecEnv(VecEnv, NativeEnv):
     drawn exactly as ``ThrowEnv.reset(seed=s + i)`` draws it; automatic resets continue
     each env's RNG stream (as ``ThrowEnv.reset()`` without a seed does).
 
-    ``num_envs`` is 1..=:data:`throwlab.MAX_NUM_ENVS` (65536). Threads and copies: one environment must not be stepped from two threads at once; a
+    ``num_envs`` is 1..=:data:`throwlab.MAX_NUM_ENVS`. Threads and copies: one environment must not be stepped from two threads at once; a
     call while another thread is inside one raises :class:`throwlab.ConcurrentUseError`.
     ``copy.copy`` and ``copy.deepcopy`` give an independent environment (native state
     cloned); pickling raises ``TypeError``.

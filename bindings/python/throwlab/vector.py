@@ -80,7 +80,7 @@ class ThrowVectorEnv(
     :meth:`report`. Spaces, action box, observation and reward are those of
     :class:`throwlab.ThrowEnv` (its docstring's tables).
 
-    ``num_envs`` is 1..=:data:`throwlab.MAX_NUM_ENVS` (65536). Threads and copies: one environment must not be stepped from two threads at once; a
+    ``num_envs`` is 1..=:data:`throwlab.MAX_NUM_ENVS`. Threads and copies: one environment must not be stepped from two threads at once; a
     call while another thread is inside one raises :class:`throwlab.ConcurrentUseError`.
     ``copy.copy`` and ``copy.deepcopy`` give an independent environment (native state
     cloned); pickling raises ``TypeError``.
