@@ -25,6 +25,14 @@ from pathlib import Path
 
 MAX_LINES = 600
 CRATE_SRCS = ["src", "env/src", "agents/src", "eval/src", "bindings/src", "examples/byo-learner/src"]
+# Sibling groups whose cycles are known and not yet broken (issue 26): the built-in
+# registry (`learners::builtin`) builds every learner and the learners read their names
+# from its entries (cmaes, spsa, fdsa, cem, pgpe among them); the settings, the erased
+# settings and the registry name each other. Remove an entry once its cycles are gone.
+KNOWN_CYCLE_GROUPS = {("agents/src", ("learners",))}
+# Files known to be too long (issue 26): ppo.rs is built only with the cargo feature
+# `torch` (libtorch), to be split where that feature compiles.
+KNOWN_LONG_FILES = {"agents/src/learners/ppo.rs"}
 IDENT = r"[A-Za-z_][A-Za-z0-9_]*"
 PATH_RE = re.compile(rf"\b(crate|super|self)((?:::{IDENT})+)")
 USE_RE = re.compile(r"\b(?:pub(?:\([^)]*\))?\s+)?use\s+([^;]+);", re.S)
@@ -108,7 +116,7 @@ def check_crate(src: Path) -> tuple[list[str], list[str]]:
         if is_test_file(path):
             continue
         n = len(code_before_tests(path.read_text()))
-        if n > MAX_LINES:
+        if n > MAX_LINES and str(path) not in KNOWN_LONG_FILES:
             long_files.append(f"{path}: {n} lines before its tests (at most {MAX_LINES})")
 
     # Re-exports: (module, name) → the absolute path it re-exports.
@@ -177,6 +185,8 @@ def check_crate(src: Path) -> tuple[list[str], list[str]]:
         for nxt in sorted(edges.get(node, ())):
             if state.get(nxt) == 1:
                 cyc = stack[stack.index(nxt) :]
+                if (str(src), cyc[0][:-1]) in KNOWN_CYCLE_GROUPS:
+                    continue
                 key = frozenset(cyc)
                 if key not in seen_cycles:
                     seen_cycles.add(key)

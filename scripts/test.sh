@@ -27,6 +27,8 @@ stage "cargo fmt --check"
 cargo fmt --all -- --check
 cargo fmt --manifest-path bindings/Cargo.toml -- --check
 cargo fmt --manifest-path examples/byo-learner/Cargo.toml -- --check
+stage "house rules: no file over 600 lines before its tests, no import cycle (scripts/check_modules.py, < 1 s)"
+python3 scripts/check_modules.py
 stage "cargo clippy -D warnings"
 cargo clippy --workspace --all-targets -- -D warnings
 stage "cargo test (Rust workspace)"

@@ -12,13 +12,14 @@ use throwlab::eval::floor::{FloorConfig, FloorMap, NoiseSource, noise_floor};
 use crate::error::CliError;
 use crate::load_config;
 use crate::output::say;
+use throwlab::env::NoisePreset;
 
 /// Arguments of `throwlab floor`.
 #[derive(clap::Args)]
 pub struct FloorArgs {
-    /// Noise preset: ideal, paper, windy, drift, noisy-camera.
-    #[arg(long, default_value = "paper")]
-    pub preset: String,
+    /// Noise preset.
+    #[arg(long, default_value = "paper", value_parser = crate::values::preset())]
+    pub preset: NoisePreset,
     /// An environment config file (TOML, as `throwlab throw --config`): its `preset` and
     /// `[sim]` tables give the simulator that is mapped, e.g. the preset with a finer
     /// encoder (its `preset` key, if any, wins over --preset).
@@ -82,7 +83,7 @@ fn parse_region(text: &str) -> Result<GoalRegion, CliError> {
 }
 
 pub fn run(args: FloorArgs) -> Result<(), CliError> {
-    let env = load_config(&args.preset, args.config.as_ref())?;
+    let env = load_config(args.preset, args.config.as_ref())?;
     let config = FloorConfig {
         preset: env.preset,
         sim: args.config.is_some().then_some(env.sim),

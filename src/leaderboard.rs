@@ -21,13 +21,12 @@ pub struct LeaderboardArgs {
     /// Seeds per (learner, scenario, preset): seeds 0..N, N in 1..=100000 (MAX_SEEDS).
     #[arg(long, default_value_t = 32)]
     pub seeds: u64,
-    /// Scenarios (comma-separated): paper, random-goal, juggle, storage, budget, generalize. Default:
-    /// all.
-    #[arg(long, value_delimiter = ',')]
-    pub scenarios: Vec<String>,
+    /// Scenarios (comma-separated). Default: all.
+    #[arg(long, value_delimiter = ',', value_parser = crate::values::scenario())]
+    pub scenarios: Vec<ScenarioKind>,
     /// Noise presets (comma-separated). Default: paper, windy, noisy-camera.
-    #[arg(long, value_delimiter = ',')]
-    pub presets: Vec<String>,
+    #[arg(long, value_delimiter = ',', value_parser = crate::values::preset())]
+    pub presets: Vec<NoisePreset>,
     /// Learners (comma-separated). Default: every registered learner.
     #[arg(long, value_delimiter = ',')]
     pub learners: Vec<String>,
@@ -78,18 +77,12 @@ pub fn run(args: LeaderboardArgs) -> Result<(), CliError> {
     let scenarios = if args.scenarios.is_empty() {
         defaults.scenarios.clone()
     } else {
-        args.scenarios
-            .iter()
-            .map(|s| s.parse::<ScenarioKind>())
-            .collect::<Result<_, _>>()?
+        args.scenarios.clone()
     };
     let presets = if args.presets.is_empty() {
         defaults.presets.clone()
     } else {
-        args.presets
-            .iter()
-            .map(|s| s.parse::<NoisePreset>())
-            .collect::<Result<_, _>>()?
+        args.presets.clone()
     };
     let learners = if args.learners.is_empty() {
         defaults.learners.clone()

@@ -11,9 +11,11 @@ mod leaderboard;
 mod output;
 mod reproduce;
 mod tune;
+mod values;
 use error::CliError;
 use output::say;
 use throwlab::env::{ArmCommand, EnvConfig, GoalSchedule, NoisePreset, ThrowEnv, ThrowTrace};
+use throwlab::eval::scenario::ScenarioKind;
 
 #[derive(Parser)]
 #[command(
@@ -69,15 +71,15 @@ struct NlpInstancesArgs {
 #[derive(clap::Args)]
 #[command(allow_negative_numbers = true)]
 struct ReproduceArgs {
-    /// Scenario: paper, random-goal, juggle, storage, budget, generalize.
-    #[arg(long, default_value = "paper")]
-    scenario: String,
+    /// Scenario.
+    #[arg(long, default_value = "paper", value_parser = values::scenario())]
+    scenario: ScenarioKind,
     /// Learner, e.g. virtual-goal, virtual-goal-nolimits, model-inverse.
     #[arg(long, default_value = throwlab::agents::learners::builtin::VIRTUAL_GOAL.name)]
     learner: String,
-    /// Noise preset: ideal, paper, windy, drift, noisy-camera.
-    #[arg(long, default_value = "paper")]
-    preset: String,
+    /// Noise preset.
+    #[arg(long, default_value = "paper", value_parser = values::preset())]
+    preset: NoisePreset,
     /// A learner settings file (TOML, e.g. `[spsa]` with some of its fields); default: the
     /// committed tuned settings of the learner on the scenario, else its reference ones.
     #[arg(long = "learner-config")]
@@ -111,9 +113,9 @@ struct ThrowArgs {
     /// Start angle θs, rad (−π/2 < θs < 0).
     #[arg(long = "theta-s", allow_hyphen_values = true)]
     theta_s: f64,
-    /// Noise preset: ideal, paper, windy, drift, noisy-camera.
-    #[arg(long, default_value = "paper")]
-    preset: String,
+    /// Noise preset.
+    #[arg(long, default_value = "paper", value_parser = values::preset())]
+    preset: NoisePreset,
     /// A TOML config file (its `preset` key, if any, wins over --preset).
     #[arg(long)]
     config: Option<PathBuf>,
@@ -186,8 +188,10 @@ fn read_settings(
 
 /// The environment config of `--preset` and `--config`: the file's keys override the
 /// preset's fields, and the file's own `preset` key, if any, wins over `--preset`.
-pub(crate) fn load_config(preset: &str, file: Option<&PathBuf>) -> Result<EnvConfig, CliError> {
-    let preset = preset.parse::<NoisePreset>()?;
+pub(crate) fn load_config(
+    preset: NoisePreset,
+    file: Option<&PathBuf>,
+) -> Result<EnvConfig, CliError> {
     let Some(path) = file else {
         return Ok(EnvConfig::preset(preset));
     };
@@ -204,7 +208,7 @@ pub(crate) fn load_config(preset: &str, file: Option<&PathBuf>) -> Result<EnvCon
 }
 
 fn throw(args: ThrowArgs) -> Result<(), CliError> {
-    let mut config = load_config(&args.preset, args.config.as_ref())?;
+    let mut config = load_config(args.preset, args.config.as_ref())?;
     if let Some(g) = &args.goal {
         config.goals = GoalSchedule::Fixed { goal: [g[0], g[1]] };
     }

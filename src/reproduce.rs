@@ -4,7 +4,7 @@ use std::fs;
 
 use throwlab::agents::learners::build_learner_with;
 use throwlab::agents::model::ModelParams;
-use throwlab::env::{NoisePreset, ThrowEnv, ThrowTrace, render_svg};
+use throwlab::env::{ThrowEnv, ThrowTrace, render_svg};
 use throwlab::eval::figures;
 use throwlab::eval::leaderboard::MAX_SEEDS;
 use throwlab::eval::metrics::{EPSILON, episode_metrics, summarize};
@@ -12,15 +12,14 @@ use throwlab::eval::observer::{CsvLog, JsonLinesLog};
 use throwlab::eval::record::EpisodeLog;
 use throwlab::eval::runner::Runner;
 use throwlab::eval::runner::replay;
-use throwlab::eval::scenario::{Scenario, ScenarioKind};
+use throwlab::eval::scenario::Scenario;
 
 use crate::ReproduceArgs;
 use crate::error::CliError;
 use crate::output::say;
 
 pub fn run(args: ReproduceArgs) -> Result<(), CliError> {
-    let kind: ScenarioKind = args.scenario.parse()?;
-    let preset: NoisePreset = args.preset.parse()?;
+    let (kind, preset) = (args.scenario, args.preset);
     let params = ModelParams::default();
     let (settings, label) = match (&args.learner_config, args.reference_settings) {
         (Some(path), _) => (

@@ -19,12 +19,12 @@ pub struct TuneArgs {
     /// Learner: spsa, fdsa, cmaes, cem, pgpe, newton-ilc, broyden-ilc, secant-ilc, rls-ilc.
     #[arg(long)]
     pub learner: String,
-    /// Scenario: paper, random-goal, juggle, storage, budget, generalize.
-    #[arg(long, default_value = "budget")]
-    pub scenario: String,
+    /// Scenario.
+    #[arg(long, default_value = "budget", value_parser = crate::values::scenario())]
+    pub scenario: ScenarioKind,
     /// Noise preset.
-    #[arg(long, default_value = "paper")]
-    pub preset: String,
+    #[arg(long, default_value = "paper", value_parser = crate::values::preset())]
+    pub preset: NoisePreset,
     /// Trials (trial 0 is the reference settings), 1..=4096.
     #[arg(long, default_value_t = 64)]
     pub trials: usize,
@@ -54,9 +54,9 @@ fn parse_seeds(text: &str) -> Result<[u64; 2], CliError> {
 
 pub fn run(args: TuneArgs) -> Result<(), CliError> {
     CliError::check_count("--trials", args.trials as u64, MAX_TRIALS as u64)?;
-    let scenario: ScenarioKind = args.scenario.parse()?;
+    let scenario = args.scenario;
     let config = TuneConfig {
-        preset: args.preset.parse::<NoisePreset>()?,
+        preset: args.preset,
         trials: args.trials,
         seeds: parse_seeds(&args.seeds)?,
         sampler_seed: args.sampler_seed,

@@ -235,11 +235,6 @@ impl GoalSchedule {
         Ok(())
     }
 
-    /// Whether [`GoalSchedule::goal`] depends on a goal drawn at reset.
-    pub fn is_random(&self) -> bool {
-        matches!(self, GoalSchedule::Random { .. })
-    }
-
     /// The goal of throw `index` (0-based) of an episode whose reset drew `drawn`.
     pub fn goal(&self, index: u32, drawn: [f64; 2]) -> [f64; 2] {
         match self {

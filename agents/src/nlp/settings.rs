@@ -253,10 +253,6 @@ impl SqpSettingsBuilder {
     pub fn new() -> Self {
         Self::default()
     }
-    /// Starts from existing settings.
-    pub fn from_settings(s: SqpSettings) -> Self {
-        Self { s }
-    }
     setters!(
         max_iter: u32,
         hessian: HessianMode,
