@@ -23,6 +23,18 @@ ray_log="$(mktemp)"
 bash bindings/run-ray-tests.sh --install-only >"$ray_log" 2>&1 &
 ray_install=$!
 
+# Headless Chromium for the leaderboard page's browser test (bindings/tests/
+# test_leaderboard_page.py), from the Debian package, installed quietly in the background
+# while Rust compiles when it is missing (CI runs as root); waited for before the Python
+# stage.
+chromium_install=""
+if [ ! -x /usr/bin/chromium ] && command -v apt-get >/dev/null; then
+    chromium_log="$(mktemp)"
+    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium) \
+        >"$chromium_log" 2>&1 &
+    chromium_install=$!
+fi
+
 stage "cargo fmt --check"
 cargo fmt --all -- --check
 cargo fmt --manifest-path bindings/Cargo.toml -- --check
@@ -40,6 +52,11 @@ cargo run --manifest-path examples/byo-learner/Cargo.toml --target-dir target --
 cargo test --manifest-path examples/byo-learner/Cargo.toml --target-dir target
 
 if [ -x bindings/run-tests.sh ] || [ -f bindings/run-tests.sh ]; then
+    if [ -n "$chromium_install" ] && ! wait "$chromium_install"; then
+        cat "$chromium_log" >&2
+        echo "installing the chromium package failed (the browser test needs it)" >&2
+        exit 1
+    fi
     stage "Python package (bindings/run-tests.sh: default Python, then the lowest declared)"
     bash bindings/run-tests.sh
     stage "cargo clippy -D warnings (bindings)"

@@ -31,7 +31,7 @@ pub struct LeaderboardArgs {
     /// Learners (comma-separated). Default: every registered learner.
     #[arg(long, value_delimiter = ',')]
     pub learners: Vec<String>,
-    /// Output folder (leaderboard.md, .json, .csv, figures/).
+    /// Output folder (leaderboard.md, .json, .csv, figures/, index.html).
     #[arg(long, default_value = "out/leaderboard")]
     pub out: PathBuf,
     /// Check the results against a thresholds file (e.g. leaderboard-thresholds.toml, as
@@ -66,6 +66,11 @@ pub struct LeaderboardArgs {
     /// Hide the progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Write only the web page (OUT/index.html) from a leaderboard.json written before (and
+    /// the figures/ beside it), without running anything: for a board whose run is long
+    /// to repeat (e.g. docs/leaderboard-peers). The run's arguments are ignored.
+    #[arg(long, value_name = "LEADERBOARD_JSON")]
+    pub render_from: Option<PathBuf>,
     /// Skip the stratified-bootstrap confidence intervals (null in the JSON, "–" in the
     /// tables); the IQMs stay. For timing the bootstrap.
     #[arg(long)]
@@ -73,6 +78,17 @@ pub struct LeaderboardArgs {
 }
 
 pub fn run(args: LeaderboardArgs) -> Result<(), CliError> {
+    if let Some(json) = &args.render_from {
+        let board = leaderboard::Leaderboard::render_from(json, &args.out)?;
+        say!(
+            "{} cells of {} learners from {}; wrote {}",
+            board.cells.len(),
+            board.learners.len(),
+            json.display(),
+            args.out.join(leaderboard::html::HTML_FILE).display()
+        );
+        return Ok(());
+    }
     CliError::check_count("--seeds", args.seeds, leaderboard::MAX_SEEDS)?;
     let defaults = LeaderboardConfig::default();
     let scenarios = if args.scenarios.is_empty() {

@@ -14,6 +14,7 @@ mod config;
 mod errors;
 mod goal;
 mod learners;
+mod page;
 mod space;
 mod stats;
 mod sweep;
@@ -503,6 +504,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep::tune_run, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::tune_evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(stats::iqm_interval, m)?)?;
+    m.add_function(wrap_pyfunction!(stats::mean_interval, m)?)?;
+    m.add_function(wrap_pyfunction!(page::render_leaderboard_html, m)?)?;
     m.add_function(wrap_pyfunction!(stats::probability_of_improvement, m)?)?;
     m.add_function(wrap_pyfunction!(stats::performance_profile, m)?)?;
     m.add(

@@ -1,5 +1,5 @@
 //! The leaderboard's statistics (`throwlab_eval::stats`, rliable's estimators) for Python:
-//! the IQM with its stratified-bootstrap interval, the probability of improvement and the
+//! the IQM and the mean with their stratified-bootstrap intervals, the probability of improvement and the
 //! performance profile, on scores given per task (stratum). Checked against the `rliable`
 //! package by `bindings/tests/test_stats_rliable.py`.
 
@@ -26,6 +26,23 @@ pub fn iqm_interval(
         let s = slices(&strata);
         let [lo, hi] = stats::iqm_ci_with(&s, stats::seed_of(label, &s), resamples);
         (stats::pooled_iqm(&s), lo, hi)
+    })
+}
+
+/// [`iqm_interval`] for the mean of all scores pooled (rliable's `aggregate_mean`), as
+/// `(mean, lo, hi)`: the leaderboard's mean of normalised throws to ε over all cells.
+#[pyfunction]
+#[pyo3(signature = (strata, label="", resamples=BOOTSTRAP_RESAMPLES))]
+pub fn mean_interval(
+    py: Python<'_>,
+    strata: Vec<Vec<f64>>,
+    label: &str,
+    resamples: usize,
+) -> (f64, f64, f64) {
+    py.detach(|| {
+        let s = slices(&strata);
+        let [lo, hi] = stats::mean_ci_with(&s, stats::seed_of(label, &s), resamples);
+        (stats::pooled_mean(&s), lo, hi)
     })
 }
 

@@ -52,7 +52,7 @@ fn config_error(py: Python<'_>, message: String) -> PyErr {
 /// A leaderboard error as the Python exception a user expects: a bad request is an
 /// `InvalidConfigError`, a job past the last an `IndexError`, anything else (a failed
 /// episode, an unwritable folder) a `ThrowlabError`.
-fn leaderboard_error(py: Python<'_>, e: &LeaderboardError) -> PyErr {
+pub(crate) fn leaderboard_error(py: Python<'_>, e: &LeaderboardError) -> PyErr {
     match e {
         LeaderboardError::NoSuchJob { .. } => PyIndexError::new_err(e.to_string()),
         LeaderboardError::NothingToRun
@@ -312,7 +312,7 @@ impl PyLeaderboard {
             .map_err(|e| raise(py, &THROWLAB_ERROR, e.to_string()))
     }
 
-    /// Writes leaderboard.md, .json, .csv and figures/*.svg into `out` (created).
+    /// Writes leaderboard.md, .json, .csv, figures/*.svg and index.html into `out` (created).
     fn write(&self, py: Python<'_>, out: std::path::PathBuf) -> PyResult<()> {
         py.detach(|| {
             std::fs::create_dir_all(&out)

@@ -101,6 +101,44 @@ def test_interval_agrees_with_rliable_within_monte_carlo_tolerance(
         assert _native.iqm_interval(strata(m), name) == _native.iqm_interval(strata(m), name)
 
 
+def throws_fractions(learner: str) -> np.ndarray:
+    """Throws to ε ÷ (segment length + 1) per seed × (preset, segment), 1 where ε was never
+    reached: the leaderboard's normalised score over all cells."""
+    columns = []
+    for preset in PRESETS:
+        episodes = throwlab.run_scenario(learner, "paper", preset, seeds=SEEDS)
+        columns.append(
+            np.array(
+                [
+                    [(m["throws_to_epsilon"] or m["throws"] + 1) / (m["throws"] + 1) for m in e["metrics"]]
+                    for e in episodes
+                ],
+                dtype=np.float64,
+            )
+        )
+    return np.hstack(columns)
+
+
+@pytest.mark.parametrize("learner", ["model-inverse", "secant-ilc"])
+def test_mean_of_normalised_throws_equals_rliable_aggregate_mean(learner: str) -> None:
+    m = throws_fractions(learner)
+    assert np.all((m > 0) & (m <= 1))
+    want = float(rliable_metrics.aggregate_mean(m))
+    func: Callable[[np.ndarray], np.ndarray] = lambda x: np.array(  # noqa: E731
+        [rliable_metrics.aggregate_mean(x)]
+    )
+    np.random.seed(12345)
+    point, interval = rliable_library.get_interval_estimates({"x": m}, func, reps=RLIABLE_REPS)
+    lo, hi = float(interval["x"][0, 0]), float(interval["x"][1, 0])
+    r_point, r_lo, r_hi = _native.mean_interval(strata(m), learner, 50000)
+    assert abs(r_point - want) <= 1e-12 and abs(float(point["x"][0]) - want) <= 1e-12
+    width = hi - lo
+    if width == 0:  # every run censored (model-inverse): no spread on either side
+        assert (r_lo, r_hi) == (lo, hi) == (want, want)
+        return
+    assert abs(r_lo - lo) <= 0.03 * width and abs(r_hi - hi) <= 0.03 * width, ((r_lo, r_hi), (lo, hi))
+
+
 def test_probability_of_improvement_equals_rliable(scores: dict[str, np.ndarray]) -> None:
     for x in LEARNERS:
         for y in LEARNERS:

@@ -149,6 +149,10 @@ def test_the_command_writes_the_leaderboard_files(
     names = {p.name for p in out.iterdir()}
     assert {"leaderboard.md", "leaderboard.json", "leaderboard.csv", "figures"} <= names
     assert any(p.suffix == ".svg" for p in (out / "figures").iterdir())
+    # The web page, through the same Rust writer: the board's JSON inside, figures inline.
+    page = (out / "index.html").read_text()
+    assert '<script type="application/json" id="board-data">' in page
+    assert page.count("data:image/svg+xml;base64,") == len(list((out / "figures").iterdir()))
     reference = sweep.make_plan(["model-inverse", "newton-ilc"], ["paper", "generalize"], ["paper"], 2)
     assert without_timing((out / "leaderboard.json").read_text()) == without_timing(
         reference.run_local().to_json()

@@ -265,13 +265,37 @@ pub struct SegmentSummary {
     /// The error at each budget over seeds (the `budget` scenario; empty elsewhere).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub budgets: Vec<BudgetSummary>,
-    /// Throws to ε per seed (unreached: len + 1), for statistics over cells; not
-    /// serialised.
+    /// Throws to ε per seed (per goal in a segment that holds several), with the length
+    /// it is out of, for statistics over cells ([`Reach::fraction`]); not serialised.
     #[serde(skip)]
-    pub throws_to_epsilon_per_seed: Vec<f64>,
+    pub throws_to_epsilon_per_seed: Vec<Reach>,
     /// Final error per seed that has one, mm; not serialised.
     #[serde(skip)]
     pub final_error_mm_per_seed: Vec<f64>,
+}
+
+/// Throws to ε of one seed's segment (or of one goal of it), with its length: the unit the
+/// statistics over cells normalise (SPEC §11).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Reach {
+    /// 1-based throw that first came within ε; `length + 1` when none did (censored).
+    pub throws: f64,
+    /// Throws in the segment (or at the goal).
+    pub length: usize,
+}
+
+impl Reach {
+    /// Whether ε was never reached (the value is the censoring value `length + 1`).
+    pub fn censored(&self) -> bool {
+        self.throws > self.length as f64
+    }
+
+    /// Throws to ε as a fraction of `length + 1`: in (0, 1), and exactly 1 when censored,
+    /// so that segments of any length score on one scale (rliable's per-task
+    /// normalisation before aggregating).
+    pub fn fraction(&self) -> f64 {
+        self.throws / (self.length + 1) as f64
+    }
 }
 
 pub(crate) fn nan() -> f64 {
@@ -369,7 +393,11 @@ pub fn summarize_with(per_seed: &[Vec<SegmentMetrics>], intervals: bool) -> Vec<
                     &m.iter().map(|s| s.median_update_micros).collect::<Vec<_>>(),
                 ),
                 budgets: budget_summaries(&m, &tte, &ci),
-                throws_to_epsilon_per_seed: tte,
+                throws_to_epsilon_per_seed: units
+                    .iter()
+                    .zip(&tte)
+                    .map(|(&(length, _, _), &throws)| Reach { throws, length })
+                    .collect(),
                 final_error_mm_per_seed: fin,
             }
         })

@@ -11,6 +11,8 @@
 //! * **IQM** ([`iqm`], [`pooled_iqm`]): `scipy.stats.trim_mean(x, 0.25)` of all scores
 //!   pooled (rliable's `aggregate_iqm` over a runs × tasks matrix): sort, drop
 //!   `floor(n / 4)` scores from each end, mean of the rest.
+//! * **Mean** ([`pooled_mean`], [`mean_ci`]): rliable's `aggregate_mean`, with the same
+//!   bootstrap; for scores bunched at a censoring value, where the IQM is that value.
 //! * **Stratified bootstrap** ([`iqm_ci`]): rliable's `StratifiedBootstrap` with
 //!   `task_bootstrap = False` and the `percentile` method: each resample draws, in every
 //!   stratum (task) independently, as many runs with replacement as the stratum has,
@@ -54,13 +56,42 @@ pub fn iqm(values: &[f64]) -> f64 {
 /// The IQM of all scores of all strata pooled (rliable's `aggregate_iqm` of a runs × tasks
 /// matrix); NaN without scores.
 pub fn pooled_iqm(strata: &[&[f64]]) -> f64 {
+    pooled(strata, Aggregate::Iqm)
+}
+
+/// The mean of all scores of all strata pooled (rliable's `aggregate_mean`); NaN without
+/// scores.
+pub fn pooled_mean(strata: &[&[f64]]) -> f64 {
+    pooled(strata, Aggregate::Mean)
+}
+
+/// rliable's two point estimates over a pooled runs × tasks matrix.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Aggregate {
+    /// Interquartile mean: `floor(n / 4)` scores dropped from each end.
+    Iqm,
+    /// Mean of every score.
+    Mean,
+}
+
+impl Aggregate {
+    /// Scores dropped from each end of `n` sorted ones.
+    fn cut(self, n: usize) -> usize {
+        match self {
+            Aggregate::Iqm => n / 4,
+            Aggregate::Mean => 0,
+        }
+    }
+}
+
+fn pooled(strata: &[&[f64]], aggregate: Aggregate) -> f64 {
     let mut all: Vec<f64> = strata.iter().flat_map(|s| s.iter().copied()).collect();
     all.sort_by(f64::total_cmp);
     let n = all.len();
     if n == 0 {
         return f64::NAN;
     }
-    let cut = n / 4;
+    let cut = aggregate.cut(n);
     let kept = &all[cut..n - cut];
     kept.iter().sum::<f64>() / kept.len() as f64
 }
@@ -104,6 +135,20 @@ pub fn iqm_ci(strata: &[&[f64]], seed: u64) -> [f64; 2] {
 
 /// [`iqm_ci`] with `resamples` resamples.
 pub fn iqm_ci_with(strata: &[&[f64]], seed: u64, resamples: usize) -> [f64; 2] {
+    bootstrap_ci(strata, seed, resamples, Aggregate::Iqm)
+}
+
+/// [`iqm_ci`] of the pooled mean ([`pooled_mean`]) instead of the IQM.
+pub fn mean_ci(strata: &[&[f64]], seed: u64) -> [f64; 2] {
+    mean_ci_with(strata, seed, BOOTSTRAP_RESAMPLES)
+}
+
+/// [`mean_ci`] with `resamples` resamples.
+pub fn mean_ci_with(strata: &[&[f64]], seed: u64, resamples: usize) -> [f64; 2] {
+    bootstrap_ci(strata, seed, resamples, Aggregate::Mean)
+}
+
+fn bootstrap_ci(strata: &[&[f64]], seed: u64, resamples: usize, aggregate: Aggregate) -> [f64; 2] {
     // Every score once, sorted, with its stratum; per stratum the sorted positions.
     let mut tagged: Vec<(f64, usize)> = strata
         .iter()
@@ -123,7 +168,7 @@ pub fn iqm_ci_with(strata: &[&[f64]], seed: u64, resamples: usize) -> [f64; 2] {
     positions.retain(|p| !p.is_empty());
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
     let mut counts = vec![0u32; n];
-    let cut = n / 4;
+    let cut = aggregate.cut(n);
     let (lo, hi) = (cut, n - cut);
     let mut estimates: Vec<f64> = (0..resamples)
         .map(|_| {
@@ -301,6 +346,20 @@ mod tests {
         assert!(iqm_ci(&[&[]], 1)[1].is_nan());
         // One score: no spread.
         assert_eq!(iqm_ci(&[&[2.0]], 1), [2.0, 2.0]);
+    }
+
+    #[test]
+    fn the_mean_sees_what_a_censored_iqm_hides() {
+        // 7 of 8 scores at the censoring value 1: the IQM is 1, the mean is not.
+        let a = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.2];
+        let b = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.6];
+        assert_eq!(pooled_iqm(&[&a]), pooled_iqm(&[&b]));
+        assert!((pooled_mean(&[&a]) - 0.9).abs() < 1e-12);
+        assert!(pooled_mean(&[&a]) < pooled_mean(&[&b]));
+        let ci = mean_ci(&[&a], 5);
+        assert!(ci[0] <= 0.9 && 0.9 <= ci[1] && ci[0] < ci[1], "{ci:?}");
+        assert_eq!(mean_ci(&[&a], 5), mean_ci(&[&a], 5));
+        assert!(pooled_mean(&[]).is_nan() && mean_ci(&[], 1)[0].is_nan());
     }
 
     #[test]

@@ -278,6 +278,15 @@ pub fn tuned_settings(learner: &str, scenario: &str) -> Option<TunedSettings> {
         })
 }
 
+/// The text of the committed tuned file at `path` (e.g. `eval/tuned/budget/spsa.toml`),
+/// with its `[tuning]` record; `None` for any other path.
+pub fn committed_tuned_text(path: &str) -> Option<&'static str> {
+    COMMITTED
+        .iter()
+        .find(|(_, _, p, _)| *p == path)
+        .map(|&(_, _, _, text)| text)
+}
+
 /// Every committed tuned file: (scenario, learner, path).
 pub fn committed_tuned_files() -> Vec<(&'static str, &'static str, &'static str)> {
     COMMITTED.iter().map(|&(s, l, p, _)| (s, l, p)).collect()

@@ -10,8 +10,9 @@
 //! | ranking within a (scenario, preset) and overall | [`rank`] |
 //! | the class of every learner, the run's and the external ones (SPEC §10) | [`classes`] |
 //! | what the model is worth: best model-free (and black-box) minus best model-based throws to ε, paired over seeds | [`model_worth`] |
-//! | IQM with bootstrap intervals over all cells, probability of improvement, performance profile | [`statistics`] |
+//! | over all cells: normalised throws to ε, censoring, mean rank, IQM with intervals; probability of improvement; performance profile | [`statistics`] |
 //! | Markdown, CSV, figures, the output folder | [`report`] |
+//! | the web page `index.html` (sortable, filterable, figures inline) | [`html`] |
 //! | threshold rows, the check, the CI command | [`thresholds`] |
 //!
 //! Determinism: every episode is a pure function of (learner, scenario, preset, seed);
@@ -22,31 +23,30 @@
 use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
-use throwlab_agents::learners::builtin::{
-    MODEL_INVERSE, NEWTON_ILC, NEWTON_ILC_TRANSFER, VIRTUAL_GOAL, VIRTUAL_GOAL_TRANSFER,
-};
 use throwlab_agents::learners::{
     BuildError, LearnerClass, LearnerSettings, Registry, UnknownLearner,
 };
 use throwlab_agents::model::ModelParams;
 use throwlab_env::NoisePreset;
 
-use crate::figures::{FigureError, SeedCurves};
+use crate::figures::FigureError;
 use crate::metrics::SegmentSummary;
 use crate::runner::RunError;
 use crate::scenario::ScenarioKind;
 use crate::tuned::TunedFile;
 
 pub mod classes;
+pub mod html;
 pub mod model_worth;
 pub mod rank;
 pub mod report;
 pub mod run;
 pub mod statistics;
+mod statistics_markdown;
 pub mod thresholds;
 
 pub use model_worth::{ClassBest, ModelWorthRow, PairedDifference, SeedThrows};
-pub use report::figure_stem;
+pub use report::{CurveSet, FIRST_THROW_LEARNERS, FirstThrowSet, figure_stem};
 pub use run::{
     EpisodeResult, ExternalEpisode, JobId, LeaderboardPlan, MAX_EXTERNAL_FILE_BYTES,
     MAX_EXTERNAL_LINE_BYTES, MAX_EXTERNAL_NAME_CHARS, check_episode, check_learner_name,
@@ -582,19 +582,3 @@ pub struct Leaderboard {
     #[serde(skip)]
     pub first_throws: Vec<FirstThrowSet>,
 }
-
-/// The learners of the first-throw figure (issue #14), where they are in the run: the
-/// model alone, the base learners and the transfer learners.
-pub const FIRST_THROW_LEARNERS: [&str; 5] = [
-    MODEL_INVERSE.name,
-    NEWTON_ILC.name,
-    VIRTUAL_GOAL.name,
-    NEWTON_ILC_TRANSFER.name,
-    VIRTUAL_GOAL_TRANSFER.name,
-];
-
-/// First throws at unseen goals of one (scenario, preset): per learner, (goal m, ‖e‖ mm).
-pub type FirstThrowSet = ((String, String), Vec<(String, crate::figures::FirstThrows)>);
-
-/// Error curves of one (scenario, preset): per learner, ‖e‖ per throw per seed.
-pub type CurveSet = ((String, String), Vec<(String, SeedCurves)>);

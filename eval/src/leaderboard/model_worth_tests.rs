@@ -30,7 +30,10 @@ fn summary(values: &[f64]) -> SegmentSummary {
         failed_throws: 0,
         update_micros_median: 0.0,
         budgets: Vec::new(),
-        throws_to_epsilon_per_seed: values.to_vec(),
+        throws_to_epsilon_per_seed: values
+            .iter()
+            .map(|&throws| crate::metrics::Reach { throws, length: 32 })
+            .collect(),
         final_error_mm_per_seed: Vec::new(),
     }
 }

@@ -13,6 +13,9 @@ use super::{Cell, Leaderboard, LeaderboardError};
 use crate::figures;
 use crate::metrics::SegmentSummary;
 use crate::scenario::GENERALIZE_LEARNED_GOALS;
+use throwlab_agents::learners::builtin::{
+    MODEL_INVERSE, NEWTON_ILC, NEWTON_ILC_TRANSFER, VIRTUAL_GOAL, VIRTUAL_GOAL_TRANSFER,
+};
 
 fn join<T>(segs: &[SegmentSummary], f: impl Fn(&SegmentSummary) -> T) -> String
 where
@@ -24,7 +27,7 @@ where
         .join(" / ")
 }
 
-fn f1(v: f64) -> String {
+pub(super) fn f1(v: f64) -> String {
     if v.is_finite() {
         format!("{v:.1}")
     } else {
@@ -33,7 +36,7 @@ fn f1(v: f64) -> String {
 }
 
 /// "IQM [lo, hi]" with one decimal ("–" for what is missing).
-fn iqm_ci(iqm: f64, ci: [f64; 2]) -> String {
+pub(super) fn iqm_ci(iqm: f64, ci: [f64; 2]) -> String {
     if ci.iter().all(|v| v.is_finite()) {
         format!("{} [{}, {}]", f1(iqm), f1(ci[0]), f1(ci[1]))
     } else {
@@ -68,7 +71,7 @@ impl Leaderboard {
 
     /// [`shown`](Self::shown) with the cell's seed coverage, e.g. `` `sb3-ppo` (3 of 32
     /// seeds) ``, where its seeds are not the run's.
-    fn shown_cell(&self, c: &Cell) -> String {
+    pub(super) fn shown_cell(&self, c: &Cell) -> String {
         if c.coverage.is_empty() {
             self.shown(&c.learner)
         } else {
@@ -380,72 +383,6 @@ impl Leaderboard {
         let _ = writeln!(s);
     }
 
-    /// The tables over all cells (rliable) and of the probability of improvement, with
-    /// the performance profile.
-    fn markdown_statistics(&self, s: &mut String) {
-        let _ = writeln!(
-            s,
-            "## Over all cells (rliable)\n\n\
-             Interquartile mean over every (scenario, preset, segment) cell and seed pooled \
-             (rliable's `aggregate_iqm` of the seeds × cells matrix, scores not normalised: \
-             mm and throws in every cell; lower is better), with a 95 % percentile \
-             stratified-bootstrap interval ({} resamples of the seeds within each cell, \
-             seeded: deterministic). The cell tables above give the same per segment over \
-             its seeds.\n",
-            crate::stats::BOOTSTRAP_RESAMPLES
-        );
-        let _ = writeln!(
-            s,
-            "| learner | cells | scores | final error mm, IQM [95 % CI] | throws to ε, IQM [95 % CI] |"
-        );
-        let _ = writeln!(s, "|---|---:|---:|---|---|");
-        for r in &self.overall_statistics {
-            let _ = writeln!(
-                s,
-                "| {} | {} | {} | {} | {} |",
-                self.shown(&r.learner),
-                r.tasks,
-                r.runs,
-                iqm_ci(r.final_error_mm_iqm, r.final_error_mm_ci95),
-                iqm_ci(r.throws_to_epsilon_iqm, r.throws_to_epsilon_ci95)
-            );
-        }
-        let t = &self.probability_of_improvement;
-        if !t.learners.is_empty() {
-            let _ = writeln!(
-                s,
-                "\n### Probability of improvement (final error)\n\n\
-                 P(row has a smaller final error than column) on a random seed, averaged \
-                 over the cells both have (rliable's `probability_of_improvement` on the \
-                 negated errors; ties count ½), for the top {} learners of the overall \
-                 ranking.\n",
-                t.learners.len()
-            );
-            let _ = writeln!(
-                s,
-                "| P(row < column) | {} |",
-                t.learners
-                    .iter()
-                    .map(|l| self.shown(l))
-                    .collect::<Vec<_>>()
-                    .join(" | ")
-            );
-            let _ = writeln!(s, "|---|{}", "---:|".repeat(t.learners.len()));
-            for (l, row) in t.learners.iter().zip(&t.probability) {
-                let cells: Vec<String> = row.iter().map(|p| format!("{p:.2}")).collect();
-                let _ = writeln!(s, "| {} | {} |", self.shown(l), cells.join(" | "));
-            }
-        }
-        let _ = writeln!(
-            s,
-            "\n### Performance profile\n\n\
-             Share of episode segments (all cells and seeds) whose final error is ≤ τ, τ \
-             from {} to {} mm on a log axis; a segment without a final error never counts.\
-             \n\n![performance profile](figures/{PROFILE_STEM}.svg)\n",
-            PROFILE_TAUS_MM.0, PROFILE_TAUS_MM.1
-        );
-    }
-
     /// One CSV row per (learner, scenario, preset, segment).
     pub fn to_csv(&self) -> String {
         let mut s = String::from(
@@ -541,7 +478,8 @@ impl Leaderboard {
         Ok(out)
     }
 
-    /// Writes leaderboard.md, leaderboard.json, leaderboard.csv and figures/*.svg into `dir`.
+    /// Writes leaderboard.md, leaderboard.json, leaderboard.csv, figures/*.svg and the web
+    /// page index.html ([`super::html`]) into `dir`.
     pub fn write(&self, dir: &Path) -> Result<(), LeaderboardError> {
         let put = |path: &Path, text: &str| {
             std::fs::write(path, text).map_err(|source| io_error(path, source))
@@ -554,10 +492,11 @@ impl Leaderboard {
             &serde_json::to_string_pretty(self)?,
         )?;
         put(&dir.join("leaderboard.csv"), &self.to_csv())?;
-        for (stem, svg) in self.figures()? {
-            put(&fig_dir.join(format!("{stem}.svg")), &svg)?;
+        let figures = self.figures()?;
+        for (stem, svg) in &figures {
+            put(&fig_dir.join(format!("{stem}.svg")), svg)?;
         }
-        Ok(())
+        put(&dir.join(super::html::HTML_FILE), &self.to_html(&figures)?)
     }
 }
 
@@ -592,3 +531,19 @@ pub fn first_throw_stem(scenario: &str, preset: &str) -> String {
 pub fn figure_stem(scenario: &str, preset: &str) -> String {
     format!("errors_{scenario}_{preset}")
 }
+
+/// The learners of the first-throw figure (issue #14), where they are in the run: the
+/// model alone, the base learners and the transfer learners.
+pub const FIRST_THROW_LEARNERS: [&str; 5] = [
+    MODEL_INVERSE.name,
+    NEWTON_ILC.name,
+    VIRTUAL_GOAL.name,
+    NEWTON_ILC_TRANSFER.name,
+    VIRTUAL_GOAL_TRANSFER.name,
+];
+
+/// First throws at unseen goals of one (scenario, preset): per learner, (goal m, ‖e‖ mm).
+pub type FirstThrowSet = ((String, String), Vec<(String, crate::figures::FirstThrows)>);
+
+/// Error curves of one (scenario, preset): per learner, ‖e‖ per throw per seed.
+pub type CurveSet = ((String, String), Vec<(String, figures::SeedCurves)>);

@@ -1,21 +1,39 @@
 //! Statistics over all cells, rliable's way (SPEC §11; the estimators are in
-//! [`crate::stats`]): per learner the IQM of final error and throws to ε over every
-//! (scenario, preset, segment) cell with its stratified-bootstrap 95 % interval, the
-//! probability of improvement between the top learners, and the performance profile.
+//! [`crate::stats`]): per learner, over every (scenario, preset, segment) cell, the
+//! share of censored segments, throws to ε normalised per cell (IQM and mean with their
+//! stratified-bootstrap 95 % intervals), the mean rank over cells and the IQM of the final
+//! error; the probability of improvement between the top learners; the performance
+//! profile.
 //!
 //! Aggregation over cells: the scores form rliable's runs × tasks matrix with one task per
-//! (scenario, preset, segment) and one run per seed; the IQM is over all its entries and
-//! the bootstrap resamples seeds within each task. Scores are not normalised per task:
-//! both metrics have the same unit in every cell (mm, throws), so the pooled IQM is a
-//! typical value over the whole run (a long segment weighs in with its own throw count;
-//! trimming the outer quartiles bounds how far a few hard cells move it). Lower is
-//! better for both.
+//! (scenario, preset, segment) and one run per seed (per (seed, goal) in a segment that
+//! holds several goals); the bootstrap resamples runs within each task.
+//!
+//! * **Throws to ε are normalised per task before they are pooled** (rliable normalises
+//!   every task's scores before aggregating): each run scores its throws to ε over the
+//!   segment's length + 1 ([`Reach::fraction`]), in (0, 1), exactly 1 when ε was never
+//!   reached. Pooled raw, a 400-throw segment and a 10-throw one would mix their units
+//!   and the IQM would land on a censoring value (the board showed 8.3 [8.3, 8.3] for
+//!   six learners).
+//! * **Censoring shown as such**: the share of runs that never reached ε. Where most runs
+//!   are censored the IQM of the fractions is 1 for every learner, so the table also gives
+//!   their mean (rliable's `aggregate_mean`), which every reached run moves.
+//! * **Mean rank over cells**: in each task the run's learners are ranked by the IQM of
+//!   throws to ε, then of the final error (the board's rule; ties share the mean of their
+//!   ranks), and a learner's ranks are averaged over its tasks. It depends on which
+//!   learners the run holds; it has no interval (ranks move jointly).
+//! * **Final error** keeps its unit (mm in every cell); its IQM is pooled as it is.
+//!
+//! Lower is better for every column.
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::Cell;
-use crate::stats::{Better, iqm_ci, pooled_iqm, probability_of_improvement, seed_of};
+use crate::metrics::Reach;
+use crate::stats::{
+    Better, iqm_ci, mean_ci, pooled_iqm, pooled_mean, probability_of_improvement, seed_of,
+};
 
 /// Learners in the probability-of-improvement table (the top of the overall ranking).
 pub const IMPROVEMENT_LEARNERS: usize = 4;
@@ -42,18 +60,44 @@ pub struct StatisticsRow {
         deserialize_with = "crate::metrics::pair_or_null"
     )]
     pub final_error_mm_ci95: [f64; 2],
-    /// IQM of throws to ε over all cells and seeds.
+    /// Share of runs (seed × segment, or × goal) that never came within ε.
     #[serde(
         default = "crate::metrics::nan",
         deserialize_with = "crate::metrics::f64_or_null"
     )]
-    pub throws_to_epsilon_iqm: f64,
+    pub censored_share: f64,
+    /// IQM over all cells and runs of throws to ε ÷ (segment length + 1), censored at 1
+    /// ([`Reach::fraction`]).
+    #[serde(
+        default = "crate::metrics::nan",
+        deserialize_with = "crate::metrics::f64_or_null"
+    )]
+    pub throws_fraction_iqm: f64,
     /// Its 95 % stratified-bootstrap interval [lo, hi].
     #[serde(
         default = "crate::metrics::nan2",
         deserialize_with = "crate::metrics::pair_or_null"
     )]
-    pub throws_to_epsilon_ci95: [f64; 2],
+    pub throws_fraction_iqm_ci95: [f64; 2],
+    /// Mean over all cells and runs of the same fractions.
+    #[serde(
+        default = "crate::metrics::nan",
+        deserialize_with = "crate::metrics::f64_or_null"
+    )]
+    pub throws_fraction_mean: f64,
+    /// Its 95 % stratified-bootstrap interval [lo, hi].
+    #[serde(
+        default = "crate::metrics::nan2",
+        deserialize_with = "crate::metrics::pair_or_null"
+    )]
+    pub throws_fraction_mean_ci95: [f64; 2],
+    /// Mean over the learner's tasks of its rank among the run's learners in that task
+    /// (1 = best; [`mean_ranks`]).
+    #[serde(
+        default = "crate::metrics::nan",
+        deserialize_with = "crate::metrics::f64_or_null"
+    )]
+    pub mean_rank: f64,
 }
 
 /// Probability of improvement on final error between learners.
@@ -70,62 +114,133 @@ pub struct ImprovementTable {
 /// Per learner, its scores per (scenario, preset, segment): (task key, values).
 type Tasks<'a> = Vec<((&'a str, &'a str, &'a str), &'a [f64])>;
 
-fn tasks_of<'a>(cells: &'a [Cell], learner: &str, pick: fn(&Cell, usize) -> &[f64]) -> Tasks<'a> {
+fn tasks_of<'a>(cells: &'a [Cell], learner: &str) -> Tasks<'a> {
     cells
         .iter()
         .filter(|c| c.learner == learner)
         .flat_map(|c| {
-            c.segments.iter().enumerate().map(move |(k, s)| {
+            c.segments.iter().map(move |s| {
                 (
                     (c.scenario.as_str(), c.preset.as_str(), s.segment.as_str()),
-                    pick(c, k),
+                    s.final_error_mm_per_seed.as_slice(),
                 )
             })
         })
         .collect()
 }
 
-fn final_errors(c: &Cell, k: usize) -> &[f64] {
-    &c.segments[k].final_error_mm_per_seed
-}
-
-fn throws(c: &Cell, k: usize) -> &[f64] {
-    &c.segments[k].throws_to_epsilon_per_seed
+/// Per learner of `cells` (in order of first appearance), its mean rank over its
+/// (scenario, preset, segment) tasks: in each task the learners are ordered by the IQM
+/// of throws to ε, then by the IQM of the final error (a missing one last), ties sharing
+/// the mean of their ranks. Uses the serialised summaries only, so a board read back from
+/// JSON gives the same.
+pub fn mean_ranks(cells: &[Cell]) -> Vec<(String, f64)> {
+    let mut learners: Vec<&str> = Vec::new();
+    let mut tasks: Vec<((&str, &str, &str), Vec<(usize, f64, f64)>)> = Vec::new();
+    for c in cells {
+        let l = match learners.iter().position(|n| *n == c.learner) {
+            Some(i) => i,
+            None => {
+                learners.push(&c.learner);
+                learners.len() - 1
+            }
+        };
+        for s in &c.segments {
+            let key = (c.scenario.as_str(), c.preset.as_str(), s.segment.as_str());
+            let entry = (l, s.throws_to_epsilon_iqm, s.final_error_mm_iqm);
+            match tasks.iter_mut().find(|t| t.0 == key) {
+                Some(t) => t.1.push(entry),
+                None => tasks.push((key, vec![entry])),
+            }
+        }
+    }
+    let last = |v: f64| if v.is_nan() { f64::INFINITY } else { v };
+    let mut sums = vec![(0.0, 0usize); learners.len()];
+    for (_, mut entries) in tasks {
+        let key = |e: &(usize, f64, f64)| (last(e.1), last(e.2));
+        entries.sort_by(|a, b| {
+            let (ka, kb) = (key(a), key(b));
+            ka.0.total_cmp(&kb.0).then(ka.1.total_cmp(&kb.1))
+        });
+        let mut i = 0;
+        while i < entries.len() {
+            let mut j = i + 1;
+            while j < entries.len() && key(&entries[j]) == key(&entries[i]) {
+                j += 1;
+            }
+            // Ranks i + 1 ..= j share their mean.
+            let rank = (i + 1 + j) as f64 / 2.0;
+            for e in &entries[i..j] {
+                sums[e.0].0 += rank;
+                sums[e.0].1 += 1;
+            }
+            i = j;
+        }
+    }
+    learners
+        .iter()
+        .zip(sums)
+        .map(|(l, (sum, n))| ((*l).to_owned(), sum / n.max(1) as f64))
+        .collect()
 }
 
 /// The statistics rows of `learners` (in that order) over `cells`; `intervals = false`
 /// skips the bootstrap. Learners run in parallel; each interval has its own generator,
 /// so the rows do not depend on the thread count.
 pub fn statistics_rows(learners: &[String], cells: &[Cell], intervals: bool) -> Vec<StatisticsRow> {
+    let ranks = mean_ranks(cells);
     learners
         .par_iter()
         .map(|name| {
-            let estimate = |metric: &str, pick: fn(&Cell, usize) -> &[f64]| {
-                let strata: Vec<&[f64]> = tasks_of(cells, name, pick)
-                    .into_iter()
-                    .map(|t| t.1)
-                    .collect();
-                let ci = if intervals {
-                    iqm_ci(&strata, seed_of(&format!("{name}/{metric}"), &strata))
+            let mine: Vec<&Cell> = cells.iter().filter(|c| &c.learner == name).collect();
+            let reaches: Vec<&[Reach]> = mine
+                .iter()
+                .flat_map(|c| {
+                    c.segments
+                        .iter()
+                        .map(|s| s.throws_to_epsilon_per_seed.as_slice())
+                })
+                .collect();
+            let fractions: Vec<Vec<f64>> = reaches
+                .iter()
+                .map(|r| r.iter().map(Reach::fraction).collect())
+                .collect();
+            let fractions: Vec<&[f64]> = fractions.iter().map(Vec::as_slice).collect();
+            let errors: Vec<&[f64]> = tasks_of(cells, name).into_iter().map(|t| t.1).collect();
+            let units = reaches.iter().map(|r| r.len()).sum::<usize>();
+            let censored = reaches
+                .iter()
+                .flat_map(|r| r.iter())
+                .filter(|r| r.censored());
+            let ci = |metric: &str, strata: &[&[f64]], f: fn(&[&[f64]], u64) -> [f64; 2]| {
+                if intervals {
+                    f(strata, seed_of(&format!("{name}/{metric}"), strata))
                 } else {
                     [f64::NAN; 2]
-                };
-                (pooled_iqm(&strata), ci, strata)
+                }
             };
-            let (fe, fe_ci, strata) = estimate("final_error_mm", final_errors);
-            let (tt, tt_ci, _) = estimate("throws_to_epsilon", throws);
             StatisticsRow {
                 learner: name.clone(),
-                tasks: strata.len(),
-                runs: cells
+                tasks: errors.len(),
+                runs: mine
                     .iter()
-                    .filter(|c| &c.learner == name)
                     .flat_map(|c| c.segments.iter().map(|s| s.seeds))
                     .sum(),
-                final_error_mm_iqm: fe,
-                final_error_mm_ci95: fe_ci,
-                throws_to_epsilon_iqm: tt,
-                throws_to_epsilon_ci95: tt_ci,
+                final_error_mm_iqm: pooled_iqm(&errors),
+                final_error_mm_ci95: ci("final_error_mm", &errors, iqm_ci),
+                censored_share: if units == 0 {
+                    f64::NAN
+                } else {
+                    censored.count() as f64 / units as f64
+                },
+                throws_fraction_iqm: pooled_iqm(&fractions),
+                throws_fraction_iqm_ci95: ci("throws_fraction", &fractions, iqm_ci),
+                throws_fraction_mean: pooled_mean(&fractions),
+                throws_fraction_mean_ci95: ci("throws_fraction_mean", &fractions, mean_ci),
+                mean_rank: ranks
+                    .iter()
+                    .find(|r| &r.0 == name)
+                    .map_or(f64::NAN, |r| r.1),
             }
         })
         .collect()
@@ -134,10 +249,7 @@ pub fn statistics_rows(learners: &[String], cells: &[Cell], intervals: bool) -> 
 /// The probability-of-improvement table on final error of `learners` (at most
 /// [`IMPROVEMENT_LEARNERS`] of them are given by the caller).
 pub fn improvement_table(learners: &[String], cells: &[Cell]) -> ImprovementTable {
-    let tasks: Vec<Tasks<'_>> = learners
-        .iter()
-        .map(|l| tasks_of(cells, l, final_errors))
-        .collect();
+    let tasks: Vec<Tasks<'_>> = learners.iter().map(|l| tasks_of(cells, l)).collect();
     let probability = tasks
         .iter()
         .map(|x| {
@@ -259,3 +371,7 @@ mod tests {
         assert!(back.cells[0].segments[0].final_error_mm_ci95[0].is_nan());
     }
 }
+
+#[cfg(test)]
+#[path = "statistics_tests.rs"]
+mod separation_tests;
