@@ -19,6 +19,7 @@ use base64ct::{Base64, Encoding};
 use serde::Serialize;
 use throwlab_agents::learners::Registry;
 
+use super::classes::class_of_external_name;
 use super::statistics::mean_ranks;
 use super::{Leaderboard, LeaderboardError};
 
@@ -65,10 +66,11 @@ impl Leaderboard {
         let registry = Registry::builtin();
         let mut reference_settings = BTreeMap::new();
         for name in &self.learners {
-            if let Some(settings) = registry.reference(name) {
-                if let Ok(text) = toml::to_string(&settings) {
-                    reference_settings.insert(name.as_str(), text);
-                }
+            if let Some(text) = registry
+                .reference(name)
+                .and_then(|settings| toml::to_string(&settings).ok())
+            {
+                reference_settings.insert(name.as_str(), text);
             }
         }
         let tuned_files = self
@@ -110,13 +112,20 @@ impl Leaderboard {
             source,
         };
         let text = std::fs::read_to_string(json_path).map_err(|e| io(json_path, e))?;
-        let mut board: Leaderboard = serde_json::from_str(&text)?;
+        let not_a_board = |error: serde_json::Error| LeaderboardError::NotABoard {
+            path: json_path.display().to_string(),
+            error: throwlab_env::clip(&error.to_string()),
+        };
+        let mut value: serde_json::Value = serde_json::from_str(&text).map_err(not_a_board)?;
+        fill_classes(&mut value);
+        let mut board: Leaderboard = serde_json::from_value(value).map_err(not_a_board)?;
         let ranks = mean_ranks(&board.cells);
         for row in &mut board.overall_statistics {
-            if row.mean_rank.is_nan() {
-                if let Some((_, r)) = ranks.iter().find(|(l, _)| *l == row.learner) {
-                    row.mean_rank = *r;
-                }
+            if let (true, Some((_, r))) = (
+                row.mean_rank.is_nan(),
+                ranks.iter().find(|(l, _)| *l == row.learner),
+            ) {
+                row.mean_rank = *r;
             }
         }
         let fig_dir = json_path.parent().unwrap_or(Path::new(".")).join("figures");
@@ -140,6 +149,31 @@ impl Leaderboard {
         let page = out.join(HTML_FILE);
         std::fs::write(&page, board.to_html(&figures)?).map_err(|e| io(&page, e))?;
         Ok(board)
+    }
+}
+
+/// A board written before learners had classes (SPEC §10; e.g. docs/leaderboard-torch):
+/// every cell and overall row without `learner_class` gets the one its name gives
+/// ([`class_of_external_name`]); a name that gives none is left without, and the board
+/// is refused naming the field.
+fn fill_classes(board: &mut serde_json::Value) {
+    for key in ["cells", "overall"] {
+        let Some(rows) = board.get_mut(key).and_then(|v| v.as_array_mut()) else {
+            continue;
+        };
+        for row in rows.iter_mut().filter_map(|r| r.as_object_mut()) {
+            if row.contains_key("learner_class") {
+                continue;
+            }
+            let class = row
+                .get("learner")
+                .and_then(|l| l.as_str())
+                .and_then(class_of_external_name)
+                .and_then(|c| serde_json::to_value(c).ok());
+            if let Some(class) = class {
+                row.insert("learner_class".into(), class);
+            }
+        }
     }
 }
 

@@ -407,6 +407,17 @@ pub enum LeaderboardError {
         #[source]
         source: std::io::Error,
     },
+    /// A file given as a leaderboard.json (`--render-from`) is not one.
+    #[error(
+        "{path} is not a leaderboard.json ({error}); give the leaderboard.json that \
+         `throwlab leaderboard` wrote"
+    )]
+    NotABoard {
+        /// The file.
+        path: String,
+        /// The JSON error (clipped).
+        error: String,
+    },
     /// The leaderboard did not serialise to JSON.
     #[error("cannot serialise the leaderboard: {0}")]
     Json(#[from] serde_json::Error),

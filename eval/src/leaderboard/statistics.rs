@@ -136,7 +136,10 @@ fn tasks_of<'a>(cells: &'a [Cell], learner: &str) -> Tasks<'a> {
 /// JSON gives the same.
 pub fn mean_ranks(cells: &[Cell]) -> Vec<(String, f64)> {
     let mut learners: Vec<&str> = Vec::new();
-    let mut tasks: Vec<((&str, &str, &str), Vec<(usize, f64, f64)>)> = Vec::new();
+    // Per task: (learner index, IQM of throws to ε, IQM of final error) of each learner.
+    type Entry = (usize, f64, f64);
+    type Task<'a> = ((&'a str, &'a str, &'a str), Vec<Entry>);
+    let mut tasks: Vec<Task<'_>> = Vec::new();
     for c in cells {
         let l = match learners.iter().position(|n| *n == c.learner) {
             Some(i) => i,

@@ -172,6 +172,9 @@
       col("mean rank", (r) => r.mean_rank, f1),
       col("final error mm, IQM [95 % CI]", (r) => r.final_error_mm_iqm, (v, r) => ci1(v, r.final_error_mm_ci95), {num: false, ci: true}),
     ], stats, statsRow),
+    stats.length && stats.every((r) => !finite(r.throws_fraction_mean))
+      ? el("p", {class: "note", id: "statistics-predate"}, "This board's leaderboard.json was written before the normalised statistics (censored, throws to ε ÷ (length + 1)), which need its per-seed scores: rerun its command to fill them. The mean rank is recomputed from its cells.")
+      : null,
     improvement(), figure("performance_profile", "Performance profile: share of segments (all cells and seeds) whose final error is ≤ τ")));
 
   function improvement() {
