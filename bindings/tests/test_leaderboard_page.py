@@ -47,7 +47,7 @@ def browser(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Any]:
     sync_api: Any = optional("playwright.sync_api")
     if not os.path.exists(CHROMIUM):
         if os.environ.get("CI"):
-            pytest.fail(f"{CHROMIUM} is missing in CI: scripts/test.sh installs the chromium package")
+            pytest.fail(f"{CHROMIUM} is missing in CI: scripts/test.sh installs it (chromium)")
         pytest.skip(f"{CHROMIUM} is missing (apt-get install -y chromium); CI runs this test")
     profile = tmp_path_factory.mktemp("chromium-profile")
     with sync_api.sync_playwright() as p:

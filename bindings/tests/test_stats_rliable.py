@@ -107,15 +107,11 @@ def throws_fractions(learner: str) -> np.ndarray:
     columns = []
     for preset in PRESETS:
         episodes = throwlab.run_scenario(learner, "paper", preset, seeds=SEEDS)
-        columns.append(
-            np.array(
-                [
-                    [(m["throws_to_epsilon"] or m["throws"] + 1) / (m["throws"] + 1) for m in e["metrics"]]
-                    for e in episodes
-                ],
-                dtype=np.float64,
-            )
-        )
+        rows = [
+            [(m["throws_to_epsilon"] or m["throws"] + 1) / (m["throws"] + 1) for m in e["metrics"]]
+            for e in episodes
+        ]
+        columns.append(np.array(rows, dtype=np.float64))
     return np.hstack(columns)
 
 
@@ -136,7 +132,8 @@ def test_mean_of_normalised_throws_equals_rliable_aggregate_mean(learner: str) -
     if width == 0:  # every run censored (model-inverse): no spread on either side
         assert (r_lo, r_hi) == (lo, hi) == (want, want)
         return
-    assert abs(r_lo - lo) <= 0.03 * width and abs(r_hi - hi) <= 0.03 * width, ((r_lo, r_hi), (lo, hi))
+    bounds = ((r_lo, r_hi), (lo, hi))
+    assert abs(r_lo - lo) <= 0.03 * width and abs(r_hi - hi) <= 0.03 * width, bounds
 
 
 def test_probability_of_improvement_equals_rliable(scores: dict[str, np.ndarray]) -> None:

@@ -393,7 +393,12 @@ def _parser() -> argparse.ArgumentParser:
         "--presets", type=_names, help="comma-separated; default: paper,windy,noisy-camera"
     )
     p.add_argument("--seeds", type=int, default=32, help="seeds 0..N per cell (default 32)")
-    p.add_argument("--out", type=Path, default=Path("out/sweep"), help="output folder")
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=Path("out/sweep"),
+        help="output folder (leaderboard.md, .json, .csv, figures/, index.html)",
+    )
     p.add_argument(
         "--learner-config",
         action="append",

@@ -1,7 +1,7 @@
 //! The leaderboard (SPEC §11): every learner × scenario × preset × seed, run in parallel
 //! (rayon) and deterministically, summarised per goal segment, ranked, written as
-//! Markdown, JSON and CSV with one error-per-throw figure per scenario and preset, and
-//! checked against thresholds kept in the repository (`leaderboard-thresholds.toml`).
+//! Markdown, JSON, CSV and one web page (`index.html`) with one error-per-throw figure per
+//! scenario and preset, and checked against thresholds kept in the repository (`leaderboard-thresholds.toml`).
 //!
 //! | concern | module |
 //! |---|---|
