@@ -410,7 +410,12 @@ def _parser() -> argparse.ArgumentParser:
         default=32,
         help="seeds 0..N per cell (default 32)",
     )
-    p.add_argument("--out", type=Path, default=Path("out/sweep"), help="output folder")
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=Path("out/sweep"),
+        help="output folder (leaderboard.md, .json, .csv, figures/, index.html)",
+    )
     p.add_argument(
         "--learner-config",
         action="append",
