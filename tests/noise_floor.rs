@@ -2,7 +2,7 @@
 //! at each point of a 6 × 3 grid over G, its command thrown 300 times on the `paper`
 //! preset: every point keeps at least 95 % of the throws within ε of their own mean
 //! (measured on seeds 0–9: worst 0.990–1.000; before the motor-side encoder and the
-//! smaller G, 11 of 18 points and a worst of 0.62). README, noise floor.
+//! smaller G, 11 of 18 points and a worst of 0.62). docs/site/noise-floor.md.
 
 use throwlab::eval::floor::{FloorConfig, noise_floor};
 

@@ -9,7 +9,7 @@ it for the command a learner converges to). Issue #10 used it to ask whether a p
 learner could hold ε in the fast corner of G by choosing its command (README, noise
 floor). Members beyond the torque row of h_M (β > τmax/I) are not walked into. With the
 2^20-count encoder of before issue #10 (``--config docs/figures/floor/joint-encoder-2-20.toml``)
-the throw is too jagged in the command for Newton's method (README).
+the throw is too jagged in the command for Newton's method (docs/site/noise-floor.md).
 
     python bindings/examples/floor_family.py --goal 0.30 0.42 \\
         --start -2647.34 241.616 -1.01453
@@ -52,7 +52,7 @@ def solve(env: throwlab.ThrowEnv, goal: np.ndarray, alpha: float, start: np.ndar
     convergence, or a step outside the command domain or beyond the torque limit).
 
     With a quantised encoder the throw is a jagged function of the command below about
-    0.1 rad/s² (README, noise floor), so this is Newton's method on central differences
+    0.1 rad/s² (docs/site/noise-floor.md), so this is Newton's method on central differences
     over ±0.5 rad/s² and ±2 mrad, with each step clipped to 1 rad/s² and 10 mrad."""
     u = start.astype(float).copy()
     half = np.array([0.5, 2e-3])

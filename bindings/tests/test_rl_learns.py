@@ -2,7 +2,7 @@
 trained briefly on random goals in G with the RL-ready defaults (the ``rl`` action box,
 scaled observations, the ε reward), throws clearly better than the model alone.
 
-The model-alone floor is ~54 mm over G (the ``model-inverse`` learner, README's
+The model-alone floor is ~54 mm over G (the ``model-inverse`` learner, the committed
 leaderboard: 54.1 mm median on the random-goal scenario since issue #10 shrank G; 36.4 mm
 on SPEC §7's larger G before). A regression in the RL interface (a box that clips into a
 corner, an observation or reward scale that stalls learning) sends the median error back

@@ -22,7 +22,7 @@ HYPERPARAMS = pathlib.Path(__file__).resolve().parent.parent / "hyperparams"
 EVAL_SEED = 30_000
 #: Iterations of the short training (512 throws each, 15,360 in all).
 TRAIN_ITERATIONS = 30
-#: The model-alone floor: ``model-inverse``'s median error on random goals (README, docs/sb3),
+#: The model-alone floor: ``model-inverse``'s median error on random goals (docs/leaderboard, docs/sb3),
 #: as measured on SPEC §7's G before issue #10 (today's smaller G: 54 mm, so this bound is
 #: the stricter one).
 MODEL_ALONE_FLOOR_MM = 36.0

@@ -1,8 +1,8 @@
 //! How the flight step moves the apex: the measured and the true apex at flight steps of
-//! 5–80 ms against a 1.25 ms reference, for three commands, with and without 4 m/s wind,
-//! every random quantity off. The numbers behind the default of
-//! `IntegratorConfig::flight_step`. `cargo run --release -p throwlab-env --example
-//! flight_step_study`
+//! 5–50 ms (the most `IntegratorConfig::flight_step` allows) against a 1.25 ms reference,
+//! for three commands, with and without 4 m/s wind, every random quantity off. The numbers
+//! behind the default of `IntegratorConfig::flight_step`. `cargo run --release -p
+//! throwlab-env --example flight_step_study`
 use throwlab_env::{ArmCommand, EnvConfig, SimConfig, ThrowEnv};
 fn main() {
     for cmd in [
@@ -32,7 +32,7 @@ fn main() {
         };
         for wind in [0.0, 4.0] {
             let (m0, t0, _) = apex(0.00125, wind);
-            for h in [0.005, 0.01, 0.02, 0.04, 0.05, 0.08] {
+            for h in [0.005, 0.01, 0.02, 0.04, 0.05] {
                 let (m, t, n) = apex(h, wind);
                 println!(
                     "wind {wind} h {h}: measured dx {:.2e} dy {:.2e} true dx {:.2e} dy {:.2e} frames {n}",

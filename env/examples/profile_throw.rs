@@ -1,7 +1,7 @@
 //! A tight loop of `paper` throws for profilers (`perf record`), and a quick timer: it
 //! prints the fastest and the median of 15 batches of 20,000 throws (the fastest batch is
 //! the least disturbed by other load on a shared machine). `--preset NAME` picks another
-//! preset, `--traced` records a trace of every throw. Speed targets are checked by the
+//! preset, `--traced` records a trace of every throw, `--throws N` sets the batch. Speed targets are checked by the
 //! criterion bench `throw`, not by this program.
 use throwlab_env::{ArmCommand, EnvConfig, MAX_THROWS, NoisePreset, ThrowEnv, ThrowTrace};
 fn main() {
@@ -18,7 +18,11 @@ fn main() {
     })
     .expect("valid");
     env.reset(Some(1));
-    let n = 20_000;
+    // `--throws N`: throws per batch (default 20,000; CI runs it with a few).
+    let n: u32 = std::env::args()
+        .skip_while(|a| a != "--throws")
+        .nth(1)
+        .map_or(20_000, |s| s.parse().expect("--throws needs a count"));
     let mut acc = 0.0;
     let mut batches: Vec<f64> = (0..15)
         .map(|_| {

@@ -1,6 +1,7 @@
 //! Apex repeatability of the `paper` preset: the spread of the measured apex over repeated
 //! identical commands, split by noise source. `cargo run --release -p throwlab-env
-//! --example repeatability`. The README's table comes from this program; the commands are
+//! --example repeatability [-- --throws N]` (default 400 per command and source). The
+//! noise-floor page's table (docs/site/noise-floor.md) comes from this program; the commands are
 //! the ones `virtual-goal` converges to on seed 0 of the paper scenario (throws 17 and 32
 //! of `throwlab reproduce`).
 
@@ -39,6 +40,10 @@ fn spread(sim: SimConfig, command: ArmCommand, throws: u32) -> (f64, f64, f64, u
 }
 
 fn main() {
+    let throws: u32 = std::env::args()
+        .skip_while(|a| a != "--throws")
+        .nth(1)
+        .map_or(400, |s| s.parse().expect("--throws needs a count"));
     let commands = [
         (
             "goal 1 (0.10, 0.30)",
@@ -68,7 +73,7 @@ fn main() {
             ("placement r_c only", placement_only),
             ("camera only", camera_only),
         ] {
-            let (sx, sy, within, n) = spread(sim, c, 400);
+            let (sx, sy, within, n) = spread(sim, c, throws);
             println!("| {name} | {label} | {sx:.2} | {sy:.2} | {within:.2} (n = {n}) |");
         }
     }

@@ -1,7 +1,7 @@
 //! The throwing condition h(t) = n + μ w [paper, eq. 10] tick by tick around the release,
 //! from a traced throw (θ̈ by central differences of the traced speed): where h creeps
 //! along just above zero, a small change of μ or r_c moves the release by milliseconds
-//! (the README's noise-floor map).
+//! (docs/site/noise-floor.md, the map over G).
 //! `cargo run --release -p throwlab-env --example throwing_condition_trace -- LAG ALPHA BETA THETA_S MU`,
 //! e.g. `-- 0.0005 -2914.4 241.86 -0.8296 0.3`.
 use throwlab_env::{ArmCommand, SimConfig, Simulator, ThrowTrace};

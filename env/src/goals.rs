@@ -61,7 +61,7 @@ pub const PAPER_SEGMENTS: [GoalSegment; 2] = [
 
 /// The standard goal region G = [0.10, 0.25] × [0.30, 0.36] m \[ours, issue #10\]: where a
 /// converged command holds ε on at least 95 % of identical throws at every point of a
-/// 6 × 3 grid (`throwlab floor`, 0.99 at worst on ten seeds; README, noise floor). The
+/// 6 × 3 grid (`throwlab floor`, 0.99 at worst on ten seeds; docs/site/noise-floor.md). The
 /// paper's two goals lie in it. SPEC §7's region, [`REACHABLE_GOAL_REGION`], was shrunk to
 /// it: in that region's fast corner the friction-governed release moves the apex by more
 /// than ε for every command of the goal's family.

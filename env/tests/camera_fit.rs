@@ -105,7 +105,7 @@ fn sufficient_statistics_noise_has_the_distribution_of_per_frame_noise() {
             (m_s - m_f).abs() < 5.0 * se,
             "axis {k}: mean {m_s} vs {m_f} (se {se:e})"
         );
-        // The camera alone spreads the apex by about 0.1 mm (README noise-floor table).
+        // The camera alone spreads the apex by about 0.1 mm (docs/site/noise-floor.md).
         assert!(sd_s > 2e-5 && sd_s < 5e-4, "axis {k}: sd {sd_s:e}");
     }
 }

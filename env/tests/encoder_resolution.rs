@@ -9,7 +9,7 @@
 //! by up to a millisecond. The throw is then a jagged function of the command, and a
 //! learner's converged command sits on a random tooth. With an encoder on the motor side
 //! of a 1:100 gear (2^17 · 100 counts per joint revolution, today's default) the teeth
-//! are a tenth as high. These tests guard that finding; the README's noise-floor section
+//! are a tenth as high. These tests guard that finding; docs/site/noise-floor.md
 //! has the maps.
 
 use rand::SeedableRng;

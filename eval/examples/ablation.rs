@@ -1,7 +1,7 @@
 //! The actuator-limit ablation (paper Fig. 13–14) on second goals inside and beyond G (the
 //! last two lie in SPEC §7's larger region, outside the G of issue #10): how often does
 //! `virtual-goal-nolimits` leave the actuator region, and what does it cost?
-//! `cargo run --release -p throwlab-eval --example ablation`
+//! `cargo run --release -p throwlab-eval --example ablation [-- --seeds N]` (default 16).
 use throwlab_agents::learners::build_learner;
 use throwlab_agents::model::ModelParams;
 use throwlab_env::{GoalSchedule, NoisePreset};
@@ -12,7 +12,12 @@ use throwlab_eval::scenario::{Scenario, ScenarioKind};
 fn main() {
     let params = ModelParams::default();
     let runner = Runner::new(params);
-    let seeds: Vec<u64> = (0..16).collect();
+    // `--seeds N`: seeds 0..N (default 16; CI runs it with a few).
+    let n: u64 = std::env::args()
+        .skip_while(|a| a != "--seeds")
+        .nth(1)
+        .map_or(16, |s| s.parse().expect("--seeds needs a count"));
+    let seeds: Vec<u64> = (0..n).collect();
     println!(
         "| second goal | learner | violations | sat. ticks/throw | to-eps (median) | held | final mm |"
     );

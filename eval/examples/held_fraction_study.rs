@@ -2,7 +2,7 @@
 //! scenario over 32 seeds with the `paper` preset's friction and placement spreads scaled
 //! by c (1 = the defaults, 2 = the former values), and with the paper's Wu = 0.1 against a
 //! weaker 0.01 on the scaled Δũ. `cargo run --release -p throwlab-eval --example
-//! held_fraction_study`
+//! held_fraction_study [-- --seeds N]` (default 32).
 use throwlab_agents::learners::virtual_goal::{VirtualGoalConfig, VirtualGoalLearner};
 use throwlab_agents::model::ModelParams;
 use throwlab_env::NoisePreset;
@@ -13,7 +13,12 @@ use throwlab_eval::scenario::{Scenario, ScenarioKind};
 fn main() {
     let params = ModelParams::default();
     let runner = Runner::new(params);
-    let seeds: Vec<u64> = (0..32).collect();
+    // `--seeds N`: seeds 0..N (default 32; CI runs it with a few).
+    let n: u64 = std::env::args()
+        .skip_while(|a| a != "--seeds")
+        .nth(1)
+        .map_or(32, |s| s.parse().expect("--seeds needs a count"));
+    let seeds: Vec<u64> = (0..n).collect();
     let preset = NoisePreset::Paper;
     for c in [1.0, 2.0] {
         let mut s = Scenario::new(ScenarioKind::Paper, preset);

@@ -200,7 +200,7 @@ pub struct ServoConfig {
     /// paper's arm is driven through a harmonic drive by an AC motor, whose encoder sits
     /// on the motor shaft, so a 17-bit motor encoder behind a 1:100 gear (issue #10; it was
     /// 2^20 at the joint, whose torque quantum Kd · 2π/(2^20 · 1 ms) = 0.24 N m made the
-    /// throw a jagged function of the command: README, noise floor).
+    /// throw a jagged function of the command: docs/site/noise-floor.md).
     ///
     /// Bounds \[ours\]: [4, 2^40] counts/rev (exact in f64).
     pub encoder_counts_per_rev: u64,
@@ -279,7 +279,7 @@ pub struct FrictionConfig {
     /// paper gives: after converging, its robot kept ‖e‖ ≤ ε = 5 mm on all 10 further
     /// throws at each goal (Fig. 9). Identical commands must therefore land within 5 mm of
     /// their own mean nearly always at both goals: with these spreads 100 % and 100 % of
-    /// them do (`env/examples/repeatability.rs`, the README's noise-floor table). Twice
+    /// them do (`env/examples/repeatability.rs`, the table of docs/site/noise-floor.md). Twice
     /// these spreads give 73 % at the second goal, which would make the paper's 10 of 10 a
     /// 4 % event even for a learner that aimed perfectly (the history is in
     /// CHANGELOG.md). The `drift`, `windy` and `noisy-camera` presets are harder variants.
