@@ -44,7 +44,20 @@ if [ -x bindings/run-tests.sh ] || [ -f bindings/run-tests.sh ]; then
     bash bindings/run-tests.sh
     stage "cargo clippy -D warnings (bindings)"
     PYO3_PYTHON="$PWD/.venv/bin/python" cargo clippy --manifest-path bindings/Cargo.toml --all-targets -- -D warnings
+    stage "every script, example and bench once, small arguments (scripts/run-examples.sh)"
+    bash scripts/run-examples.sh
 fi
+
+stage "documentation site: mkdocs build --strict (broken links and anchors fail)"
+# In the test venv, over its pins (bindings/requirements-docs.txt); the Rust blocks of the
+# pages were compiled and run by cargo test above (src/lib.rs, `site_docs`).
+if [ ! -x .venv/bin/python ]; then
+    python3 -m venv .venv
+fi
+if ! .venv/bin/python bindings/pins-installed.py bindings/requirements-docs.txt; then
+    .venv/bin/python -m pip install --disable-pip-version-check -q -r bindings/requirements-docs.txt
+fi
+NO_MKDOCS_2_WARNING=1 .venv/bin/mkdocs build --strict --quiet
 
 if [ -f scripts/test-torch.sh ]; then
     stage "Rust torch feature"

@@ -25,7 +25,14 @@ import gymnasium as gym
 import numpy as np
 
 import throwlab
-from throwlab.sb3 import ThrowVecEnv
+
+try:  # the SB3 adapter's row needs stable-baselines3 (the extra `sb3`)
+    from throwlab.sb3 import ThrowVecEnv
+except ImportError:
+    ThrowVecEnv = None
+
+#: The most throws of an episode, the bound of ``EnvConfig::max_throws`` (``MAX_THROWS``).
+MAX_THROWS = 1_000_000
 
 
 def batch_size(fn, target: float = 0.005) -> int:
@@ -75,19 +82,27 @@ def main() -> None:
     args = ap.parse_args()
     rng = np.random.default_rng(0)
 
-    env = throwlab.ThrowEnv(goals="random", max_throws=1_000_000_000)
+    # The longest episode the env allows (EnvConfig::max_throws <= MAX_THROWS = 10^6); a
+    # long run (--seconds 2 steps it about 300,000 times) starts the next episode when one
+    # is truncated, at the cost of one tuple index per step.
+    env = throwlab.ThrowEnv(goals="random", max_throws=MAX_THROWS)
     env.reset(seed=0)
+
+    def throw() -> None:
+        if env.step(action)[3]:
+            env.reset()
+
     action = np.array(env.normalize_command(-2400.0, 184.0, -0.1), dtype=np.float32)
     pendulum = gym.make("Pendulum-v1").unwrapped
     pendulum.reset(seed=0)
     p_action = np.array([0.5], dtype=np.float32)
-    rust_env = throwlab.ThrowEnv(goals="random", max_throws=1_000_000_000)
+    rust_env = throwlab.ThrowEnv(goals="random", max_throws=MAX_THROWS)
     rust_env.reset(seed=1)
     rust_action = tuple(float(x) for x in action)
     rust_batch = 64
     throw_samples, pendulum_samples, rust_samples = interleaved(
         [
-            lambda: env.step(action),
+            throw,
             lambda: pendulum.step(p_action),
             # 64 throws in one call, no Python per throw.
             lambda: rust_env.unwrapped._env.bench_steps(rust_action, rust_batch),
@@ -109,11 +124,13 @@ def main() -> None:
         venv.reset(seed=0)
         s = per_call(lambda: venv.step(actions), args.seconds)
         results[f"vector_copy_{copy}"] = n / s
-    sb3 = ThrowVecEnv(n, goals="random")
-    sb3.seed(0)
-    sb3.reset()
-    s = per_call(lambda: sb3.step(actions), args.seconds)
-    results["sb3_adapter"] = n / s
+    results["sb3_adapter"] = None
+    if ThrowVecEnv is not None:
+        sb3 = ThrowVecEnv(n, goals="random")
+        sb3.seed(0)
+        sb3.reset()
+        s = per_call(lambda: sb3.step(actions), args.seconds)
+        results["sb3_adapter"] = n / s
 
     report = {
         "cpus": os.cpu_count(),
@@ -138,7 +155,10 @@ def main() -> None:
     print(f"  binding overhead per step:     {report['binding_overhead_us']:8.2f} us")
     print(f"ThrowVectorEnv({n}) copy=False: {results['vector_copy_False']:10.0f} throws/s")
     print(f"ThrowVectorEnv({n}) copy=True:  {results['vector_copy_True']:10.0f} throws/s")
-    print(f"sb3 ThrowVecEnv({n}):           {results['sb3_adapter']:10.0f} throws/s")
+    if results["sb3_adapter"] is None:
+        print(f"sb3 ThrowVecEnv({n}):           (stable-baselines3 is not installed)")
+    else:
+        print(f"sb3 ThrowVecEnv({n}):           {results['sb3_adapter']:10.0f} throws/s")
     ok = results["vector_copy_False"] >= 50_000
     print(f"target >= 50,000 throws/s on {os.cpu_count()} cores: {'met' if ok else 'NOT met'}")
     print(json.dumps(report))

@@ -1,0 +1,95 @@
+#!/usr/bin/env bash
+# Every script, example and benchmark of the repository that no test runs, once, with small
+# arguments, so that a change that breaks one fails CI (scripts/test.sh calls it after the
+# Python tests, whose venv and release-built native module it uses). It checks that they
+# run and print what they should, not the numbers they measure.
+#
+#   bash scripts/run-examples.sh
+#
+# Environment: PYTHON (default .venv/bin/python, with throwlab built into it: bash
+# bindings/run-tests.sh does that), THROWLAB_MINIMAL_DEPS=1 (skip the scripts that need
+# stable-baselines3 and torch, as the minimal test run does).
+#
+# Run elsewhere, and so not here:
+# - by cargo test / pytest: examples/byo-learner (scripts/test.sh), bindings/examples/
+#   sb3_compare.py and tune_sb3.py (bindings/tests/test_sb3_recipes.py), peers_compare.py
+#   (test_peers.py, its quick mode), sb3_zoo.py (a module, test_sb3_recipes.py),
+#   rllib_ppo.py (bindings/tests_ray/test_rllib.py); the README's Rust and Python examples
+#   and the documentation site's Rust blocks (cargo test --doc; bindings/tests/test_readme.py);
+# - by scripts/test-torch.sh: agents/examples/ppo_compare.rs is compiled (clippy
+#   --all-targets --features torch), not run, and agents/examples/tune_ppo.py, which drives
+#   its release build for hours, is not run.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+py="${PYTHON:-.venv/bin/python}"
+out=target/run-examples
+rm -rf "$out"
+mkdir -p "$out"
+minimal="${THROWLAB_MINIMAL_DEPS:-0}"
+
+# run NAME PATTERN COMMAND...: runs COMMAND, fails (with its output) unless it exits 0 and
+# its output matches the extended regex PATTERN; prints the seconds it took.
+run() {
+    local name="$1" pattern="$2" t0=$SECONDS log="$out/$1.log"
+    shift 2
+    if ! "$@" >"$log" 2>&1; then
+        cat "$log"
+        echo "run-examples: $name failed: $*" >&2
+        exit 1
+    fi
+    if ! grep -Eq -- "$pattern" "$log"; then
+        cat "$log"
+        echo "run-examples: $name printed no line matching /$pattern/: $*" >&2
+        exit 1
+    fi
+    echo "  $name ($(( SECONDS - t0 )) s)"
+}
+
+echo "run-examples: Rust examples (dev profile, built by cargo test --workspace)"
+# Not `cargo run -p CRATE`: selecting one crate unifies other dependency features than
+# the workspace's test build did, and rebuilds (minutes); from the root, `--example`
+# finds the example among the default members and reuses that build.
+ex() { cargo run -q --example "$1" -- "${@:2}"; }
+run callgrind_throw "throws, bits hash" ex callgrind_throw --throws 5 --varied
+run flight_step_study "wind 4 h 0.05: measured" ex flight_step_study
+run halving_probe "." ex halving_probe
+run profile_throw "fastest batch .* us/throw" ex profile_throw --throws 20
+run release_tick_lottery "." ex release_tick_lottery --lag 0
+run repeatability "goal 2 \(0.15, 0.35\)" ex repeatability --throws 20
+run throwing_condition_trace "." ex throwing_condition_trace 0.0005 -2914.4 241.86 -0.8296 0.3
+run ablation "virtual-goal-nolimits" ex ablation --seeds 1
+run held_fraction_study "c 2 wu 0.01" ex held_fraction_study --seeds 1
+
+echo "run-examples: scripts/count_throw.sh (callgrind)"
+if ! command -v valgrind >/dev/null; then
+    echo "run-examples: scripts/count_throw.sh needs valgrind (apt-get install valgrind)" >&2
+    exit 1
+fi
+run count_throw "instructions/throw" env THROWS_A=2 THROWS_B=4 \
+    bash scripts/count_throw.sh target/debug/examples/callgrind_throw paper
+
+echo "run-examples: criterion benches, each benchmark once (test mode)"
+run benches "Success" cargo test -q --bench throw --bench vector_env --bench nlp
+
+echo "run-examples: Python scripts ($("$py" -V))"
+run compare_learners "newton-ilc" "$py" bindings/examples/compare_learners.py \
+    --learners newton-ilc spsa --seeds 1 --json "$out/compare.jsonl"
+run floor_family "." "$py" bindings/examples/floor_family.py --goal 0.30 0.42 \
+    --start -2647.34 241.616 -1.01453 --members 1 --throws 8
+run step_overhead "target >= 50,000 throws/s" "$py" bindings/bench/step_overhead.py \
+    --envs 8 --seconds 0.02
+# The CLI as cargo test --workspace built it for the integration tests (`cargo run` would
+# rebuild it without the dev-dependencies' features).
+run nlp_instances "wrote 4 instances" target/debug/throwlab nlp-instances --count 4 --out "$out/nlp.json"
+if "$py" -c "import scipy" 2>/dev/null || [ "$minimal" != 1 ]; then
+    run slsqp_compare "." "$py" benches/peers/slsqp_compare.py "$out/nlp.json" --repeat 1
+else
+    echo "  slsqp_compare: skipped (THROWLAB_MINIMAL_DEPS=1 and no scipy)"
+fi
+if [ "$minimal" != 1 ]; then
+    run her_compare "median .* mm" "$py" bindings/examples/her_compare.py \
+        --timesteps 16 --eval-throws 8
+else
+    echo "  her_compare: skipped (THROWLAB_MINIMAL_DEPS=1: needs stable-baselines3 and torch)"
+fi
+echo "run-examples: all ran"
