@@ -16,9 +16,8 @@
 #   (test_peers.py, its quick mode), sb3_zoo.py (a module, test_sb3_recipes.py),
 #   rllib_ppo.py (bindings/tests_ray/test_rllib.py); the README's Rust and Python examples
 #   and the documentation site's Rust blocks (cargo test --doc; bindings/tests/test_readme.py);
-# - by scripts/test-torch.sh: agents/examples/ppo_compare.rs is compiled (clippy
-#   --all-targets --features torch), not run; agents/examples/tune_ppo.py, which drives
-#   its release build for hours, is run with --help only (below).
+# - by scripts/test-torch.sh (it needs libtorch): agents/examples/ppo_compare.rs and
+#   agents/examples/tune_ppo.py (one trial on the dev build), small arguments.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 py="${PYTHON:-.venv/bin/python}"
@@ -86,9 +85,6 @@ if "$py" -c "import scipy" 2>/dev/null || [ "$minimal" != 1 ]; then
 else
     echo "  slsqp_compare: skipped (THROWLAB_MINIMAL_DEPS=1 and no scipy)"
 fi
-# tune_ppo.py drives the release build of the torch example ppo_compare for hours: only
-# its command line is checked here.
-run tune_ppo_help "usage: tune_ppo.py" "$py" agents/examples/tune_ppo.py --help
 if [ "$minimal" != 1 ]; then
     run her_compare "median .* mm" "$py" bindings/examples/her_compare.py \
         --timesteps 16 --eval-throws 8

@@ -110,12 +110,19 @@ def rescore(study: Path, k: int, parallel: int, timesteps: int) -> int:
 
 
 def main() -> int:
+    global BINARY
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--trials", type=int, default=24)
     ap.add_argument("--parallel", type=int, default=2)
     ap.add_argument("--timesteps", type=int, default=200_000)
     ap.add_argument("--sampler-seed", type=int, default=0)
     ap.add_argument("--out", type=Path, required=True)
+    ap.add_argument(
+        "--binary",
+        type=Path,
+        default=BINARY,
+        help="the ppo_compare executable (default: the release build; CI: the dev build)",
+    )
     ap.add_argument(
         "--evaluate",
         help="JSON of one setting: train it with seeds 0, 1, 2 and report at the goals of "
@@ -130,6 +137,7 @@ def main() -> int:
         "write <out stem>.rescore.csv; the choice is the best mean over the three tuning seeds",
     )
     args = ap.parse_args()
+    BINARY = args.binary
     if not BINARY.exists():
         ap.error(f"{BINARY} is missing: build the ppo_compare example with --features torch")
     if args.evaluate:
