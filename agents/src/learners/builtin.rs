@@ -192,6 +192,8 @@ pub const CMAES: LearnerEntry<CmaesConfig> = LearnerEntry::<CmaesConfig>::new(
     SIGMA0,
     Knob::new("population", 4.0, 16.0, Integer),
     Knob::new("sigma_max", 0.05, 1.0, Log),
+    // From about one σ₀ to wider than F (no box).
+    Knob::new("box_width", 0.02, 4.0, Log),
 ]);
 
 /// The cross-entropy method.

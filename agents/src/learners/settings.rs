@@ -22,7 +22,7 @@
 //! | `rls-ilc` | [`RlsIlcSettings`] | `forgetting`, `apex_noise`, `prior_variance`, `dither`, `dither_min`, `gain`, `max_step`, `damping` |
 //! | `spsa` | [`SpsaConfig`] | `a`, `big_a`, `c`, `alpha`, `gamma`, `max_step` |
 //! | `fdsa` | [`FdsaConfig`] | the same as `spsa` |
-//! | `cmaes` | [`CmaesConfig`] | `sigma0`, `population`, `sigma_max` |
+//! | `cmaes` | [`CmaesConfig`] | `sigma0`, `population`, `sigma_max`, `active`, `box_width` |
 //! | `cem` | [`CemConfig`] | `population`, `elite_fraction`, `smoothing`, `sigma0`, `sigma_min`, `full_covariance` |
 //! | `pgpe` | [`PgpeConfig`] | `lr_mu`, `lr_sigma`, `sigma0`, `sigma_bounds`, `baseline_decay` |
 //! | `virtual-goal-transfer` | [`VirtualGoalTransferSettings`] | `gain`, `features`, `ridge`, `max_offset` |
@@ -353,6 +353,7 @@ impl Settings for CmaesConfig {
         check(l, "sigma0", s.sigma0, 1e-5, 0.5)?;
         check(l, "population", s.population as f64, 2.0, 256.0)?;
         check(l, "sigma_max", s.sigma_max, 1e-5, 1.0)?;
+        check(l, "box_width", s.box_width, 1e-3, 4.0)?;
         if s.sigma0 > s.sigma_max {
             return Err(SettingsError::Inconsistent {
                 learner: l,
