@@ -20,6 +20,10 @@ learners (spsa, fdsa, cmaes, cem, pgpe), on the ``budget`` and ``paper`` scenari
    and a README naming the versions and the chosen settings.
 
 ``--quick``: one grid point per peer, 2 tuning seeds, skopt-gp at 10 calls (for CI).
+``--reuse-tuning FILE``: skip step 1 and take each peer's grid points and scores from a
+``tuning.csv`` written before (the choice is made from it by the same rule), e.g. to
+re-rank the peers after a Rust learner changed:
+``python bindings/examples/peers_compare.py --reuse-tuning docs/leaderboard-peers/tuning.csv``.
 Episodes run in ``--workers`` processes (default 2).
 """
 
@@ -113,7 +117,24 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", type=Path, default=Path("docs/leaderboard-peers"))
     p.add_argument("--peers", default=",".join(PEERS), help="comma-separated; default all")
     p.add_argument("--workers", type=int, default=2, help="processes (default 2)")
+    p.add_argument(
+        "--reuse-tuning",
+        type=Path,
+        metavar="FILE",
+        help="take the grid's scores from this tuning.csv instead of running the grid",
+    )
     args = p.parse_args(argv)
+    reused: list[dict[str, Any]] = []
+    if args.reuse_tuning is not None:
+        try:
+            with open(args.reuse_tuning, newline="") as f:
+                reused = list(csv.DictReader(f))
+        except OSError as e:
+            p.error(f"--reuse-tuning {args.reuse_tuning}: {e.strerror}")
+        need = {"peer", "stage", "settings", "seeds", "score", "throws", "seconds",
+                "throws_to_epsilon_iqm", "final_error_mm_iqm"}
+        if not reused or not need <= set(reused[0]):
+            p.error(f"--reuse-tuning {args.reuse_tuning}: not a tuning.csv (columns {sorted(need)})")
     peers = [n.strip() for n in args.peers.split(",") if n.strip()]
     unknown = [n for n in peers if n not in PEERS]
     if unknown or args.seeds < 1 or args.workers < 1:
@@ -152,8 +173,25 @@ def main(argv: list[str] | None = None) -> int:
             return sorted((json.loads(r["settings"])[knob], r) for r in mine)
 
         values = {n: PRIMARY[n][1][:1] if args.quick else PRIMARY[n][1] for n in peers}
-        tune("grid", {n: [at(n, v) for v in values[n]] for n in peers})
-        for _ in range(0 if args.quick else EXTEND):
+        if reused:
+            for r in reused:
+                if r["peer"] in peers:
+                    rows.append(
+                        {**r, "score": float(r["score"]), "throws": int(r["throws"]),
+                         "throws_to_epsilon_iqm": float(r["throws_to_epsilon_iqm"]),
+                         "final_error_mm_iqm": float(r["final_error_mm_iqm"]),
+                         "seconds": float(r["seconds"])}
+                    )
+            missing = [n for n in peers if not any(r["peer"] == n for r in rows)]
+            if missing:
+                p.error(f"--reuse-tuning {args.reuse_tuning}: no rows for {missing}")
+            for n in peers:
+                first = next(r for r in rows if r["peer"] == n)
+                lo, hi = (int(v) for v in first["seeds"].split(".."))
+                tuning_seeds[n] = list(range(lo, hi + 1))
+        else:
+            tune("grid", {n: [at(n, v) for v in values[n]] for n in peers})
+        for _ in range(0 if args.quick or reused else EXTEND):
             beyond: dict[str, list[dict[str, Any]]] = {}
             for name in peers:
                 tried = primary_rows(name)
@@ -166,7 +204,7 @@ def main(argv: list[str] | None = None) -> int:
             if not beyond:
                 break
             tune("extend", beyond)
-        if not args.quick:
+        if not args.quick and not reused:
             second: dict[str, list[dict[str, Any]]] = {}
             for name in peers:
                 if name in SECONDARY:
