@@ -264,7 +264,8 @@ def write_readme(
         "# The optimisers users try first, beside the Rust black-box learners",
         "",
         f"Written by `python bindings/examples/peers_compare.py{' --quick' if args.quick else ''}"
-        f" --seeds {args.seeds} --out {args.out}` in {wall:.0f} s "
+        f" --seeds {args.seeds} --out {args.out}"
+        f"{f' --reuse-tuning {args.reuse_tuning}' if args.reuse_tuning else ''}` in {wall:.0f} s "
         f"(Python {sys.version.split()[0]}; {', '.join(versions)}).",
         "",
         "The peers (`throwlab.peers`) run as Python learners by the Rust runner, on the same "
