@@ -30,9 +30,6 @@ CRATE_SRCS = ["src", "env/src", "agents/src", "eval/src", "bindings/src", "examp
 # from its entries (cmaes, spsa, fdsa, cem, pgpe among them); the settings, the erased
 # settings and the registry name each other. Remove an entry once its cycles are gone.
 KNOWN_CYCLE_GROUPS = {("agents/src", ("learners",))}
-# Files known to be too long (issue 26): ppo.rs is built only with the cargo feature
-# `torch` (libtorch), to be split where that feature compiles.
-KNOWN_LONG_FILES = {"agents/src/learners/ppo.rs"}
 IDENT = r"[A-Za-z_][A-Za-z0-9_]*"
 PATH_RE = re.compile(rf"\b(crate|super|self)((?:::{IDENT})+)")
 USE_RE = re.compile(r"\b(?:pub(?:\([^)]*\))?\s+)?use\s+([^;]+);", re.S)
@@ -116,7 +113,7 @@ def check_crate(src: Path) -> tuple[list[str], list[str]]:
         if is_test_file(path):
             continue
         n = len(code_before_tests(path.read_text()))
-        if n > MAX_LINES and str(path) not in KNOWN_LONG_FILES:
+        if n > MAX_LINES:
             long_files.append(f"{path}: {n} lines before its tests (at most {MAX_LINES})")
 
     # Re-exports: (module, name) → the absolute path it re-exports.

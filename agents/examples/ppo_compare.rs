@@ -29,10 +29,18 @@
 //! `training_throws`, `wall_seconds`, `eval_throws`, `seed`, `paper_goal_errors_mm` (the
 //! median of 16 zero-shot first throws at each of the paper's goals, each in its own
 //! episode).
+//!
+//! The flags' bounds are [`PpoConfig`]'s ranges (`throwlab_agents::learners::ppo::config`);
+//! what only the whole configuration can refuse (e.g. `--num-envs` × `--horizon` over
+//! `MAX_ROLLOUT_STEPS`) is refused by [`train`] before it runs: the message names the
+//! field, exit status 2.
 
 use std::process::ExitCode;
 use std::time::Instant;
 
+use throwlab_agents::learners::ppo::config::{
+    LOG_STD_INIT_RANGE, MAX_EPOCHS, MAX_HIDDEN, MAX_HORIZON, MAX_MINIBATCH,
+};
 use throwlab_agents::learners::ppo::{PpoConfig, train};
 // The evaluation is one vector env of `--eval-throws` environments: the same bound.
 use throwlab_env::vector::MAX_NUM_ENVS;
@@ -114,11 +122,11 @@ fn parse() -> Result<Args, String> {
             "--linear-lr" => a.linear_lr = Some(true),
             "--constant-lr" => a.linear_lr = Some(false),
             "--learning-rate" => a.learning_rate = Some(fraction(&mut it, "--learning-rate")?),
-            "--epochs" => a.epochs = Some(value("--epochs", 1, 100)?),
-            "--minibatch" => a.minibatch = Some(value("--minibatch", 1, 65_536)?),
+            "--epochs" => a.epochs = Some(value("--epochs", 1, MAX_EPOCHS as u64)?),
+            "--minibatch" => a.minibatch = Some(value("--minibatch", 1, MAX_MINIBATCH as u64)?),
             "--num-envs" => a.num_envs = Some(value("--num-envs", 1, MAX_NUM_ENVS as u64)?),
-            "--horizon" => a.horizon = Some(value("--horizon", 1, 65_536)?),
-            "--hidden" => a.hidden = Some(value("--hidden", 1, 4096)?),
+            "--horizon" => a.horizon = Some(value("--horizon", 1, MAX_HORIZON as u64)?),
+            "--hidden" => a.hidden = Some(value("--hidden", 1, MAX_HIDDEN as u64)?),
             "--eval-seed" => a.eval_seed = value("--eval-seed", 10_000, u64::MAX / 2)?,
             "--clip" => a.clip = Some(fraction(&mut it, "--clip")?),
             "--log-std-init" => {
@@ -126,8 +134,9 @@ fn parse() -> Result<Args, String> {
                 let x: f64 = v
                     .parse()
                     .map_err(|_| format!("--log-std-init must be a number, got `{v}`"))?;
-                if !(-10.0..=2.0).contains(&x) {
-                    return Err(format!("--log-std-init must be in [-10, 2], got {x}"));
+                let (lo, hi) = LOG_STD_INIT_RANGE;
+                if !(lo..=hi).contains(&x) {
+                    return Err(format!("--log-std-init must be in [{lo}, {hi}], got {x}"));
                 }
                 a.log_std_init = Some(x);
             }
@@ -186,19 +195,36 @@ fn main() -> ExitCode {
         ..shaped
     };
     let t0 = Instant::now();
-    let policy = train(config);
+    let policy = match train(config) {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("ppo_compare: {e}");
+            return ExitCode::from(2);
+        }
+    };
     let wall = t0.elapsed().as_secs_f64();
-    let e = policy.evaluate_random_goals(args.eval_throws, args.eval_seed);
     // The paper's two goals, zero-shot: 16 first throws each (as sb3_compare.py's 10
     // episodes per goal, with more episodes).
-    let paper: Vec<f64> = [[0.10, 0.30], [0.15, 0.35]]
-        .into_iter()
-        .map(|g| {
-            policy
-                .evaluate_at_goal(g, 16, args.eval_seed)
-                .median_error_mm
-        })
-        .collect();
+    let evaluations = policy
+        .evaluate_random_goals(args.eval_throws, args.eval_seed)
+        .and_then(|e| {
+            let paper = [[0.10, 0.30], [0.15, 0.35]]
+                .into_iter()
+                .map(|g| {
+                    policy
+                        .evaluate_at_goal(g, 16, args.eval_seed)
+                        .map(|p| p.median_error_mm)
+                })
+                .collect::<Result<Vec<f64>, _>>()?;
+            Ok((e, paper))
+        });
+    let (e, paper) = match evaluations {
+        Ok(ev) => ev,
+        Err(e) => {
+            eprintln!("ppo_compare: {e}");
+            return ExitCode::from(2);
+        }
+    };
     println!(
         "{algo} seed {}: {} throws in {wall:.1} s; random goals: median {:.1} mm, p90 {:.1} mm, \
          misses {:.3}, outside h_M {:.3}; paper goals (first throws): {:.1} / {:.1} mm",
