@@ -16,7 +16,7 @@
 //! way toward the family member nearest the anchor. With w = 0 (the plain
 //! Levenberg–Marquardt step) a learner whose J is an estimate drifts along the family
 //! with its steps (on `budget` into commands whose release is two-valued, 10–25 mm throw
-//! to throw: the noise floor's third mechanism, README); with a large w it jumps along
+//! to throw: the noise floor's third mechanism, docs/site/noise-floor.md); with a large w it jumps along
 //! its estimated null direction, which is not the robot's, and a converged learner's next
 //! throw misses by 15 mm (measured on `paper`). Elsewhere μ keeps a poor secant estimate
 //! from asking for a huge step.
