@@ -8,6 +8,10 @@ docs_dir: docs
 site_dir: target/site
 # Pages as files (page.html, not page/index.html), so the built site reads from file://.
 use_directory_urls: false
+# The peers' web page sits beside their README.md, which MkDocs would also render as that
+# folder's index.html: the page stays a committed file (open it from file://), not a site page.
+exclude_docs: |
+  leaderboard-peers/index.html
 theme:
   name: material
   features:
