@@ -20,7 +20,7 @@ use throwlab::env::goals::MAX_GOAL_COORDINATE;
 use super::{Cli, Command, ThrowArgs};
 use crate::error::CliError;
 use cli_args::{Rng, random_args};
-use throwlab::env::{ArmCommand, NoisePreset};
+use throwlab::env::ArmCommand;
 
 fn cases() -> u64 {
     std::env::var("THROWLAB_PARSE_FUZZ_CASES")
@@ -36,11 +36,8 @@ fn valid_throw(args: &ThrowArgs) -> bool {
             .all(|c| c.is_finite() && c.abs() <= MAX_GOAL_COORDINATE)
     });
     let command = ArmCommand::new(args.alpha, args.beta, args.theta_s);
-    args.preset.parse::<NoisePreset>().is_ok()
-        && args.config.is_none()
-        && args.svg.is_none()
-        && command.validate().is_ok()
-        && goal_ok
+    // The preset is typed: clap's value parser refused an unknown name already.
+    args.config.is_none() && args.svg.is_none() && command.validate().is_ok() && goal_ok
 }
 
 /// What `main` prints for `error` (`error: ` and the clipped message), checked as
