@@ -45,8 +45,9 @@ stage "cargo clippy -D warnings"
 cargo clippy --workspace --all-targets -- -D warnings
 stage "cargo test (Rust workspace)"
 cargo test --workspace
-stage "the external-episode mutation fuzz at 10^5 cases (issue 24; cargo test runs 4000)"
+stage "the fuzz suites at 10^5 cases (cargo test runs fewer): forged external episodes, command lines parsed and run in process"
 THROWLAB_FUZZ_CASES=100000 cargo test --test external_replay forged_external_episodes_are_never_ranked
+THROWLAB_PARSE_FUZZ_CASES=100000 cargo test --bin throwlab random_command_lines_parsed_and_run_in_process
 stage "examples/byo-learner: a learner registered outside the workspace, tuned and ranked"
 # Outside the workspace (its own manifest, the workspace's profiles); --target-dir shares
 # the dependencies of the test build above, and the test profile both runs and tests it.

@@ -69,9 +69,14 @@ pub static LEARNER_NAMES: LazyLock<Vec<&'static str>> =
 pub static TORCH_LEARNER_NAMES: LazyLock<Vec<&'static str>> =
     LazyLock::new(|| builtin::TORCH_ENTRIES.iter().map(|e| e.name).collect());
 
-/// Error for an unknown learner name.
+/// Error for an unknown learner name. The name is shown escaped (a newline as `\n`, so the
+/// message stays one line) and clipped ([`throwlab_env::clip`]).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("unknown learner `{name}`: use one of {}", known.join(", "))]
+#[error(
+    "unknown learner `{}`: use one of {}",
+    throwlab_env::clip(&name.escape_debug().to_string()),
+    known.join(", ")
+)]
 #[non_exhaustive]
 pub struct UnknownLearner {
     /// The name given.

@@ -231,3 +231,16 @@ fn settings_for_another_learner_or_without_a_file_are_refused() {
         Err(SettingsError::NoSettingsFor(_))
     ));
 }
+
+/// A learner name that holds a newline or is huge is shown escaped and clipped: the
+/// message stays one short line (the CLI prints one `error:` line).
+#[test]
+fn unknown_learner_names_are_escaped_and_clipped() {
+    let r = Registry::builtin();
+    let e = r.unknown("spsa\nrm -rf").to_string();
+    assert!(!e.contains('\n'), "{e}");
+    assert!(e.contains(r"spsa\nrm -rf"), "{e}");
+    let huge = "x".repeat(1_000_000);
+    let e = r.unknown(&huge).to_string();
+    assert!(e.len() < 2000, "{} bytes", e.len());
+}
