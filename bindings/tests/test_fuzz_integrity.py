@@ -5,7 +5,8 @@ return garbage or raise, run by :func:`throwlab.run_scenario`; random command li
 accepted input must be valid by an independent check (nothing contradictory is
 accepted), each refused one must raise inside ``ThrowlabError`` (argparse's exit 2 for a
 command line) and leave the learner as it was. ``THROWLAB_FUZZ_CASES`` scales the counts
-(default 150, about 10 s in all)."""
+(default 150: 100,050 learner calls, 6,000 Python learners and 3,000 command lines, over
+10^5 cases, about 15 s in all; the command lines are the slow ones, ~1 ms each)."""
 
 from __future__ import annotations
 
@@ -123,7 +124,7 @@ def random_observation(rng: random.Random) -> Any:
 
 def test_random_learner_input_is_refused_or_valid_and_a_refusal_changes_nothing() -> None:
     rng = random.Random(24)
-    n = cases() * 8
+    n = cases() * 667
     learner = throwlab.Learner("virtual-goal")
     shadow = throwlab.Learner("virtual-goal")  # sees only the accepted calls
     accepted = refused = 0
@@ -188,7 +189,7 @@ class Garbage:
 def test_python_learners_returning_garbage_or_raising_are_refused_or_recorded_as_given() -> None:
     rng = random.Random(7)
     errors = [ValueError("v"), ZeroDivisionError(), KeyError("k"), RuntimeError("r")]
-    n = max(cases() // 5, 10)
+    n = max(cases() * 40, 10)
     refused = 0
     for _ in range(n):
         raises = rng.random() < 0.3
