@@ -73,6 +73,11 @@ pub struct DesiredState {
 }
 
 impl ArmCommand {
+    /// The SPEC's check command (α, β, θs) = (−2400 rad/s³, 184 rad/s², −0.1 rad) (SPEC §3,
+    /// with t_t = 0.095 s: apex ≈ (0.136, 0.287) m, eq. 1–7): inside the actuator region
+    /// with limits, so every learner's last-resort fallback.
+    pub const SPEC_CHECK: ArmCommand = ArmCommand::new(-2400.0, 184.0, -0.1);
+
     /// A command from its three components (not validated; see [`ArmCommand::validate`]).
     pub const fn new(alpha: f64, beta: f64, theta_s: f64) -> Self {
         ArmCommand {
@@ -223,6 +228,6 @@ mod tests {
             let e = c.validate().unwrap_err();
             assert!(e.to_string().contains(field), "{e}");
         }
-        ArmCommand::new(-2400.0, 184.0, -0.1).validate().unwrap();
+        ArmCommand::SPEC_CHECK.validate().unwrap();
     }
 }

@@ -180,10 +180,7 @@ impl Learner for IlcLearner {
 
     fn propose(&mut self, context: &ThrowContext) -> ArmCommand {
         let goal = context.goal;
-        let fallback = self
-            .prior
-            .feasible()
-            .to_z(&ArmCommand::new(-2400.0, 184.0, -0.1));
+        let fallback = self.prior.feasible().to_z(&ArmCommand::SPEC_CHECK);
         let z0 = if goal[0].is_finite() && goal[1].is_finite() {
             self.prior.z_for(goal)
         } else {

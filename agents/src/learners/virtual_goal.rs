@@ -205,7 +205,7 @@ impl Learner for VirtualGoalLearner {
         });
         self.memory[i].u = Some(u);
         self.last_u = Some(u);
-        command_of(&u).unwrap_or(ArmCommand::new(-2400.0, 184.0, -0.1))
+        command_of(&u).unwrap_or(ArmCommand::SPEC_CHECK)
     }
 
     fn learn(&mut self, outcome: &ThrowOutcome) {

@@ -75,9 +75,7 @@ impl<B: BlackBox> Learner for ModelFreeLearner<B> {
         let z0 = if goal[0].is_finite() && goal[1].is_finite() {
             self.prior.z_for(goal)
         } else {
-            self.prior
-                .feasible()
-                .to_z(&ArmCommand::new(-2400.0, 184.0, -0.1))
+            self.prior.feasible().to_z(&ArmCommand::SPEC_CHECK)
         };
         let f = *self.prior.feasible();
         let make = &self.make;

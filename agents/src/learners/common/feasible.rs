@@ -166,7 +166,7 @@ impl Feasible {
             c
         } else {
             // Unreachable by construction; the paper's check command as a last resort.
-            ArmCommand::new(-2400.0, 184.0, -0.1)
+            ArmCommand::SPEC_CHECK
         }
     }
 }

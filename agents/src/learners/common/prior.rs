@@ -51,7 +51,7 @@ impl Prior {
     pub fn solve_z(&mut self, goal: [f64; 2]) -> [f64; 3] {
         let s = self.solver.solve_cold(goal);
         let c = ArmCommand::new(s.u[0], s.u[1], s.u[2]);
-        let fallback = self.feasible.to_z(&ArmCommand::new(-2400.0, 184.0, -0.1));
+        let fallback = self.feasible.to_z(&ArmCommand::SPEC_CHECK);
         self.feasible.project_or(&self.feasible.to_z(&c), &fallback)
     }
 }

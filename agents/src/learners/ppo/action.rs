@@ -37,7 +37,7 @@ impl ActionMap {
                 }
                 self.action_box
                     .to_command(a)
-                    .unwrap_or(ArmCommand::new(-2400.0, 184.0, -0.1))
+                    .unwrap_or(ArmCommand::SPEC_CHECK)
             }
         }
     }

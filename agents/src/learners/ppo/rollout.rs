@@ -85,7 +85,7 @@ impl Rollouts {
             venv,
             done_prev: vec![false; n],
             maps: (0..n).map(|_| ActionMap::new(config, action_box)).collect(),
-            commands: vec![ArmCommand::new(-2400.0, 184.0, -0.1); n],
+            commands: vec![ArmCommand::SPEC_CHECK; n],
         }
     }
 
