@@ -29,7 +29,7 @@ CRATE_SRCS = ["src", "env/src", "agents/src", "eval/src", "bindings/src", "examp
 # registry (`learners::builtin`) builds every learner and the learners read their names
 # from its entries (cmaes, spsa, fdsa, cem, pgpe among them); the settings, the erased
 # settings and the registry name each other. Remove an entry once its cycles are gone.
-KNOWN_CYCLE_GROUPS = {("agents/src", ("learners",))}
+KNOWN_CYCLE_GROUPS: set[tuple[str, tuple[str, ...]]] = set()
 IDENT = r"[A-Za-z_][A-Za-z0-9_]*"
 PATH_RE = re.compile(rf"\b(crate|super|self)((?:::{IDENT})+)")
 USE_RE = re.compile(r"\b(?:pub(?:\([^)]*\))?\s+)?use\s+([^;]+);", re.S)

@@ -24,7 +24,7 @@ pub const BROYDEN_MIN_STEP: f64 = 0.002;
 /// The settings of `broyden-ilc`.
 pub fn broyden_config(params: ModelParams) -> IlcConfig {
     IlcConfig {
-        name: super::builtin::BROYDEN_ILC.name.into(),
+        name: NAME.into(),
         jacobian: JacobianMode::Broyden {
             min_step: BROYDEN_MIN_STEP,
         },
@@ -36,3 +36,6 @@ pub fn broyden_config(params: ModelParams) -> IlcConfig {
 pub fn broyden_ilc(params: ModelParams) -> IlcLearner {
     IlcLearner::new(broyden_config(params))
 }
+
+/// The registry name of this learner (its entry in [`super::builtin`]: written once).
+pub const NAME: &str = "broyden-ilc";

@@ -11,15 +11,16 @@
 //! committed files `eval/tuned/<scenario>/<learner>.toml` record the search that chose
 //! each tuned setting.
 
-use std::sync::Arc;
+use std::sync::{Arc, LazyLock};
 
+use super::class::LearnerClass;
 use super::class::LearnerClass::{BlackBox, ModelBased, ModelFree, Rl};
 use super::registry::KnobScale::{Flag, Integer, Linear, Log};
-use super::registry::{DynLearnerEntry, Knob, LearnerEntry};
+use super::registry::{DynLearnerEntry, Knob, LearnerEntry, Registry};
 use super::settings::{
     BroydenSettings, CemConfig, CmaesConfig, FdsaConfig, IlcSettings, IlcTransferSettings,
-    NoSettings, NoSettingsFile, PgpeConfig, RlsIlcSettings, SecantIlcSettings, SpsaConfig,
-    VirtualGoalSettings, VirtualGoalTransferSettings,
+    LearnerSettings, NoSettings, NoSettingsFile, PgpeConfig, RlsIlcSettings, SecantIlcSettings,
+    SettingsError, SpsaConfig, VirtualGoalSettings, VirtualGoalTransferSettings,
 };
 use super::{BuildError, VirtualGoalConfig, VirtualGoalLearner};
 use super::{
@@ -46,7 +47,7 @@ fn ilc(mut config: newton_ilc::IlcConfig, gain: f64, max_step: f64) -> Built {
 /// The paper's learner (SPEC §9).
 pub const VIRTUAL_GOAL: LearnerEntry<VirtualGoalSettings> =
     LearnerEntry::<VirtualGoalSettings>::new(
-        "virtual-goal",
+        super::virtual_goal::NAME,
         ModelBased,
         "the paper's learner: a virtual goal moved by k·e, the model inverted for it",
         |p, s| virtual_goal(VirtualGoalConfig::paper(p), s.gain),
@@ -55,7 +56,7 @@ pub const VIRTUAL_GOAL: LearnerEntry<VirtualGoalSettings> =
 /// Its ablation without the actuator rows.
 pub const VIRTUAL_GOAL_NOLIMITS: LearnerEntry<VirtualGoalSettings> =
     LearnerEntry::<VirtualGoalSettings>::new(
-        "virtual-goal-nolimits",
+        super::virtual_goal::NOLIMITS_NAME,
         ModelBased,
         "the paper's learner without the τmax and θ̇max rows (ablation)",
         |p, s| virtual_goal(VirtualGoalConfig::without_actuator_limits(p), s.gain),
@@ -63,7 +64,7 @@ pub const VIRTUAL_GOAL_NOLIMITS: LearnerEntry<VirtualGoalSettings> =
 
 /// The floor: the model inverted for the real goal, never learning.
 pub const MODEL_INVERSE: LearnerEntry<NoSettings> = LearnerEntry::<NoSettings>::new(
-    "model-inverse",
+    super::virtual_goal::MODEL_INVERSE_NAME,
     ModelBased,
     "the model inverted for the real goal every throw, never learning (the floor)",
     |p, _| {
@@ -80,7 +81,7 @@ const ANCHOR: Knob = Knob::new("anchor_weight", 0.01, 3.0, Log);
 
 /// Task-level Newton on the model Jacobian.
 pub const NEWTON_ILC: LearnerEntry<IlcSettings> = LearnerEntry::<IlcSettings>::new(
-    "newton-ilc",
+    super::newton_ilc::NAME,
     ModelBased,
     "task-level Newton on the model Jacobian at the current command, inside F",
     |p, s| ilc(newton_ilc::IlcConfig::newton(p), s.gain, s.max_step),
@@ -89,7 +90,7 @@ pub const NEWTON_ILC: LearnerEntry<IlcSettings> = LearnerEntry::<IlcSettings>::n
 
 /// `newton-ilc` with Broyden's good update of the Jacobian.
 pub const BROYDEN_ILC: LearnerEntry<BroydenSettings> = LearnerEntry::<BroydenSettings>::new(
-    "broyden-ilc",
+    super::broyden_ilc::NAME,
     ModelBased,
     "newton-ilc, its Jacobian refined by Broyden's good update from each throw",
     |p, s| {
@@ -108,7 +109,7 @@ pub const BROYDEN_ILC: LearnerEntry<BroydenSettings> = LearnerEntry::<BroydenSet
 /// the anchor from a slow pull to most of the way per step, and which axes to probe (a
 /// draw with fewer than two is redrawn).
 pub const SECANT_ILC: LearnerEntry<SecantIlcSettings> = LearnerEntry::<SecantIlcSettings>::new(
-    "secant-ilc",
+    super::secant_ilc::NAME,
     ModelFree,
     "task-level Newton on a probed secant Jacobian of the measured apex, Broyden updates, \
      trust-region steps inside F",
@@ -130,7 +131,7 @@ pub const SECANT_ILC: LearnerEntry<SecantIlcSettings> = LearnerEntry::<SecantIlc
 /// `rls-ilc` \[ours\]: memories from 2 to 100 throws, the dither as `secant-ilc`'s probe,
 /// the prior on J over four decades.
 pub const RLS_ILC: LearnerEntry<RlsIlcSettings> = LearnerEntry::<RlsIlcSettings>::new(
-    "rls-ilc",
+    super::rls_ilc::NAME,
     ModelFree,
     "Newton steps on a local affine model of the apex fitted by recursive least squares, \
      with a decaying dither",
@@ -161,7 +162,7 @@ const SA_SPACE: &[Knob] = &[
 
 /// Simultaneous-perturbation SA (Spall).
 pub const SPSA: LearnerEntry<SpsaConfig> = LearnerEntry::<SpsaConfig>::new(
-    "spsa",
+    super::spsa::NAME,
     BlackBox,
     "simultaneous-perturbation stochastic approximation (Spall)",
     |p, s| Ok(Box::new(spsa::spsa_with(p, *s))),
@@ -170,7 +171,7 @@ pub const SPSA: LearnerEntry<SpsaConfig> = LearnerEntry::<SpsaConfig>::new(
 
 /// Finite-difference SA (Kiefer–Wolfowitz).
 pub const FDSA: LearnerEntry<FdsaConfig> = LearnerEntry::<FdsaConfig>::new(
-    "fdsa",
+    super::fdsa::NAME,
     BlackBox,
     "finite-difference stochastic approximation (Kiefer–Wolfowitz)",
     |p, s| Ok(Box::new(fdsa::fdsa_with(p, *s))),
@@ -183,7 +184,7 @@ const SIGMA0: Knob = Knob::new("sigma0", 0.002, 0.2, Log);
 
 /// CMA-ES (Hansen's defaults); populations from the smallest useful to ~2× Hansen's 7.
 pub const CMAES: LearnerEntry<CmaesConfig> = LearnerEntry::<CmaesConfig>::new(
-    "cmaes",
+    super::cmaes::NAME,
     BlackBox,
     "CMA-ES over the scaled command (Hansen's defaults)",
     |p, s| Ok(Box::new(cmaes::cmaes_with(p, *s))),
@@ -197,22 +198,24 @@ pub const CMAES: LearnerEntry<CmaesConfig> = LearnerEntry::<CmaesConfig>::new(
 ]);
 
 /// The cross-entropy method.
-pub const CEM: LearnerEntry<CemConfig> =
-    LearnerEntry::<CemConfig>::new("cem", BlackBox, "the cross-entropy method", |p, s| {
-        Ok(Box::new(cem::cem_with(p, *s)))
-    })
-    .with_tune_space(&[
-        Knob::new("population", 4.0, 40.0, Integer),
-        Knob::new("elite_fraction", 0.1, 0.5, Linear),
-        Knob::new("smoothing", 0.2, 1.0, Linear),
-        SIGMA0,
-        Knob::new("sigma_min", 1e-5, 1e-2, Log),
-        Knob::new("full_covariance", 0.0, 1.0, Flag),
-    ]);
+pub const CEM: LearnerEntry<CemConfig> = LearnerEntry::<CemConfig>::new(
+    super::cem::NAME,
+    BlackBox,
+    "the cross-entropy method",
+    |p, s| Ok(Box::new(cem::cem_with(p, *s))),
+)
+.with_tune_space(&[
+    Knob::new("population", 4.0, 40.0, Integer),
+    Knob::new("elite_fraction", 0.1, 0.5, Linear),
+    Knob::new("smoothing", 0.2, 1.0, Linear),
+    SIGMA0,
+    Knob::new("sigma_min", 1e-5, 1e-2, Log),
+    Knob::new("full_covariance", 0.0, 1.0, Flag),
+]);
 
 /// PGPE with symmetric sampling (Sehnke).
 pub const PGPE: LearnerEntry<PgpeConfig> = LearnerEntry::<PgpeConfig>::new(
-    "pgpe",
+    super::pgpe::NAME,
     BlackBox,
     "policy gradients with parameter-based exploration, symmetric sampling (Sehnke)",
     |p, s| Ok(Box::new(pgpe::pgpe_with(p, *s))),
@@ -227,7 +230,7 @@ pub const PGPE: LearnerEntry<PgpeConfig> = LearnerEntry::<PgpeConfig>::new(
 /// The paper's learner with its offset carried to new goals (issue #14).
 pub const VIRTUAL_GOAL_TRANSFER: LearnerEntry<VirtualGoalTransferSettings> =
     LearnerEntry::<VirtualGoalTransferSettings>::new(
-        "virtual-goal-transfer",
+        super::virtual_goal_transfer::NAME,
         ModelBased,
         "the paper's learner, its learned offset carried to new goals by a ridge regression \
      over goal space",
@@ -241,7 +244,7 @@ pub const VIRTUAL_GOAL_TRANSFER: LearnerEntry<VirtualGoalTransferSettings> =
 /// `newton-ilc` with its command correction carried to new goals (issue #14).
 pub const NEWTON_ILC_TRANSFER: LearnerEntry<IlcTransferSettings> =
     LearnerEntry::<IlcTransferSettings>::new(
-        "newton-ilc-transfer",
+        super::newton_ilc_transfer::NAME,
         ModelBased,
         "newton-ilc, its command correction carried to new goals by a ridge regression over \
      goal space",
@@ -262,7 +265,7 @@ fn torch_missing() -> Built {
 
 /// A goal-conditioned PPO policy trained on random goals (feature `torch`).
 pub const PPO: LearnerEntry<NoSettingsFile> = LearnerEntry::<NoSettingsFile>::new(
-    "ppo",
+    super::torch_names::PPO,
     Rl,
     "a goal-conditioned PPO policy trained over random goals (feature torch)",
     |_, _| {
@@ -276,7 +279,7 @@ pub const PPO: LearnerEntry<NoSettingsFile> = LearnerEntry::<NoSettingsFile>::ne
 
 /// `ppo`, fine-tuned on the episode's throws.
 pub const PPO_FINETUNE: LearnerEntry<NoSettingsFile> = LearnerEntry::<NoSettingsFile>::new(
-    "ppo-finetune",
+    super::torch_names::PPO_FINETUNE,
     Rl,
     "ppo, its policy fine-tuned on the episode's throws (feature torch)",
     |_, _| {
@@ -290,7 +293,7 @@ pub const PPO_FINETUNE: LearnerEntry<NoSettingsFile> = LearnerEntry::<NoSettings
 
 /// A residual policy on the `model-inverse` command.
 pub const PPO_RESIDUAL: LearnerEntry<NoSettingsFile> = LearnerEntry::<NoSettingsFile>::new(
-    "ppo-residual",
+    super::torch_names::PPO_RESIDUAL,
     ModelBased,
     "a PPO policy's bounded correction to the model-inverse command (feature torch)",
     |_, _| {
@@ -333,4 +336,58 @@ pub fn entries() -> Vec<Arc<dyn DynLearnerEntry>> {
             .map(|e| Arc::new(*e) as Arc<dyn DynLearnerEntry>),
     );
     out
+}
+
+/// The built-in registry, built once from [`entries`].
+static BUILTIN: LazyLock<Arc<Registry>> = LazyLock::new(|| {
+    let mut r = Registry::new();
+    for e in entries() {
+        r.register_dyn(e)
+            .unwrap_or_else(|e| panic!("a built-in registry entry is malformed: {e}"));
+    }
+    Arc::new(r)
+});
+
+// The built-in registry's constructors live beside its table, so that the registry's own
+// module does not depend on the learners it holds.
+impl Registry {
+    /// The built-in learners (this table), shared.
+    pub fn builtin() -> Arc<Registry> {
+        Arc::clone(&BUILTIN)
+    }
+
+    /// A copy of the built-in registry to register more learners in.
+    pub fn with_builtins() -> Registry {
+        (*BUILTIN).as_ref().clone()
+    }
+}
+
+/// The class of the built-in learner `name` from its registry entry
+/// (this table), the `torch` learners' included with or without the feature (so
+/// that external episodes named after them keep their class); `None` for a name the
+/// built-in registry does not know. [`Registry::class_of`] for any registry.
+pub fn class_of(name: &str) -> Option<LearnerClass> {
+    Registry::builtin().class_of(name).or_else(|| {
+        TORCH_ENTRIES
+            .iter()
+            .find(|e| e.name == name)
+            .map(|e| e.class)
+    })
+}
+
+// The erased settings' shortcuts to the built-in registry (here, not in `erased`, so that
+// the erased form does not depend on the registry that checks it).
+impl LearnerSettings {
+    /// The reference settings of the built-in learner `name` (`None` for a name without
+    /// settings, e.g. an unknown one or `ppo`); [`Registry::reference`] for any registry.
+    pub fn reference(name: &str) -> Option<LearnerSettings> {
+        Registry::builtin().reference(name)
+    }
+
+    /// Checks the settings against their built-in learner's entry: known learner, known
+    /// fields of the right type, every field in its range (see [`super::settings`]);
+    /// [`Registry::resolve`] for any registry.
+    pub fn validate(&self) -> Result<(), SettingsError> {
+        Registry::builtin().resolve(self).map(|_| ())
+    }
 }

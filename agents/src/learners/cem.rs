@@ -158,7 +158,8 @@ pub fn cem(params: ModelParams) -> ModelFreeLearner<Cem> {
 
 /// The `cem` learner with `config`.
 pub fn cem_with(params: ModelParams, config: CemConfig) -> ModelFreeLearner<Cem> {
-    ModelFreeLearner::new(super::builtin::CEM.name, params, 0xce, move |z0, f| {
-        Cem::new(config, *z0, f)
-    })
+    ModelFreeLearner::new(NAME, params, 0xce, move |z0, f| Cem::new(config, *z0, f))
 }
+
+/// The registry name of this learner (its entry in [`super::builtin`]: written once).
+pub const NAME: &str = "cem";

@@ -83,23 +83,10 @@ impl FromStr for LearnerClass {
     }
 }
 
-/// The class of the built-in learner `name` from its registry entry
-/// ([`super::builtin`]), the `torch` learners' included with or without the feature (so
-/// that external episodes named after them keep their class); `None` for a name the
-/// built-in registry does not know. [`super::Registry::class_of`] for any registry.
-pub fn class_of(name: &str) -> Option<LearnerClass> {
-    super::Registry::builtin().class_of(name).or_else(|| {
-        super::builtin::TORCH_ENTRIES
-            .iter()
-            .find(|e| e.name == name)
-            .map(|e| e.class)
-    })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::learners::{LEARNER_NAMES, TORCH_LEARNER_NAMES};
+    use crate::learners::{LEARNER_NAMES, TORCH_LEARNER_NAMES, class_of};
 
     #[test]
     fn every_registry_learner_has_a_class() {

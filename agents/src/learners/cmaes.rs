@@ -366,10 +366,13 @@ pub fn cmaes(params: ModelParams) -> ModelFreeLearner<CmaesBlackBox> {
 
 /// The `cmaes` learner with `config`.
 pub fn cmaes_with(params: ModelParams, config: CmaesConfig) -> ModelFreeLearner<CmaesBlackBox> {
-    ModelFreeLearner::new(super::builtin::CMAES.name, params, 0xc3a5, move |z0, f| {
+    ModelFreeLearner::new(NAME, params, 0xc3a5, move |z0, f| {
         CmaesBlackBox::with_config(z0, config, f)
     })
 }
+
+/// The registry name of this learner (its entry in [`super::builtin`]: written once).
+pub const NAME: &str = "cmaes";
 
 #[cfg(test)]
 mod tests {

@@ -7,7 +7,7 @@
 //! with any subset of its fields, `{"spsa": {"a": 0.5}}` or, in TOML, `[spsa]` then
 //! `a = 0.5`. Deserializing reads only that shape; the fields are checked, completed with
 //! the reference values and validated by the learner's registry entry
-//! ([`Registry::resolve`], or [`LearnerSettings::validate`] for the built-ins), which
+//! ([`super::Registry::resolve`], or [`LearnerSettings::validate`] for the built-ins), which
 //! returns them complete and in the settings type's field order, the order they are
 //! written in. Values keep their exact serde value (an `f64` stays the same `f64`).
 
@@ -18,8 +18,7 @@ use serde::ser::SerializeMap;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use serde_json::Value;
 
-use super::registry::Registry;
-use super::settings::SettingsError;
+use super::settings_error::SettingsError;
 
 /// The settings of one learner: its registry name and (some of) its fields.
 #[derive(Debug, Clone, PartialEq)]
@@ -39,7 +38,7 @@ impl LearnerSettings {
     }
 
     /// Unchecked settings of `learner` from the fields of the object `fields` (anything
-    /// else gives none); check them with [`Registry::resolve`].
+    /// else gives none); check them with [`super::Registry::resolve`].
     pub fn from_fields(learner: &str, fields: serde_json::Map<String, Value>) -> Self {
         LearnerSettings {
             learner: learner.to_owned(),
@@ -47,22 +46,9 @@ impl LearnerSettings {
         }
     }
 
-    /// The reference settings of the built-in learner `name` (`None` for a name without
-    /// settings, e.g. an unknown one or `ppo`); [`Registry::reference`] for any registry.
-    pub fn reference(name: &str) -> Option<LearnerSettings> {
-        Registry::builtin().reference(name)
-    }
-
     /// The registry name of the learner these settings are for.
     pub fn learner(&self) -> &str {
         &self.learner
-    }
-
-    /// Checks the settings against their built-in learner's entry: known learner, known
-    /// fields of the right type, every field in its range (see [`super::settings`]);
-    /// [`Registry::resolve`] for any registry.
-    pub fn validate(&self) -> Result<(), SettingsError> {
-        Registry::builtin().resolve(self).map(|_| ())
     }
 
     /// The value of `field`, if the settings give it.

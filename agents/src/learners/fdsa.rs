@@ -116,7 +116,10 @@ pub fn fdsa(params: ModelParams) -> ModelFreeLearner<Fdsa> {
 
 /// The `fdsa` learner with `config`.
 pub fn fdsa_with(params: ModelParams, config: FdsaConfig) -> ModelFreeLearner<Fdsa> {
-    ModelFreeLearner::new(super::builtin::FDSA.name, params, 0xfd5a, move |z0, f| {
+    ModelFreeLearner::new(NAME, params, 0xfd5a, move |z0, f| {
         Fdsa::new(config, *z0, *f)
     })
 }
+
+/// The registry name of this learner (its entry in [`super::builtin`]: written once).
+pub const NAME: &str = "fdsa";

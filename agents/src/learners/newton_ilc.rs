@@ -66,7 +66,7 @@ impl IlcConfig {
     /// `newton-ilc` with its defaults.
     pub fn newton(params: ModelParams) -> Self {
         IlcConfig {
-            name: super::builtin::NEWTON_ILC.name.into(),
+            name: NAME.into(),
             params,
             gain: 1.0,
             max_step: 0.1,
@@ -269,6 +269,9 @@ impl Learner for IlcLearner {
 pub fn newton_ilc(params: ModelParams) -> IlcLearner {
     IlcLearner::new(IlcConfig::newton(params))
 }
+
+/// The registry name of this learner (its entry in [`super::builtin`]: written once).
+pub const NAME: &str = "newton-ilc";
 
 #[cfg(test)]
 mod tests {

@@ -67,7 +67,7 @@ impl IlcTransfer {
     /// registry validates them).
     pub fn new(params: ModelParams, settings: IlcTransferSettings) -> Self {
         let mut config = IlcConfig::newton(params);
-        config.name = super::builtin::NEWTON_ILC_TRANSFER.name.into();
+        config.name = NAME.into();
         config.gain = settings.gain;
         config.max_step = settings.max_step;
         IlcTransfer {
@@ -166,6 +166,9 @@ impl Learner for IlcTransfer {
         }
     }
 }
+
+/// The registry name of this learner (its entry in [`super::builtin`]: written once).
+pub const NAME: &str = "newton-ilc-transfer";
 
 #[cfg(test)]
 mod tests {

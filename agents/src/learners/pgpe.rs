@@ -143,7 +143,8 @@ pub fn pgpe(params: ModelParams) -> ModelFreeLearner<Pgpe> {
 
 /// The `pgpe` learner with `config`.
 pub fn pgpe_with(params: ModelParams, config: PgpeConfig) -> ModelFreeLearner<Pgpe> {
-    ModelFreeLearner::new(super::builtin::PGPE.name, params, 0x9e9e, move |z0, f| {
-        Pgpe::new(config, *z0, f)
-    })
+    ModelFreeLearner::new(NAME, params, 0x9e9e, move |z0, f| Pgpe::new(config, *z0, f))
 }
+
+/// The registry name of this learner (its entry in [`super::builtin`]: written once).
+pub const NAME: &str = "pgpe";

@@ -48,13 +48,14 @@
 //! ([`RegistryError`]).
 
 use std::fmt;
-use std::sync::{Arc, LazyLock};
+use std::sync::Arc;
 
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use super::class::LearnerClass;
-use super::settings::{LearnerSettings, SettingsError};
+use super::erased::LearnerSettings;
+use super::settings_error::SettingsError;
 use super::{BuildError, UnknownLearner};
 use crate::learner::Learner;
 use crate::model::ModelParams;
@@ -412,29 +413,10 @@ pub struct Registry {
     entries: Vec<Arc<dyn DynLearnerEntry>>,
 }
 
-static BUILTIN: LazyLock<Arc<Registry>> = LazyLock::new(|| {
-    let mut r = Registry::new();
-    for e in super::builtin::entries() {
-        r.register_dyn(e)
-            .unwrap_or_else(|e| panic!("a built-in registry entry is malformed: {e}"));
-    }
-    Arc::new(r)
-});
-
 impl Registry {
     /// An empty registry.
     pub fn new() -> Self {
         Registry::default()
-    }
-
-    /// The built-in learners ([`super::builtin`]), shared.
-    pub fn builtin() -> Arc<Registry> {
-        Arc::clone(&BUILTIN)
-    }
-
-    /// A copy of the built-in registry to register more learners in.
-    pub fn with_builtins() -> Registry {
-        (*BUILTIN).as_ref().clone()
     }
 
     /// Registers `entry` after the others; refuses a duplicate or malformed name and a

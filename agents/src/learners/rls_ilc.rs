@@ -50,7 +50,7 @@ use serde::{Deserialize, Serialize};
 use throwlab_env::ArmCommand;
 
 use super::common::{GoalSlots, Prior, Rng, rng_from_seed};
-use super::settings::{SettingsError, check};
+use super::settings_error::{SettingsError, check_range as check};
 use super::trust_region::{StepProblem, StepStatus, trust_region_step};
 use crate::learner::{Learner, ThrowContext, ThrowOutcome};
 use crate::model::ModelParams;
@@ -103,7 +103,7 @@ impl Default for RlsIlcSettings {
 impl RlsIlcSettings {
     /// Checks every field against its documented range.
     pub fn validate(&self) -> Result<(), SettingsError> {
-        let l = super::builtin::RLS_ILC.name;
+        let l = NAME;
         check(l, "forgetting", self.forgetting, 0.5, 1.0)?;
         check(l, "apex_noise", self.apex_noise, 1e-5, 0.05)?;
         check(l, "prior_variance", self.prior_variance, 1e-4, 1e4)?;
@@ -259,7 +259,7 @@ impl RlsIlc {
 
 impl Learner for RlsIlc {
     fn name(&self) -> &str {
-        super::builtin::RLS_ILC.name
+        NAME
     }
 
     fn reset(&mut self, seed: u64) {
@@ -338,6 +338,9 @@ impl Learner for RlsIlc {
 pub fn rls_ilc(params: ModelParams) -> RlsIlc {
     RlsIlc::new(params, RlsIlcSettings::default()).expect("reference settings are valid")
 }
+
+/// The registry name of this learner (its entry in [`super::builtin`]: written once).
+pub const NAME: &str = "rls-ilc";
 
 #[cfg(test)]
 mod tests {

@@ -62,7 +62,7 @@ use throwlab_env::ArmCommand;
 
 use super::common::{Feasible, GoalSlots, Prior};
 use super::newton_ilc::broyden_update;
-use super::settings::{SettingsError, check};
+use super::settings_error::{SettingsError, check_range as check};
 use super::trust_region::{StepProblem, StepStatus, trust_region_step};
 use crate::learner::{Learner, ThrowContext, ThrowOutcome};
 use crate::model::ModelParams;
@@ -132,7 +132,7 @@ impl Default for SecantIlcSettings {
 impl SecantIlcSettings {
     /// Checks every field against its documented range.
     pub fn validate(&self) -> Result<(), SettingsError> {
-        let l = super::builtin::SECANT_ILC.name;
+        let l = NAME;
         check(l, "probe_size", self.probe_size, 1e-4, 0.2)?;
         check(l, "gain", self.gain, 0.05, 1.5)?;
         check(l, "max_step", self.max_step, 1e-4, 1.0)?;
@@ -378,7 +378,7 @@ fn norm(v: &[f64; 3]) -> f64 {
 
 impl Learner for SecantIlc {
     fn name(&self) -> &str {
-        super::builtin::SECANT_ILC.name
+        NAME
     }
 
     fn reset(&mut self, _seed: u64) {
@@ -530,6 +530,9 @@ impl Learner for SecantIlc {
 pub fn secant_ilc(params: ModelParams) -> SecantIlc {
     SecantIlc::new(params, SecantIlcSettings::default()).expect("reference settings are valid")
 }
+
+/// The registry name of this learner (its entry in [`super::builtin`]: written once).
+pub const NAME: &str = "secant-ilc";
 
 #[cfg(test)]
 mod tests {

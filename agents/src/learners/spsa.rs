@@ -137,7 +137,10 @@ pub fn spsa(params: ModelParams) -> ModelFreeLearner<Spsa> {
 
 /// The `spsa` learner with `config`.
 pub fn spsa_with(params: ModelParams, config: SpsaConfig) -> ModelFreeLearner<Spsa> {
-    ModelFreeLearner::new(super::builtin::SPSA.name, params, 0x5b5a, move |z0, f| {
+    ModelFreeLearner::new(NAME, params, 0x5b5a, move |z0, f| {
         Spsa::new(config, *z0, *f)
     })
 }
+
+/// The registry name of this learner (its entry in [`super::builtin`]: written once).
+pub const NAME: &str = "spsa";

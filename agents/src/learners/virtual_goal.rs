@@ -45,7 +45,7 @@ impl VirtualGoalConfig {
             ..InverseSettings::default()
         };
         VirtualGoalConfig {
-            name: super::builtin::VIRTUAL_GOAL.name.into(),
+            name: NAME.into(),
             gain: 0.7,
             inverse,
         }
@@ -54,7 +54,7 @@ impl VirtualGoalConfig {
     /// The ablation without the τmax and θ̇max rows [paper, Fig. 13–14].
     pub fn without_actuator_limits(params: ModelParams) -> Self {
         let mut c = Self::paper(params);
-        c.name = super::builtin::VIRTUAL_GOAL_NOLIMITS.name.into();
+        c.name = NOLIMITS_NAME.into();
         c.inverse.with_actuator_limits = false;
         c
     }
@@ -62,7 +62,7 @@ impl VirtualGoalConfig {
     /// Solve for the real goal every throw, never learn (k = 0).
     pub fn model_inverse(params: ModelParams) -> Self {
         let mut c = Self::paper(params);
-        c.name = super::builtin::MODEL_INVERSE.name.into();
+        c.name = MODEL_INVERSE_NAME.into();
         c.gain = 0.0;
         c
     }
@@ -223,3 +223,12 @@ impl Learner for VirtualGoalLearner {
         self.last_u
     }
 }
+
+/// The registry name of this learner (its entry in [`super::builtin`]: written once).
+pub const NAME: &str = "virtual-goal";
+
+/// The registry name of this learner (its entry in [`super::builtin`]: written once).
+pub const NOLIMITS_NAME: &str = "virtual-goal-nolimits";
+
+/// The registry name of this learner (its entry in [`super::builtin`]: written once).
+pub const MODEL_INVERSE_NAME: &str = "model-inverse";

@@ -49,7 +49,7 @@ impl VirtualGoalTransfer {
     /// registry validates them).
     pub fn new(params: ModelParams, settings: VirtualGoalTransferSettings) -> Self {
         let mut config = VirtualGoalConfig::paper(params);
-        config.name = super::builtin::VIRTUAL_GOAL_TRANSFER.name.into();
+        config.name = NAME.into();
         config.gain = settings.gain;
         VirtualGoalTransfer {
             inner: VirtualGoalLearner::new(config).expect("reference inverse settings are valid"),
@@ -110,6 +110,9 @@ impl Learner for VirtualGoalTransfer {
         self.inner.trajectory_parameter()
     }
 }
+
+/// The registry name of this learner (its entry in [`super::builtin`]: written once).
+pub const NAME: &str = "virtual-goal-transfer";
 
 #[cfg(test)]
 mod tests {

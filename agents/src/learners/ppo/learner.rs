@@ -113,9 +113,9 @@ impl PpoLearner {
 impl Learner for PpoLearner {
     fn name(&self) -> &str {
         match (self.config.residual_bound.is_some(), self.fine_tune) {
-            (true, _) => crate::learners::builtin::PPO_RESIDUAL.name,
-            (false, true) => crate::learners::builtin::PPO_FINETUNE.name,
-            (false, false) => crate::learners::builtin::PPO.name,
+            (true, _) => crate::learners::torch_names::PPO_RESIDUAL,
+            (false, true) => crate::learners::torch_names::PPO_FINETUNE,
+            (false, false) => crate::learners::torch_names::PPO,
         }
     }
 
