@@ -88,7 +88,9 @@ fi
 if [ "$minimal" != 1 ]; then
     run her_compare "median .* mm" "$py" bindings/examples/her_compare.py \
         --timesteps 16 --eval-throws 8
+    run learning_curves "throws to 5 mm" "$py" bindings/examples/learning_curves.py \
+        --agents sb3-ppo --seeds 0 --max-budget 1000 --eval-throws 16 --out "$out/curves"
 else
-    echo "  her_compare: skipped (THROWLAB_MINIMAL_DEPS=1: needs stable-baselines3 and torch)"
+    echo "  her_compare, learning_curves: skipped (THROWLAB_MINIMAL_DEPS=1: needs stable-baselines3 and torch)"
 fi
 echo "run-examples: all ran"

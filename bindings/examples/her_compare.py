@@ -64,18 +64,25 @@ def load_recipe(path: Path = RECIPE) -> dict[str, Any]:
     return dict(data[ENV_ID])
 
 
+#: The replay buffers a recipe's ``replay_buffer_class`` may name.
+BUFFERS = ("HerReplayBuffer", "RegionHerReplayBuffer", "DictReplayBuffer")
+
+
 def make_model(
     recipe: dict[str, Any],
     seed: int,
-    her: str = "future",
-    region: str = "all",
+    her: str | None = None,
+    region: str | None = None,
     gradient_steps: int | None = None,
     max_throws: int | None = None,
 ) -> tuple[Any, int]:
     """The SAC model of ``recipe`` on a fresh ``ThrowGoalVecEnv`` (random goals, seeded
-    ``seed``) and the recipe's training throws; ``her``: a goal selection strategy, or
-    ``"none"`` for no relabelling; ``region="G"``: relabel only with goals in G."""
-    from stable_baselines3 import SAC
+    ``seed``) and the recipe's training throws. The recipe's ``replay_buffer_class`` is one
+    of :data:`BUFFERS` (``RegionHerReplayBuffer``: ``throwlab.her``'s, relabelled goals in
+    G; ``DictReplayBuffer``: no relabelling). ``her`` overrides it: a goal selection
+    strategy, or ``"none"`` for no relabelling; ``region`` too: ``"G"`` relabels only with
+    goals in G, ``"all"`` with any."""
+    from stable_baselines3 import SAC, HerReplayBuffer
     from stable_baselines3.common.buffers import DictReplayBuffer
 
     from throwlab.her import RegionHerReplayBuffer
@@ -89,17 +96,26 @@ def make_model(
     r["policy_kwargs"] = sb3_zoo.parse_policy_kwargs(r.get("policy_kwargs", "dict()"))
     r["learning_rate"] = sb3_zoo.learning_rate(r["learning_rate"])
     kwargs = sb3_zoo.parse_policy_kwargs(r.pop("replay_buffer_kwargs", "dict()"))
-    if r.pop("replay_buffer_class", "HerReplayBuffer") != "HerReplayBuffer":
-        raise sb3_zoo.RecipeError("sac_her.yml: replay_buffer_class must be HerReplayBuffer")
+    buffer = r.pop("replay_buffer_class", "HerReplayBuffer")
+    if buffer not in BUFFERS:
+        raise sb3_zoo.RecipeError(
+            f"replay_buffer_class {buffer!r}: must be one of {', '.join(BUFFERS)}"
+        )
+    if her is not None:
+        buffer = "DictReplayBuffer" if her == "none" else buffer
+        if her != "none":
+            kwargs["goal_selection_strategy"] = her
+            buffer = "HerReplayBuffer" if buffer == "DictReplayBuffer" else buffer
+    if region is not None and buffer != "DictReplayBuffer":
+        buffer = "RegionHerReplayBuffer" if region == "G" else "HerReplayBuffer"
     if gradient_steps is not None:
         r["gradient_steps"] = gradient_steps
-    if her == "none":
+    if buffer == "DictReplayBuffer":
         r["replay_buffer_class"] = DictReplayBuffer
     else:
-        from stable_baselines3 import HerReplayBuffer
-
-        kwargs["goal_selection_strategy"] = her
-        r["replay_buffer_class"] = RegionHerReplayBuffer if region == "G" else HerReplayBuffer
+        r["replay_buffer_class"] = (
+            RegionHerReplayBuffer if buffer == "RegionHerReplayBuffer" else HerReplayBuffer
+        )
         r["replay_buffer_kwargs"] = kwargs
     venv = ThrowGoalVecEnv(n_envs, goals="random", max_throws=throws)
     venv.seed(seed)
@@ -125,12 +141,23 @@ def evaluate(model: Any, n: int = 512, seed: int = sb3_zoo.EVAL_SEED) -> dict[st
     }
 
 
+def variant_name(model: Any) -> str:
+    """``sac``, ``sac-her-<strategy>`` or ``sac-her-<strategy>-G`` for the model's buffer."""
+    buffer = model.replay_buffer
+    if not hasattr(buffer, "goal_selection_strategy"):
+        return "sac"
+    name = f"sac-her-{buffer.goal_selection_strategy.name.lower()}"
+    return name + ("-G" if type(buffer).__name__ == "RegionHerReplayBuffer" else "")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    ap.add_argument("--her", choices=("future", "final", "episode", "none"), default="future")
-    ap.add_argument("--region", choices=("all", "G"), default="all")
+    ap.add_argument("--her", choices=("future", "final", "episode", "none"),
+                    help="goal selection strategy, or none (default: the recipe's)")
+    ap.add_argument("--region", choices=("all", "G"),
+                    help="relabelled goals anywhere or only in G (default: the recipe's)")
     ap.add_argument("--timesteps", type=int, help="training throws (default: the recipe's)")
     ap.add_argument("--gradient-steps", type=int, help="per 8 throws (default: the recipe's)")
     ap.add_argument("--max-throws", type=int, help="throws per training episode")
@@ -143,13 +170,13 @@ def main() -> None:
         ap.error("--seeds must be in 0..10000 (the evaluation goals use seed 30000)")
     torch.set_num_threads(args.threads)
     recipe = load_recipe()
-    name = "sac" if args.her == "none" else f"sac-her-{args.her}"
-    name += "-G" if args.region == "G" and args.her != "none" else ""
     results, errors = [], []
+    name = "sac"
     for seed in args.seeds:
         model, budget = make_model(
             recipe, seed, args.her, args.region, args.gradient_steps, args.max_throws
         )
+        name = variant_name(model)
         t0 = time.perf_counter()
         model.learn(total_timesteps=budget if args.timesteps is None else args.timesteps)
         wall = time.perf_counter() - t0

@@ -40,7 +40,12 @@ import torch
 from stable_baselines3.common.callbacks import BaseCallback
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+import her_compare  # noqa: E402
 import sb3_zoo  # noqa: E402
+
+#: What can be tuned: the zoo's algorithms on ``Throw-v0`` and SAC with hindsight
+#: relabelling on ``ThrowGoal-v0`` (``sac-her``, recipe ``sac_her.yml``).
+ALGOS = (*sb3_zoo.ALGOS, "sac-her")
 
 NETS = {"small": "[64, 64]", "mid": "[128, 128]", "medium": "[256, 256]"}
 
@@ -55,7 +60,63 @@ BASELINES: dict[str, dict[str, Any]] = {
     "td3": {"net_arch": "medium", "learning_rate": 1e-3, "lr_schedule": "constant",
             "n_envs": 16, "batch_size": 256, "gradient_steps": 1, "tau": 0.005,
             "noise_std": 0.1, "policy_delay": 2},
+    # sac_her.yml before its study (issue 25: sac.yml's SAC, 16 gradient steps per 8 throws).
+    "sac-her": {"net_arch": "medium", "learning_rate": 1.07e-3, "lr_schedule": "linear",
+                "batch_size": 512, "learning_starts": 1000, "gradient_steps": 16,
+                "tau": 0.01, "target_entropy": -12.0, "buffer": "her", "n_sampled_goal": 4},
 }
+
+
+def recipe_file(algo: str) -> str:
+    """The recipe's file name in ``bindings/hyperparams``."""
+    return f"{algo.replace('-', '_')}.yml"
+
+
+def env_id(algo: str) -> str:
+    """The gymnasium id the recipe is keyed by."""
+    return her_compare.ENV_ID if algo == "sac-her" else sb3_zoo.ENV_ID
+
+
+def build(algo: str, recipe: dict[str, Any], seed: int) -> Any:
+    """The untrained model of ``recipe`` with training seed ``seed``."""
+    if algo == "sac-her":
+        return her_compare.make_model(recipe, seed)[0]
+    return sb3_zoo.make_model(algo, recipe, seed)[0]
+
+
+def score(algo: str, model: Any, n: int = 256) -> float:
+    """The tuning score: median ‖e‖ (mm) at ``n`` goals of the tuning evaluation seed."""
+    evaluate = her_compare.evaluate if algo == "sac-her" else sb3_zoo.evaluate
+    return float(evaluate(model, n, sb3_zoo.TUNING_EVAL_SEED)["median_error_mm"])
+
+
+#: sac-her's replay buffers: HER relabelling with any measured apex, HER relabelling only
+#: with apexes in G (``throwlab.her.RegionHerReplayBuffer``), no relabelling.
+HER_BUFFERS = {"her": "HerReplayBuffer", "her-G": "RegionHerReplayBuffer",
+               "none": "DictReplayBuffer"}
+
+
+def sample_her(trial: optuna.Trial, r: dict[str, Any], net: str) -> None:
+    """sac-her's space: SAC's, with the update-to-data ratio, the start of learning and the
+    relabelling searched (issue 25: the ratio and relabelling only in G were what helped)."""
+    buffer = trial.suggest_categorical("buffer", list(HER_BUFFERS))
+    r.update(
+        policy="MultiInputPolicy",
+        n_envs=8,
+        batch_size=trial.suggest_categorical("batch_size", [128, 256, 512]),
+        buffer_size=100_000,
+        learning_starts=trial.suggest_categorical("learning_starts", [100, 250, 500, 1000]),
+        train_freq=1,
+        gradient_steps=trial.suggest_categorical("gradient_steps", [4, 8, 16]),
+        tau=trial.suggest_categorical("tau", [0.005, 0.01, 0.02, 0.05]),
+        policy_kwargs=f"dict(net_arch={net})",
+        ent_coef="auto",
+        target_entropy=trial.suggest_categorical("target_entropy", [-6.0, -12.0, -18.0]),
+        replay_buffer_class=HER_BUFFERS[buffer],
+    )
+    if buffer != "none":
+        k = trial.suggest_categorical("n_sampled_goal", [1, 2, 4, 8])
+        r["replay_buffer_kwargs"] = f"dict(goal_selection_strategy='future', n_sampled_goal={k})"
 
 
 def sample(algo: str, trial: optuna.Trial) -> dict[str, Any]:
@@ -82,6 +143,8 @@ def sample(algo: str, trial: optuna.Trial) -> dict[str, Any]:
         )
         if r["batch_size"] > r["n_envs"] * r["n_steps"]:
             r["batch_size"] = r["n_envs"] * r["n_steps"]
+    elif algo == "sac-her":
+        sample_her(trial, r, net)
     else:
         r.update(
             n_envs=trial.suggest_categorical("n_envs", [8, 16, 32]),
@@ -116,8 +179,9 @@ def sample(algo: str, trial: optuna.Trial) -> dict[str, Any]:
 class Evaluations(BaseCallback):
     """Scores the policy at `checkpoints` training throws and reports to the trial."""
 
-    def __init__(self, trial: optuna.Trial, checkpoints: list[int]) -> None:
+    def __init__(self, algo: str, trial: optuna.Trial, checkpoints: list[int]) -> None:
         super().__init__()
+        self.algo = algo
         self.trial = trial
         self.checkpoints = checkpoints
         self.step = 0
@@ -126,8 +190,7 @@ class Evaluations(BaseCallback):
 
     def _on_step(self) -> bool:
         if self.step < len(self.checkpoints) and self.num_timesteps >= self.checkpoints[self.step]:
-            result = sb3_zoo.evaluate(self.model, 256, sb3_zoo.TUNING_EVAL_SEED)
-            self.last = result["median_error_mm"]
+            self.last = score(self.algo, self.model)
             self.trial.report(min(self.last, 1e6), self.step)
             self.step += 1
             if self.trial.should_prune():
@@ -140,7 +203,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    ap.add_argument("--algo", choices=sb3_zoo.ALGOS, required=True)
+    ap.add_argument("--algo", choices=ALGOS, required=True)
     ap.add_argument("--trials", type=int, default=40)
     ap.add_argument("--trial-throws", type=int, default=50_000)
     ap.add_argument("--budget", type=int, default=200_000, help="n_timesteps written")
@@ -171,15 +234,15 @@ def main() -> None:
     if args.trials == 0 and not args.storage:
         ap.error("--trials 0 writes the best trial of a stored study: give --storage")
     torch.set_num_threads(args.threads)
-    out = args.out or sb3_zoo.HYPERPARAMS_DIR / f"{args.algo}.yml"
+    out = args.out or sb3_zoo.HYPERPARAMS_DIR / recipe_file(args.algo)
     checkpoints = [args.trial_throws * k // 4 for k in (1, 2, 3, 4)]
 
     def objective(trial: optuna.Trial) -> float:
         recipe = sample(args.algo, trial)
         recipe["n_timesteps"] = args.trial_throws
         seed = sb3_zoo.TUNING_TRAIN_SEED + trial.number
-        model, _ = sb3_zoo.make_model(args.algo, recipe, seed)
-        callback = Evaluations(trial, checkpoints)
+        model = build(args.algo, recipe, seed)
+        callback = Evaluations(args.algo, trial, checkpoints)
         t0 = time.perf_counter()
         model.learn(total_timesteps=args.trial_throws, callback=callback)
         wall = round(time.perf_counter() - t0, 1)
@@ -250,9 +313,9 @@ def score_recipe(algo: str, params: dict[str, Any], seed: int, throws: int) -> f
     torch.set_num_threads(1)
     recipe = sample(algo, optuna.trial.FixedTrial(params))
     recipe["n_timesteps"] = throws
-    model, _ = sb3_zoo.make_model(algo, recipe, seed)
+    model = build(algo, recipe, seed)
     model.learn(total_timesteps=throws)
-    return float(sb3_zoo.evaluate(model, 256, sb3_zoo.TUNING_EVAL_SEED)["median_error_mm"])
+    return score(algo, model)
 
 
 def rescore(
@@ -314,7 +377,7 @@ def write_recipe(out: Path, args: argparse.Namespace, recipe: dict[str, Any],
         + rescored +
         f"# n_timesteps is the documented budget; results: sb3_compare.py --algo {args.algo}.\n"
     )
-    body = yaml.safe_dump({sb3_zoo.ENV_ID: recipe}, sort_keys=False)
+    body = yaml.safe_dump({env_id(args.algo): recipe}, sort_keys=False)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(header + body, encoding="utf-8")
 

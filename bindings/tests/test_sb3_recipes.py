@@ -168,3 +168,26 @@ def test_compare_rejects_bad_arguments() -> None:
             capture_output=True, text=True, timeout=120,
         )
         assert run.returncode == 2, (args, run.stderr[-500:])
+
+
+def test_tuner_writes_a_sac_her_recipe_that_builds_its_model(tmp_path: pathlib.Path) -> None:
+    load("sb3_zoo")
+    optional("optuna")
+    out = tmp_path / "sac_her.yml"
+    run = subprocess.run(
+        [sys.executable, str(EXAMPLES / "tune_sb3.py"), "--algo", "sac-her", "--trials", "2",
+         "--trial-throws", "1000", "--budget", "10000", "--out", str(out)],
+        capture_output=True, text=True, timeout=300,
+    )
+    assert run.returncode == 0, run.stderr[-2000:]
+    compare = load("her_compare")
+    recipe = compare.load_recipe(out)
+    assert float(recipe["n_timesteps"]) == 10_000 and recipe["policy"] == "MultiInputPolicy"
+    assert recipe["gamma"] == 0.0 and recipe["replay_buffer_class"] in compare.BUFFERS
+    model, budget = compare.make_model(recipe, seed=5)
+    assert budget == 10_000 and model.gradient_steps == recipe["gradient_steps"]
+    rows = list(csv.DictReader(
+        (tmp_path / "sac_her.yml.trials.csv").read_text(encoding="utf-8").splitlines()
+    ))
+    # trial 0: sac_her.yml as it was before its study
+    assert rows[0]["buffer"] == "her" and rows[0]["gradient_steps"] == "16"
