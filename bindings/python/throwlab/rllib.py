@@ -1,16 +1,17 @@
-"""RLlib: the throwlab environment registered with Ray Tune's registry, and PPO with the
-stable-baselines3 hand recipe of issue 13 (trial 0 of every PPO study,
-``bindings/hyperparams/ppo.yml.trials.csv``) as a ``PPOConfig``. The tuned SB3 recipe
-(``ppo.yml`` since its full-budget study: a linear learning-rate schedule from 2.37e-3 and
-log σ₀ = −2.4, the same rollout shape) is not ported yet: RLlib takes a learning-rate
-schedule in timesteps, so :func:`ppo_config` would need the training budget.
+"""RLlib: the throwlab environment registered with Ray Tune's registry, and PPO with a
+stable-baselines3 recipe as a ``PPOConfig``: ``recipe="tuned"`` (the default,
+:data:`PPO_TUNED_RECIPE`) is ``bindings/hyperparams/ppo.yml`` after its full-budget study
+(a learning rate falling linearly from 2.37e-3 to 0 over the training budget, RLlib's
+``lr`` schedule in timesteps, and log σ₀ = −2.4), ``recipe="hand"``
+(:data:`PPO_RECIPE`) the hand recipe of issue 13 (trial 0 of every PPO study,
+``bindings/hyperparams/ppo.yml.trials.csv``; a constant 1e-3, log σ₀ = −1).
 
 ```python
 import ray
 import throwlab.rllib
 
 ray.init()                       # or ray.init(address="auto") on a cluster
-config = throwlab.rllib.ppo_config(num_env_runners=2, seed=0)   # registers the env
+config = throwlab.rllib.ppo_config(num_env_runners=2, seed=0, timesteps=200_000)  # registers the env
 algo = config.build_algo()
 while algo.train()["env_runners"]["num_env_steps_sampled_lifetime"] < 200_000:
     pass
@@ -40,6 +41,7 @@ Ray is imported by the functions of this module only when they run: ``import thr
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping
 from typing import Any
@@ -60,6 +62,8 @@ __all__ = [
     "LEARNER_CLASS_NAME",
     "MODULE_CLASS_NAME",
     "PPO_RECIPE",
+    "PPO_TUNED_RECIPE",
+    "RECIPES",
     "Policy",
     "env_options",
     "learner_class",
@@ -97,6 +101,28 @@ PPO_RECIPE: dict[str, Any] = {
     "log_std_init": -1.0,
     "net_arch": [64, 64],
 }
+
+#: ``bindings/hyperparams/ppo.yml`` (tuned at the full budget, 2026-12-17) in the same names:
+#: the hand recipe with ``learning_rate: lin_0.00237`` (``lr_schedule`` "linear": from
+#: 2.37e-3 at the first throw to 0 at the training budget) and ``log_std_init`` −2.4
+#: (a test keeps it equal to the file).
+PPO_TUNED_RECIPE: dict[str, Any] = {
+    **PPO_RECIPE,
+    "learning_rate": 2.37e-3,
+    "lr_schedule": "linear",
+    "log_std_init": -2.4,
+}
+
+#: The recipes :func:`ppo_config` knows, by name.
+RECIPES: dict[str, dict[str, Any]] = {"tuned": PPO_TUNED_RECIPE, "hand": PPO_RECIPE}
+
+#: The training budget a linear schedule falls to 0 at when none is given: ``ppo.yml``'s
+#: ``n_timesteps``.
+DEFAULT_TIMESTEPS = 200_000
+
+#: The key of the RLModule's model config that holds the initial log σ (read by
+#: :func:`module_class`'s setup; RLlib passes unknown keys through).
+LOG_STD_INIT_KEY = "throwlab_log_std_init"
 
 #: The recipe's RLModule class, an attribute of this module created on first access
 #: (it subclasses RLlib's ``DefaultPPOTorchRLModule``, so it needs Ray).
@@ -231,21 +257,25 @@ def ppo_config(
     env_config: Mapping[str, Any] | None = None,
     num_envs_per_env_runner: int | None = None,
     env_id: str = DEFAULT_ENV_ID,
+    recipe: str = "tuned",
+    timesteps: int = DEFAULT_TIMESTEPS,
 ) -> Any:
-    """PPO with the SB3 hand recipe (:data:`PPO_RECIPE`) in RLlib's terms.
+    """PPO with an SB3 recipe (:data:`RECIPES`: ``ppo.yml``'s tuned one by default, or the
+    hand recipe) in RLlib's terms.
 
     The mapping (SB3 → RLlib, new API stack): ``n_envs × n_steps`` = 512 →
     ``train_batch_size_per_learner`` (16 envs over the runners, fragments of 32 throws),
     ``batch_size`` 256 throws → ``minibatch_size`` 512 rows (:func:`minibatch_rows`),
     ``n_epochs`` → ``num_epochs`` 10,
-    ``learning_rate`` → ``lr`` 1e-3, ``gamma`` 0, ``gae_lambda`` → ``lambda_`` 1,
+    ``learning_rate`` → ``lr`` (hand: 1e-3; tuned: the schedule ``[[0, 2.37e-3],
+    [timesteps, 0]]``, SB3's ``lin_0.00237`` over ``timesteps`` throws), ``gamma`` 0, ``gae_lambda`` → ``lambda_`` 1,
     ``clip_range`` → ``clip_param`` 0.2, ``vf_coef`` → ``vf_loss_coeff`` 0.5,
     ``max_grad_norm`` → ``grad_clip`` 0.5 (global norm), ``ent_coef`` 0. Where RLlib's PPO
     differs from SB3's by default it is set to SB3's: no KL penalty
     (``use_kl_loss=False``), no clipping of the value loss (``vf_clip_param`` = inf;
     RLlib's 10 would cut the gradient of a value error above √10 ε), separate policy and
-    value MLPs of 64-64 tanh units, a state-independent log σ starting at −1
-    (``log_std_init``) and SB3's orthogonal initialisation (gains √2, 0.01 for the mean,
+    value MLPs of 64-64 tanh units, a state-independent log σ starting at the recipe's
+    ``log_std_init`` (hand −1, tuned −2.4) and SB3's orthogonal initialisation (gains √2, 0.01 for the mean,
     1 for the value) by the module class :func:`module_class`, and advantages
     standardised per minibatch over its throws by the learner class
     :func:`learner_class` (RLlib: over the whole batch, its masked bootstrap rows
@@ -266,6 +296,11 @@ def ppo_config(
         (``16 // num_env_runners``, at least 1).
     env_id
         The registry name (registered here with :func:`register`).
+    recipe
+        ``"tuned"`` (:data:`PPO_TUNED_RECIPE`) or ``"hand"`` (:data:`PPO_RECIPE`).
+    timesteps
+        The training budget in throws (env steps) that the tuned recipe's learning rate
+        falls to 0 at (after it, 0); the hand recipe's is constant.
 
     Returns
     -------
@@ -277,12 +312,18 @@ def ppo_config(
     ------
     InvalidConfigError
         For a bad ``env_config`` (key or value), a negative ``num_env_runners``,
-        ``num_envs_per_env_runner`` < 1 or a seed outside [0, 2**31).
+        ``num_envs_per_env_runner`` < 1, a seed outside [0, 2**31), an unknown
+        ``recipe`` or ``timesteps`` < 1.
     """
     PPOConfig = _ray("rllib.algorithms.ppo").PPOConfig
     DefaultModelConfig = _ray("rllib.core.rl_module.default_model_config").DefaultModelConfig
     RLModuleSpec = _ray("rllib.core.rl_module.rl_module").RLModuleSpec
 
+    if recipe not in RECIPES:
+        raise InvalidConfigError(
+            f"recipe must be one of {', '.join(map(repr, RECIPES))}, got {recipe!r}"
+        )
+    budget = check_int(timesteps, "timesteps", 1, 10**12)
     runners = check_int(num_env_runners, "num_env_runners", 0, 1024)
     if num_envs_per_env_runner is None:
         per_runner = max(1, PPO_RECIPE["n_envs"] // max(1, runners))
@@ -302,8 +343,20 @@ def ppo_config(
     probe.close()
     register(env_id)
 
-    r = PPO_RECIPE
+    r = RECIPES[recipe]
     hidden = list(r["net_arch"])
+    lr: float | list[list[float]] = r["learning_rate"]
+    if r.get("lr_schedule") == "linear":
+        lr = [[0, r["learning_rate"]], [budget, 0.0]]
+    model_config = dataclasses.asdict(
+        DefaultModelConfig(
+            fcnet_hiddens=hidden,
+            fcnet_activation="tanh",
+            vf_share_layers=False,
+            free_log_std=True,
+        )
+    )
+    model_config[LOG_STD_INIT_KEY] = float(r["log_std_init"])
     config = (
         PPOConfig()
         .environment(env_id, env_config=env_cfg)
@@ -320,7 +373,7 @@ def ppo_config(
             train_batch_size_per_learner=r["n_envs"] * r["n_steps"],
             minibatch_size=minibatch_rows(r["batch_size"], max_throws),
             num_epochs=r["n_epochs"],
-            lr=r["learning_rate"],
+            lr=lr,
             gamma=r["gamma"],
             lambda_=r["gae_lambda"],
             clip_param=r["clip_range"],
@@ -335,12 +388,7 @@ def ppo_config(
         .rl_module(
             rl_module_spec=RLModuleSpec(
                 module_class=module_class(),
-                model_config=DefaultModelConfig(
-                    fcnet_hiddens=hidden,
-                    fcnet_activation="tanh",
-                    vf_share_layers=False,
-                    free_log_std=True,
-                ),
+                model_config=model_config,
             )
         )
         .debugging(seed=seed)
@@ -382,7 +430,8 @@ def module_class() -> type[Any]:
     RLlib's default PPO module with SB3's initialisation (``ortho_init``): orthogonal
     weights with gain √2 in the hidden layers, 0.01 for the action mean and 1 for the
     value, zero biases, and a free (state-independent) log σ starting at the recipe's
-    ``log_std_init`` = −1.
+    ``log_std_init`` (the model config's :data:`LOG_STD_INIT_KEY`; without it the hand
+    recipe's −1).
 
     Returns
     -------
@@ -413,7 +462,8 @@ def _module_setup(self: Any) -> None:
             _orthogonal(self.vf, math.sqrt(2.0), 1.0)
         log_std = getattr(self.pi, "log_std", None)
         if log_std is not None:
-            log_std.fill_(PPO_RECIPE["log_std_init"])
+            config = self.model_config if isinstance(self.model_config, dict) else {}
+            log_std.fill_(float(config.get(LOG_STD_INIT_KEY, PPO_RECIPE["log_std_init"])))
 
 
 _learner_class_cache: list[type[Any]] = []
