@@ -77,7 +77,8 @@ def make_model(
     max_throws: int | None = None,
 ) -> tuple[Any, int]:
     """The SAC model of ``recipe`` on a fresh ``ThrowGoalVecEnv`` (random goals, seeded
-    ``seed``) and the recipe's training throws. The recipe's ``replay_buffer_class`` is one
+    ``seed``; the recipe's ``env_kwargs``, a ``dict(...)`` as in rl-baselines3-zoo, are its
+    keywords, e.g. ``reward_clip``) and the recipe's training throws. The recipe's ``replay_buffer_class`` is one
     of :data:`BUFFERS` (``RegionHerReplayBuffer``: ``throwlab.her``'s, relabelled goals in
     G; ``DictReplayBuffer``: no relabelling). ``her`` overrides it: a goal selection
     strategy, or ``"none"`` for no relabelling; ``region`` too: ``"G"`` relabels only with
@@ -93,6 +94,7 @@ def make_model(
     n_envs = int(r.pop("n_envs", 1))
     throws = int(r.pop("max_throws", 1)) if max_throws is None else max_throws
     policy = r.pop("policy", "MultiInputPolicy")
+    env_kwargs = sb3_zoo.parse_policy_kwargs(r.pop("env_kwargs", "dict()"))
     r["policy_kwargs"] = sb3_zoo.parse_policy_kwargs(r.get("policy_kwargs", "dict()"))
     r["learning_rate"] = sb3_zoo.learning_rate(r["learning_rate"])
     kwargs = sb3_zoo.parse_policy_kwargs(r.pop("replay_buffer_kwargs", "dict()"))
@@ -117,7 +119,7 @@ def make_model(
             RegionHerReplayBuffer if buffer == "RegionHerReplayBuffer" else HerReplayBuffer
         )
         r["replay_buffer_kwargs"] = kwargs
-    venv = ThrowGoalVecEnv(n_envs, goals="random", max_throws=throws)
+    venv = ThrowGoalVecEnv(n_envs, goals="random", max_throws=throws, **env_kwargs)
     venv.seed(seed)
     model = SAC(policy, venv, seed=seed, device="cpu", verbose=0, **r)
     return model, timesteps

@@ -1,10 +1,12 @@
-"""RLlib PPO on throwlab with the SB3 hand recipe (``throwlab.rllib.ppo_config``):
+"""RLlib PPO on throwlab with an SB3 recipe (``throwlab.rllib.ppo_config``; ``--recipe
+tuned``, the default, is ``ppo.yml``'s with its learning rate falling to 0 at
+``--timesteps``, ``--recipe hand`` the hand recipe of issue 13):
 trains on random goals in G (one throw per episode) with ``--env-runners`` Ray actors,
 measures the sampling throughput, and evaluates like ``sb3_compare.py``: one greedy throw
 at each of 512 random goals of seed 30000 (``sb3_zoo.evaluate``), which training never
 sees.
 
-    python bindings/examples/rllib_ppo.py [--timesteps 200000] [--env-runners 2] \
+    python bindings/examples/rllib_ppo.py [--timesteps 200000] [--recipe tuned|hand] [--env-runners 2] \
         [--seed 0] [--address auto] [--num-cpus N] [--eval-throws 512] [--quiet]
 
 ``--address``: join a running Ray cluster (``ray start --head`` first; ``auto`` finds it)
@@ -51,6 +53,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     ap.add_argument("--timesteps", type=int, default=200_000, help="training throws")
+    ap.add_argument("--recipe", choices=list(throwlab.rllib.RECIPES), default="tuned",
+                    help="ppo.yml's tuned recipe (default) or the hand recipe")
     ap.add_argument("--env-runners", type=int, default=2, help="Ray env runner actors")
     ap.add_argument(
         "--envs-per-runner", type=int, help="environments per runner (default 16 // runners)"
@@ -92,7 +96,8 @@ def finite(x: float, digits: int = 2) -> float | None:
 def train(args: argparse.Namespace) -> tuple[Any, dict[str, Any]]:
     """Builds the recipe and trains it for ``args.timesteps`` throws (at least)."""
     config = throwlab.rllib.ppo_config(
-        args.env_runners, seed=args.seed, num_envs_per_env_runner=args.envs_per_runner
+        args.env_runners, seed=args.seed, num_envs_per_env_runner=args.envs_per_runner,
+        recipe=args.recipe, timesteps=args.timesteps,
     )
     t0 = time.perf_counter()
     algo = config.build_algo()
@@ -166,6 +171,7 @@ def main(argv: list[str] | None = None) -> None:
         "paper_goal_errors_mm": [finite(e) for e in result["paper_goal_errors_mm"]],
         **stats,
         "env_runners": args.env_runners,
+        "recipe": args.recipe,
         "seed": args.seed,
         "ray": ray.__version__,
     }

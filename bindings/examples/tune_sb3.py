@@ -63,7 +63,8 @@ BASELINES: dict[str, dict[str, Any]] = {
     # sac_her.yml before its study (issue 25: sac.yml's SAC, 16 gradient steps per 8 throws).
     "sac-her": {"net_arch": "medium", "learning_rate": 1.07e-3, "lr_schedule": "linear",
                 "batch_size": 512, "learning_starts": 1000, "gradient_steps": 16,
-                "tau": 0.01, "target_entropy": -12.0, "buffer": "her", "n_sampled_goal": 4},
+                "tau": 0.01, "target_entropy": -12.0, "buffer": "her", "n_sampled_goal": 4,
+                "reward_clip": 20.0},
 }
 
 
@@ -107,13 +108,18 @@ def sample_her(trial: optuna.Trial, r: dict[str, Any], net: str) -> None:
         buffer_size=100_000,
         learning_starts=trial.suggest_categorical("learning_starts", [100, 250, 500, 1000]),
         train_freq=1,
-        gradient_steps=trial.suggest_categorical("gradient_steps", [4, 8, 16]),
+        gradient_steps=trial.suggest_categorical("gradient_steps", [4, 8, 16, 32]),
         tau=trial.suggest_categorical("tau", [0.005, 0.01, 0.02, 0.05]),
         policy_kwargs=f"dict(net_arch={net})",
         ent_coef="auto",
         target_entropy=trial.suggest_categorical("target_entropy", [-6.0, -12.0, -18.0]),
         replay_buffer_class=HER_BUFFERS[buffer],
     )
+    # The ε reward's clip (20 ε = 10 cm by default): early throws land far from every goal
+    # asked, and a clip of 20 gives them all the same reward.
+    clip = trial.suggest_categorical("reward_clip", [20.0, 100.0, 1000.0])
+    if clip != 20.0:
+        r["env_kwargs"] = f"dict(reward_clip={clip})"
     if buffer != "none":
         k = trial.suggest_categorical("n_sampled_goal", [1, 2, 4, 8])
         r["replay_buffer_kwargs"] = f"dict(goal_selection_strategy='future', n_sampled_goal={k})"

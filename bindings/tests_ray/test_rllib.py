@@ -155,7 +155,7 @@ def test_recipe_constants_are_the_sb3_hand_recipe() -> None:
 
 def test_ppo_config_has_two_env_runners_and_the_sb3_hyper_parameters() -> None:
     sb3 = sb3_recipe()
-    config = tr.ppo_config(seed=5)
+    config = tr.ppo_config(seed=5, recipe="hand")
     assert config.num_env_runners == 2
     assert config.num_envs_per_env_runner * config.num_env_runners == sb3["n_envs"]
     assert config.train_batch_size_per_learner == sb3["n_envs"] * sb3["n_steps"] == 512
@@ -175,8 +175,9 @@ def test_ppo_config_has_two_env_runners_and_the_sb3_hyper_parameters() -> None:
     spec = config.rl_module_spec
     assert spec.module_class.__name__ == tr.MODULE_CLASS_NAME
     mc = spec.model_config
-    assert mc.fcnet_hiddens == [64, 64] and mc.fcnet_activation == "tanh"
-    assert mc.free_log_std and not mc.vf_share_layers
+    assert mc["fcnet_hiddens"] == [64, 64] and mc["fcnet_activation"] == "tanh"
+    assert mc["free_log_std"] and not mc["vf_share_layers"]
+    assert mc[tr.LOG_STD_INIT_KEY] == sb3["log_std_init"] == -1.0
     config.validate()
     # the runner count is a parameter, and the 16 envs are split over the runners
     one = tr.ppo_config(1)
@@ -185,10 +186,31 @@ def test_ppo_config_has_two_env_runners_and_the_sb3_hyper_parameters() -> None:
     assert tr.ppo_config(0, env_config={"max_throws": 4}).minibatch_size == 256 + 64
 
 
+def test_the_tuned_recipe_is_ppo_yml_with_its_schedule_over_the_budget() -> None:
+    with open(HYPERPARAMS / "ppo.yml", encoding="utf-8") as f:
+        tuned = yaml.safe_load(f)["throwlab/Throw-v0"]
+    assert tuned["learning_rate"] == f"lin_{tr.PPO_TUNED_RECIPE['learning_rate']}"
+    assert f"log_std_init={tr.PPO_TUNED_RECIPE['log_std_init']}" in tuned["policy_kwargs"]
+    for key in ("n_envs", "n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda",
+                "clip_range"):
+        assert tr.PPO_TUNED_RECIPE[key] == pytest.approx(float(tuned[key])), key
+    assert tr.DEFAULT_TIMESTEPS == int(tuned["n_timesteps"])
+    config = tr.ppo_config(0, seed=2, timesteps=50_000)  # the default recipe
+    # SB3's lin_0.00237 over 50k throws: lr(t) = 2.37e-3 (1 - t / 50000), 0 after
+    assert config.lr == [[0, 2.37e-3], [50_000, 0.0]]
+    module = config.get_rl_module_spec(env=tr.make_env({})).build()
+    np.testing.assert_allclose(module.pi.log_std.detach().numpy(), -2.4, rtol=1e-6)
+    assert tr.ppo_config(0).lr == [[0, 2.37e-3], [tr.DEFAULT_TIMESTEPS, 0.0]]
+    with pytest.raises(throwlab.InvalidConfigError, match="recipe must be one of"):
+        tr.ppo_config(0, recipe="zoo")
+    with pytest.raises(throwlab.InvalidConfigError, match="timesteps"):
+        tr.ppo_config(0, timesteps=0)
+
+
 def test_module_has_sb3_initialisation() -> None:
     import torch
 
-    config = tr.ppo_config(0, seed=1)
+    config = tr.ppo_config(0, seed=1, recipe="hand")
     module = config.get_rl_module_spec(env=tr.make_env({})).build()
     assert type(module) is getattr(tr, tr.MODULE_CLASS_NAME)
     np.testing.assert_allclose(module.pi.log_std.detach().numpy(), -1.0)
@@ -282,7 +304,7 @@ def test_short_ppo_training_counts_throws_and_improves(ray_cluster: dict[str, An
     # The learner runs in this process: one torch thread, so that it does not fight the two
     # env runners for the two cores (as rllib_ppo.py --threads 1).
     torch.set_num_threads(1)
-    algo = tr.ppo_config(2, seed=0).build_algo()
+    algo = tr.ppo_config(2, seed=0, recipe="hand").build_algo()
     try:
         policy = tr.Policy.from_algorithm(algo)
         before = greedy_errors_mm(policy)
