@@ -12,6 +12,10 @@ the ``budget`` scenario's "throws to ε".
 Agents (``AGENTS``): ``sb3-ppo``, ``sb3-sac``, ``sb3-td3`` (``hyperparams/<algo>.yml`` on
 ``Throw-v0``), ``sb3-sac-her`` (``hyperparams/sac_her.yml`` on ``ThrowGoal-v0``) and
 ``tch-ppo`` (our PPO, the Rust ``ppo_compare`` example built with the ``torch`` feature).
+RLlib's PPO runs in its own venv (``bindings/requirements-ray.txt``): ``rllib_ppo.py
+--seed S --curve-out DIR/curves-rllib-ppo-S.csv`` writes its rows (the same checkpoints,
+scored after the first training iteration that reaches each), and ``--plot-only`` here
+adds them to the summary.
 The SB3 agents are scored during one training run per seed, when its throw count first
 reaches each checkpoint (a recipe with a decaying learning rate is, at a checkpoint, not
 what the same recipe trained to that budget would be: this is the usual RL learning

@@ -43,6 +43,7 @@ import throwlab
 import throwlab.rllib
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+import learning_curves  # noqa: E402  (its checkpoints and CSV rows; needs no SB3)
 import sb3_zoo  # noqa: E402  (the SB3 comparison's evaluation; needs no SB3)
 
 MAX_TIMESTEPS = 100_000_000
@@ -65,6 +66,11 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     ap.add_argument("--num-cpus", type=int, help="CPUs of the local Ray (no --address)")
     ap.add_argument("--threads", type=int, default=1, help="torch threads of the learner")
     ap.add_argument("--quiet", action="store_true", help="progress every 10%% only")
+    ap.add_argument(
+        "--curve-out", type=Path,
+        help="also score the greedy policy at learning_curves.py's checkpoints (the first "
+        "iteration at or past each) and write them there as its curves-rllib-ppo.csv rows",
+    )
     args = ap.parse_args(argv)
     if not 1 <= args.timesteps <= MAX_TIMESTEPS:
         ap.error(f"--timesteps must be in 1..={MAX_TIMESTEPS}")
@@ -106,12 +112,21 @@ def train(args: argparse.Namespace) -> tuple[Any, dict[str, Any]]:
     throws = iterations = 0
     sample_time = sampling_time = learner_time = 0.0
     next_report = every
+    points = learning_curves.checkpoints(args.timesteps) if args.curve_out else []
+    curve: list[dict[str, Any]] = []
     t0 = time.perf_counter()
     while throws < args.timesteps:
         result = algo.train()
         iterations += 1
         runners = result["env_runners"]
         throws = int(runners["num_env_steps_sampled_lifetime"])
+        if points and throws >= points[0]:
+            while points and throws >= points[0]:
+                points.pop(0)
+            scored = sb3_zoo.evaluate(throwlab.rllib.Policy.from_algorithm(algo),
+                                      args.eval_throws, sb3_zoo.EVAL_SEED)
+            curve.append(learning_curves.row("rllib-ppo", args.seed, throws, scored,
+                                             time.perf_counter() - t0))
         sample_time += float(runners.get("sample", math.nan))
         timers = result.get("timers", {})
         sampling_time += float(timers.get("env_runner_sampling_timer", math.nan))
@@ -126,6 +141,8 @@ def train(args: argparse.Namespace) -> tuple[Any, dict[str, Any]]:
                 flush=True,
             )
     wall = time.perf_counter() - t0
+    if args.curve_out:
+        learning_curves.write_rows(args.curve_out, curve)
     return algo, {
         "training_throws": throws,
         "iterations": iterations,

@@ -355,12 +355,14 @@ def test_example_rejects_bad_arguments(args: list[str], message: str) -> None:
 
 
 def test_example_joins_a_running_cluster_and_prints_its_result(
-    ray_cluster: dict[str, Any],
+    ray_cluster: dict[str, Any], tmp_path: pathlib.Path
 ) -> None:
     # what docs/rllib.md does on several machines: the driver joins a cluster by address
+    curve = tmp_path / "curves-rllib-ppo-3.csv"
     r = subprocess.run(
         [sys.executable, str(EXAMPLE), "--address", ray_cluster["address"], "--timesteps",
-         "1000", "--env-runners", "1", "--eval-throws", "64", "--seed", "3"],
+         "1000", "--env-runners", "1", "--eval-throws", "64", "--seed", "3",
+         "--curve-out", str(curve)],
         capture_output=True,
         text=True,
         timeout=300,
@@ -371,5 +373,10 @@ def test_example_joins_a_running_cluster_and_prints_its_result(
     assert result["env_runners"] == 1 and result["envs_per_runner"] == 16
     assert result["seed"] == 3 and result["eval_throws"] == 64
     assert result["throws_per_second"] > 0 and result["wall_seconds"] > 0
+    assert result["recipe"] == "tuned"
     for key in ("median_error_mm", "p90_error_mm", "miss_share", "paper_goal_errors_mm"):
         assert key in result
+    # learning_curves.py's checkpoint 1000 (the budget) is reached at the second iteration
+    rows = curve.read_text(encoding="utf-8").splitlines()
+    assert rows[0].startswith("agent,seed,throws,median_mm") and len(rows) == 2
+    assert rows[1].startswith("rllib-ppo,3,1024,")
