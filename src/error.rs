@@ -61,7 +61,10 @@ pub enum CliError {
     },
     /// `--seeds` of `tune` is not a range.
     #[error(
-        "--seeds `{given}` is not a range A..B; give the first and last seed, e.g. `1000..1031`"
+        "--seeds `{given}` is not a range A..B; give the first and last seed, e.g. \
+         `{first}..{last}`",
+        first = throwlab::eval::tune::TUNING_SEEDS[0],
+        last = throwlab::eval::tune::TUNING_SEEDS[1]
     )]
     SeedRange {
         /// The text given.

@@ -18,14 +18,16 @@ use crate::output::say;
 #[derive(clap::Args)]
 #[command(allow_negative_numbers = true)]
 pub struct LeaderboardArgs {
-    /// Seeds per (learner, scenario, preset): seeds 0..N, N in 1..=100000 (MAX_SEEDS).
-    #[arg(long, default_value_t = 32)]
+    /// Seeds per (learner, scenario, preset): seeds 0..N, N in 1..=MAX_SEEDS (the help
+    /// gives it).
+    #[arg(long, default_value_t = leaderboard::DEFAULT_SEEDS, help = seeds_help())]
     pub seeds: u64,
     /// Scenarios (comma-separated). Default: all.
     #[arg(long, value_delimiter = ',', value_parser = crate::values::scenario())]
     pub scenarios: Vec<ScenarioKind>,
-    /// Noise presets (comma-separated). Default: paper, windy, noisy-camera.
-    #[arg(long, value_delimiter = ',', value_parser = crate::values::preset())]
+    /// Noise presets (comma-separated).
+    #[arg(long, value_delimiter = ',', value_parser = crate::values::preset(),
+          default_values_t = leaderboard::DEFAULT_PRESETS)]
     pub presets: Vec<NoisePreset>,
     /// Learners (comma-separated). Default: every registered learner.
     #[arg(long, value_delimiter = ',')]
@@ -74,6 +76,14 @@ pub struct LeaderboardArgs {
     /// tables); the IQMs stay. For timing the bootstrap.
     #[arg(long)]
     pub no_statistics: bool,
+}
+
+/// `--seeds`' help, with [`leaderboard::MAX_SEEDS`].
+fn seeds_help() -> String {
+    format!(
+        "Seeds per (learner, scenario, preset): seeds 0..N, N in 1..={} (MAX_SEEDS)",
+        leaderboard::MAX_SEEDS
+    )
 }
 
 pub fn run(args: LeaderboardArgs) -> Result<(), CliError> {

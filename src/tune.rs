@@ -4,9 +4,10 @@
 
 use std::path::PathBuf;
 
+use throwlab::agents::learners::Registry;
 use throwlab::env::NoisePreset;
 use throwlab::eval::scenario::ScenarioKind;
-use throwlab::eval::tune::{self, MAX_TRIALS, TuneConfig};
+use throwlab::eval::tune::{self, MAX_TRIALS, TUNING_SEEDS, TuneConfig};
 use throwlab::eval::tuned::settings_file_toml;
 
 use crate::error::CliError;
@@ -16,28 +17,59 @@ use crate::output::say;
 #[derive(clap::Args)]
 #[command(allow_negative_numbers = true)]
 pub struct TuneArgs {
-    /// Learner: spsa, fdsa, cmaes, cem, pgpe, newton-ilc, broyden-ilc, secant-ilc, rls-ilc.
-    #[arg(long)]
+    /// Learner: one that has a search space (the help lists them).
+    #[arg(long, help = tunable_help())]
     pub learner: String,
     /// Scenario.
-    #[arg(long, default_value = "budget", value_parser = crate::values::scenario())]
+    #[arg(long, default_value_t = tune::DEFAULT_SCENARIO, value_parser = crate::values::scenario())]
     pub scenario: ScenarioKind,
     /// Noise preset.
-    #[arg(long, default_value = "paper", value_parser = crate::values::preset())]
+    #[arg(long, default_value_t = tune::DEFAULT_PRESET, value_parser = crate::values::preset())]
     pub preset: NoisePreset,
-    /// Trials (trial 0 is the reference settings), 1..=4096.
-    #[arg(long, default_value_t = 64)]
+    /// Trials (trial 0 is the reference settings), 1..=MAX_TRIALS (the help gives it).
+    #[arg(long, default_value_t = tune::DEFAULT_TRIALS, help = trials_help())]
     pub trials: usize,
-    /// Tuning seeds `A..B`, both included (1000..1031 is 32 seeds); must be disjoint from
-    /// the evaluation seeds 0..31.
-    #[arg(long, default_value = "1000..1031")]
+    /// Tuning seeds `A..B`, both included; must be disjoint from the evaluation seeds (the
+    /// help gives both).
+    #[arg(long, default_value_t = seed_range_text(TUNING_SEEDS), help = seeds_help())]
     pub seeds: String,
     /// Seed of the sampler.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = tune::DEFAULT_SAMPLER_SEED)]
     pub sampler_seed: u64,
     /// Settings file to write; default eval/tuned/<scenario>/<learner>.toml.
     #[arg(long)]
     pub out: Option<PathBuf>,
+}
+
+/// `--learner`'s help: the learners that have a search space, from the registry.
+fn tunable_help() -> String {
+    format!(
+        "Learner: {}",
+        Registry::builtin().tunable_names().join(", ")
+    )
+}
+
+/// `--trials`' help, with [`MAX_TRIALS`].
+fn trials_help() -> String {
+    format!("Trials (trial 0 is the reference settings), 1..={MAX_TRIALS}")
+}
+
+/// `--seeds`' help, with [`TUNING_SEEDS`] and [`tune::EVALUATION_SEEDS`].
+fn seeds_help() -> String {
+    let eval = tune::EVALUATION_SEEDS;
+    format!(
+        "Tuning seeds `A..B`, both included ({} is {} seeds); must be disjoint from the \
+         evaluation seeds {}..{}",
+        seed_range_text(TUNING_SEEDS),
+        TUNING_SEEDS[1] - TUNING_SEEDS[0] + 1,
+        eval.start,
+        eval.end - 1
+    )
+}
+
+/// A seed range as `--seeds` takes it: `A..B`, both included.
+fn seed_range_text([first, last]: [u64; 2]) -> String {
+    format!("{first}..{last}")
 }
 
 fn parse_seeds(text: &str) -> Result<[u64; 2], CliError> {

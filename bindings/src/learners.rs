@@ -145,6 +145,13 @@ pub fn learner_names() -> Vec<&'static str> {
     LEARNER_NAMES.to_vec()
 }
 
+/// Names of the learners that have a search space (what `throwlab tune` tunes), from the
+/// built-in registry.
+#[pyfunction]
+pub fn tunable_names() -> Vec<&'static str> {
+    throwlab_agents::learners::Registry::builtin().tunable_names()
+}
+
 /// Names of the scenarios of SPEC §11.
 #[pyfunction]
 pub fn scenario_names() -> Vec<&'static str> {

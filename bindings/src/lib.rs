@@ -527,6 +527,31 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep::load_thresholds, m)?)?;
     m.add("MAX_SWEEP_SEEDS", throwlab_eval::leaderboard::MAX_SEEDS)?;
     m.add("MAX_TRIALS", throwlab_eval::tune::MAX_TRIALS)?;
+    // The defaults of `throwlab tune` and `throwlab leaderboard`, which `throwlab.tune` and
+    // `throwlab.sweep` share (one source: the eval crate's constants).
+    {
+        use throwlab_eval::{leaderboard, tune};
+        m.add(
+            "TUNING_SEEDS",
+            (tune::TUNING_SEEDS[0], tune::TUNING_SEEDS[1]),
+        )?;
+        m.add("DEFAULT_TRIALS", tune::DEFAULT_TRIALS)?;
+        m.add("DEFAULT_TUNE_SCENARIO", tune::DEFAULT_SCENARIO.name())?;
+        m.add("DEFAULT_TUNE_PRESET", tune::DEFAULT_PRESET.name())?;
+        m.add("DEFAULT_SAMPLER_SEED", tune::DEFAULT_SAMPLER_SEED)?;
+        m.add(
+            "EVALUATION_SEEDS",
+            (tune::EVALUATION_SEEDS.start, tune::EVALUATION_SEEDS.end),
+        )?;
+        m.add("DEFAULT_SWEEP_SEEDS", leaderboard::DEFAULT_SEEDS)?;
+        m.add(
+            "DEFAULT_SWEEP_PRESETS",
+            leaderboard::DEFAULT_PRESETS
+                .map(throwlab_env::NoisePreset::name)
+                .to_vec(),
+        )?;
+    }
+    m.add_function(wrap_pyfunction!(learners::tunable_names, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::tune_run, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::tune_evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(stats::iqm_interval, m)?)?;

@@ -94,3 +94,27 @@ def test_tune_evaluate_refuses_bad_settings() -> None:
         _native.tune_evaluate("spsa", "paper", "paper", '{"cmaes": {}}', [1000])
     with pytest.raises(throwlab.InvalidConfigError, match="threads"):
         _native.tune_evaluate("spsa", "paper", "paper", '{"spsa": {}}', [1000], threads=0)
+
+
+def test_the_defaults_are_the_rust_cli_s() -> None:
+    # One source (issue 26): the eval crate's constants, through _native.
+    import inspect
+
+    from throwlab import _native, sweep, tune
+
+    p = inspect.signature(tune.tune).parameters
+    assert (p["scenario"].default, p["preset"].default, p["trials"].default) == (
+        _native.DEFAULT_TUNE_SCENARIO, _native.DEFAULT_TUNE_PRESET, _native.DEFAULT_TRIALS
+    )
+    assert p["seeds"].default == tune.TUNING_SEEDS == _native.TUNING_SEEDS
+    first, last = tune.TUNING_SEEDS
+    start, end = _native.EVALUATION_SEEDS
+    assert first <= last and (last < start or first >= end)
+    assert sweep.DEFAULT_SEEDS == _native.DEFAULT_SWEEP_SEEDS == end - start
+    for preset in sweep.DEFAULT_PRESETS:
+        _native.preset_config(preset)  # a known preset
+    assert set(_native.tunable_names()) < set(_native.learner_names())
+    args = tune._parser().parse_args(["--learner", "cmaes"])
+    assert (args.scenario, args.trials, args.seeds) == (
+        _native.DEFAULT_TUNE_SCENARIO, _native.DEFAULT_TRIALS, _native.TUNING_SEEDS
+    )

@@ -139,7 +139,10 @@ pub enum ConfigError {
         found: &'static str,
     },
     /// A preset name that does not exist.
-    #[error("unknown noise preset `{name}`: use one of ideal, paper, windy, drift, noisy-camera")]
+    #[error(
+        "unknown noise preset `{name}`: use one of {known}",
+        known = crate::config::NoisePreset::ALL.map(crate::config::NoisePreset::name).join(", ")
+    )]
     UnknownPreset {
         /// The name given.
         name: String,

@@ -52,11 +52,28 @@ pub const MAX_TRIALS: usize = 4096;
 /// The most tuning seeds one tune run accepts.
 pub const MAX_TUNING_SEEDS: u64 = 10_000;
 
-/// Evaluation seeds the tuner refuses to tune on: 0..32, the leaderboard's default seeds.
-pub const EVALUATION_SEEDS: std::ops::Range<u64> = 0..32;
+/// Evaluation seeds the tuner refuses to tune on: 0..32, the leaderboard's default seeds
+/// ([`DEFAULT_SEEDS`](crate::leaderboard::DEFAULT_SEEDS)).
+pub const EVALUATION_SEEDS: std::ops::Range<u64> = 0..crate::leaderboard::DEFAULT_SEEDS;
 
 /// The seeds the project tunes on (both included): 1000…1031.
 pub const TUNING_SEEDS: [u64; 2] = [1000, 1031];
+
+/// Trials of a tuning when none are given ([`TuneConfig::new`], `throwlab tune --trials`,
+/// Python's `throwlab.tune`).
+pub const DEFAULT_TRIALS: usize = 64;
+
+/// The scenario tuned on when none is given (`throwlab tune --scenario`, Python's
+/// `throwlab.tune`).
+pub const DEFAULT_SCENARIO: ScenarioKind = ScenarioKind::Budget;
+
+/// The noise preset of a tuning when none is given ([`TuneConfig::new`], `throwlab tune
+/// --preset`, Python's `throwlab.tune`).
+pub const DEFAULT_PRESET: NoisePreset = NoisePreset::Paper;
+
+/// The seed of the sampler when none is given ([`TuneConfig::new`], `throwlab tune
+/// --sampler-seed`, Python's `throwlab.tune`).
+pub const DEFAULT_SAMPLER_SEED: u64 = 0;
 
 use throwlab_agents::learners::registry::KnobScale::{Flag, Integer, Linear, Log};
 pub use throwlab_agents::learners::registry::{Knob, KnobScale};
@@ -90,15 +107,16 @@ pub struct TuneConfig {
 }
 
 impl TuneConfig {
-    /// Tuning `learner` on `scenario`, paper preset, 64 trials, seeds [`TUNING_SEEDS`].
+    /// Tuning `learner` on `scenario`, preset [`DEFAULT_PRESET`], [`DEFAULT_TRIALS`] trials,
+    /// seeds [`TUNING_SEEDS`], sampler seed [`DEFAULT_SAMPLER_SEED`].
     pub fn new(learner: &str, scenario: ScenarioKind) -> Self {
         TuneConfig {
             learner: learner.to_owned(),
             scenario,
-            preset: NoisePreset::Paper,
-            trials: 64,
+            preset: DEFAULT_PRESET,
+            trials: DEFAULT_TRIALS,
             seeds: TUNING_SEEDS,
-            sampler_seed: 0,
+            sampler_seed: DEFAULT_SAMPLER_SEED,
             params: ModelParams::default(),
             registry: Registry::builtin(),
         }
@@ -156,7 +174,11 @@ pub enum TuneError {
     /// Seed range empty, too long or overlapping the evaluation seeds.
     #[error(
         "tuning seeds {first}..{last}: {reason}; tune on seeds disjoint from the evaluation \
-         seeds 0..31, e.g. 1000..1031"
+         seeds {e0}..{e1}, e.g. {t0}..{t1}",
+        e0 = EVALUATION_SEEDS.start,
+        e1 = EVALUATION_SEEDS.end - 1,
+        t0 = TUNING_SEEDS[0],
+        t1 = TUNING_SEEDS[1]
     )]
     Seeds {
         /// First seed.

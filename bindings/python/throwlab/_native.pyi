@@ -55,6 +55,15 @@ __all__ = [
     "load_thresholds",
     "MAX_SWEEP_SEEDS",
     "MAX_TRIALS",
+    "TUNING_SEEDS",
+    "DEFAULT_TRIALS",
+    "DEFAULT_TUNE_SCENARIO",
+    "DEFAULT_TUNE_PRESET",
+    "DEFAULT_SAMPLER_SEED",
+    "EVALUATION_SEEDS",
+    "DEFAULT_SWEEP_SEEDS",
+    "DEFAULT_SWEEP_PRESETS",
+    "tunable_names",
     "tune_evaluate",
 ]
 
@@ -74,6 +83,14 @@ EPSILON: float
 BOOTSTRAP_RESAMPLES: int
 MAX_SWEEP_SEEDS: int
 MAX_TRIALS: int
+TUNING_SEEDS: tuple[int, int]  # first and last, both included (eval's tune::TUNING_SEEDS)
+DEFAULT_TRIALS: int  # throwlab tune's --trials default
+DEFAULT_TUNE_SCENARIO: str
+DEFAULT_TUNE_PRESET: str
+DEFAULT_SAMPLER_SEED: int
+EVALUATION_SEEDS: tuple[int, int]  # start, end (end excluded): seeds the tuner refuses
+DEFAULT_SWEEP_SEEDS: int  # throwlab leaderboard's --seeds default
+DEFAULT_SWEEP_PRESETS: list[str]  # throwlab leaderboard's --presets default
 STANDARD_GOAL_REGION: tuple[tuple[float, float], tuple[float, float]]
 
 class ThrowlabError(Exception):
@@ -168,6 +185,7 @@ def vec_goals_into(
 ) -> None: ...
 def learner_names() -> list[str]: ...
 def scenario_names() -> list[str]: ...
+def tunable_names() -> list[str]: ...
 def run_scenario(
     learner: str,
     scenario: str = "paper",

@@ -207,7 +207,7 @@ def leaderboard(
     learners: Sequence[str] | None = None,
     scenarios: Sequence[str] | None = None,
     presets: Sequence[str] | None = None,
-    seeds: int = 32,
+    seeds: int = _native.DEFAULT_SWEEP_SEEDS,
     *,
     python_learners: Sequence[Any] = (),
     out: str | os.PathLike[str] | None = None,

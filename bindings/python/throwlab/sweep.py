@@ -55,6 +55,7 @@ from .byo import load_learner, python_external
 
 __all__ = [
     "DEFAULT_PRESETS",
+    "DEFAULT_SEEDS",
     "MAX_WORKERS",
     "Shard",
     "SweepError",
@@ -65,8 +66,12 @@ __all__ = [
     "without_timing",
 ]
 
-#: The presets of a sweep when none are given (those of ``throwlab leaderboard``).
-DEFAULT_PRESETS: tuple[str, ...] = ("paper", "windy", "noisy-camera")
+#: The presets of a sweep when none are given (those of ``throwlab leaderboard``: the eval
+#: crate's ``leaderboard::DEFAULT_PRESETS``).
+DEFAULT_PRESETS: tuple[str, ...] = tuple(_native.DEFAULT_SWEEP_PRESETS)
+
+#: Seeds per cell when none are given (``throwlab leaderboard``'s: ``DEFAULT_SEEDS``).
+DEFAULT_SEEDS: int = _native.DEFAULT_SWEEP_SEEDS
 
 #: The most threads a sweep without Ray runs (``--workers``, ``run_sweep(workers=...)``):
 #: a shard is seconds of Rust work, so more threads than this only cost memory.
@@ -116,7 +121,7 @@ def make_plan(
     learners: Sequence[str] | None = None,
     scenarios: Sequence[str] | None = None,
     presets: Sequence[str] | None = None,
-    seeds: int = 32,
+    seeds: int = DEFAULT_SEEDS,
     *,
     learner_configs: Sequence[str | os.PathLike[str]] = (),
     reference_settings: bool = False,
@@ -402,13 +407,13 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--learners", type=_names, help="comma-separated; default: all")
     p.add_argument("--scenarios", type=_names, help="comma-separated; default: all")
     p.add_argument(
-        "--presets", type=_names, help="comma-separated; default: paper,windy,noisy-camera"
+        "--presets", type=_names, help=f"comma-separated; default: {','.join(DEFAULT_PRESETS)}"
     )
     p.add_argument(
         "--seeds",
         type=bounded_int(1, _native.MAX_SWEEP_SEEDS, "MAX_SEEDS"),
-        default=32,
-        help="seeds 0..N per cell (default 32)",
+        default=DEFAULT_SEEDS,
+        help=f"seeds 0..N per cell (default {DEFAULT_SEEDS})",
     )
     p.add_argument(
         "--out",

@@ -42,8 +42,11 @@ from ._ray import import_ray
 
 __all__ = ["TUNING_SEEDS", "TuneTrialError", "main", "ray_tune_executor", "tune"]
 
-#: The seeds the project tunes on (both included), disjoint from the evaluation seeds 0..31.
-TUNING_SEEDS: tuple[int, int] = (1000, 1031)
+#: The seeds the project tunes on (both included), disjoint from the evaluation seeds
+#: (``_native.EVALUATION_SEEDS``): the eval crate's ``tune::TUNING_SEEDS``, as ``throwlab
+#: tune`` uses them.
+TUNING_SEEDS: tuple[int, int] = _native.TUNING_SEEDS
+_SEEDS_TEXT = f"{TUNING_SEEDS[0]}..{TUNING_SEEDS[1]}"
 
 #: Runs one rung: (trial number, settings JSON) pairs and the seeds → one
 #: (throws_to_epsilon_iqm, final_error_mm_iqm, score) per trial, in order.
@@ -136,11 +139,11 @@ def _ray_tune() -> Any:
 
 def tune(
     learner: str,
-    scenario: str = "budget",
-    preset: str = "paper",
-    trials: int = 64,
+    scenario: str = _native.DEFAULT_TUNE_SCENARIO,
+    preset: str = _native.DEFAULT_TUNE_PRESET,
+    trials: int = _native.DEFAULT_TRIALS,
     seeds: tuple[int, int] = TUNING_SEEDS,
-    sampler_seed: int = 0,
+    sampler_seed: int = _native.DEFAULT_SAMPLER_SEED,
     *,
     executor: Executor | None = None,
     out: str | Path | None = None,
@@ -198,7 +201,7 @@ def _seed_range(text: str) -> tuple[int, int]:
     except ValueError:
         shown = repr(text) if len(text) <= 80 else f"{text[:80]!r}… ({len(text)} characters)"
         raise argparse.ArgumentTypeError(
-            f"{shown} is not a seed range A..B (both included), e.g. 1000..1031"
+            f"{shown} is not a seed range A..B (both included), e.g. {_SEEDS_TEXT}"
         ) from None
     for seed in (a, b):
         if not 0 <= seed <= U64_MAX:
@@ -218,17 +221,26 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--ray", action="store_true", help="run the trials on Ray Tune")
     p.add_argument("--address", help="Ray cluster to join (e.g. auto); default: a local one")
-    p.add_argument("--learner", required=True, help="spsa, fdsa, cmaes, cem, pgpe, newton-ilc, broyden-ilc")
-    p.add_argument("--scenario", default="budget")
-    p.add_argument("--preset", default="paper")
+    p.add_argument("--learner", required=True, help=", ".join(_native.tunable_names()))
+    p.add_argument(
+        "--scenario",
+        default=_native.DEFAULT_TUNE_SCENARIO,
+        help=f"default {_native.DEFAULT_TUNE_SCENARIO}",
+    )
+    p.add_argument(
+        "--preset", default=_native.DEFAULT_TUNE_PRESET, help=f"default {_native.DEFAULT_TUNE_PRESET}"
+    )
     p.add_argument(
         "--trials",
         type=bounded_int(1, _native.MAX_TRIALS, "MAX_TRIALS"),
-        default=64,
-        help=f"trials (trial 0 is the reference; at most {_native.MAX_TRIALS})",
+        default=_native.DEFAULT_TRIALS,
+        help=f"trials (trial 0 is the reference; default {_native.DEFAULT_TRIALS}, at most "
+        f"{_native.MAX_TRIALS})",
     )
-    p.add_argument("--seeds", type=_seed_range, default=TUNING_SEEDS, help="A..B, default 1000..1031")
-    p.add_argument("--sampler-seed", type=bounded_int(0, U64_MAX), default=0)
+    p.add_argument("--seeds", type=_seed_range, default=TUNING_SEEDS, help=f"A..B, default {_SEEDS_TEXT}")
+    p.add_argument(
+        "--sampler-seed", type=bounded_int(0, U64_MAX), default=_native.DEFAULT_SAMPLER_SEED
+    )
     p.add_argument("--out", type=Path, help="default eval/tuned/<scenario>/<learner>.toml")
     p.add_argument("--storage", help="Ray Tune storage_path (default: a temporary folder)")
     p.add_argument(

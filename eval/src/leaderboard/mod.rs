@@ -63,6 +63,18 @@ pub use thresholds::{
 /// up front with [`LeaderboardError::TooManySeeds`] instead of exhausting memory.
 pub const MAX_SEEDS: u64 = 100_000;
 
+/// Seeds per (learner, scenario, preset) when none are given ([`LeaderboardConfig::default`],
+/// `throwlab leaderboard --seeds`, `throwlab.sweep`); the tuner keeps off them.
+pub const DEFAULT_SEEDS: u64 = 32;
+
+/// The noise presets of a run when none are given ([`LeaderboardConfig::default`],
+/// `throwlab leaderboard --presets`, Python's `throwlab.sweep`).
+pub const DEFAULT_PRESETS: [NoisePreset; 3] = [
+    NoisePreset::Paper,
+    NoisePreset::Windy,
+    NoisePreset::NoisyCamera,
+];
+
 /// What to run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LeaderboardConfig {
@@ -122,8 +134,8 @@ pub struct LeaderboardConfig {
 
 impl Default for LeaderboardConfig {
     /// The full run: every built-in learner run by default
-    /// ([`Registry::default_names`]), every scenario, presets paper, windy and
-    /// noisy-camera, 32 seeds.
+    /// ([`Registry::default_names`]), every scenario, the presets [`DEFAULT_PRESETS`],
+    /// [`DEFAULT_SEEDS`] seeds.
     fn default() -> Self {
         let registry = Registry::builtin();
         LeaderboardConfig {
@@ -133,12 +145,8 @@ impl Default for LeaderboardConfig {
                 .map(|s| (*s).to_owned())
                 .collect(),
             scenarios: ScenarioKind::ALL.to_vec(),
-            presets: vec![
-                NoisePreset::Paper,
-                NoisePreset::Windy,
-                NoisePreset::NoisyCamera,
-            ],
-            seeds: 32,
+            presets: DEFAULT_PRESETS.to_vec(),
+            seeds: DEFAULT_SEEDS,
             params: ModelParams::default(),
             progress: false,
             external: Vec::new(),
