@@ -9,6 +9,7 @@
 //! Batch steps release the GIL and run on rayon; their outputs are written into numpy
 //! arrays that the caller allocated once.
 
+mod action;
 mod byo;
 mod config;
 mod errors;
@@ -20,6 +21,7 @@ mod space;
 mod stats;
 mod sweep;
 mod vector;
+use action::read_action;
 pub use config::observation_bounds_of;
 use config::{config_json, observation_bounds, parse_config, preset_config, resolve_config};
 pub(crate) use errors::{
@@ -31,8 +33,8 @@ use vector::PyVecThrowEnv;
 
 use numpy::ndarray::Array3;
 use numpy::{
-    IntoPyArray, PyArray1, PyArray3, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2,
-    PyReadwriteArray1, PyReadwriteArray2, PyUntypedArrayMethods,
+    IntoPyArray, PyArray1, PyArray3, PyReadonlyArray2, PyReadwriteArray1, PyReadwriteArray2,
+    PyUntypedArrayMethods,
 };
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::intern;
@@ -208,56 +210,6 @@ fn frame<'py>(
     Ok(arr.into_pyarray(py))
 }
 
-fn action3(py: Python<'_>, action: &PyReadonlyArray1<'_, f64>) -> PyResult<[f64; ACTION_DIM]> {
-    let a = action.as_array();
-    if a.len() != ACTION_DIM {
-        return Err(invalid_action(
-            py,
-            format!("an action has {ACTION_DIM} components, got {}", a.len()),
-        ));
-    }
-    Ok([a[0], a[1], a[2]])
-}
-
-/// `throwlab.env.as_action`, the Python validator of anything that is not a plain
-/// float32/float64 vector (lists, ints, wrong shapes...): one source of its messages.
-static AS_ACTION: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
-/// `numpy.ndarray`, the one type whose buffer [`read_action`] reads directly.
-static NDARRAY: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
-
-fn slice3<T: numpy::Element + Copy + Into<f64>>(
-    action: &Bound<'_, PyAny>,
-) -> Option<[f64; ACTION_DIM]> {
-    let arr = action.cast::<PyArray1<T>>().ok()?;
-    let ro = arr.try_readonly().ok()?;
-    match ro.as_slice().ok()? {
-        &[a, b, c] => Some([a.into(), b.into(), c.into()]),
-        _ => None,
-    }
-}
-
-/// A normalised action from any Python object: a contiguous float32/float64 vector of
-/// length 3 is read directly; anything else goes through `throwlab.env.as_action`, which
-/// converts it or raises InvalidActionError. Range and finiteness are checked in Rust.
-fn read_action(py: Python<'_>, action: &Bound<'_, PyAny>) -> PyResult<[f64; ACTION_DIM]> {
-    // Only a plain ndarray is read directly: a subclass (a MaskedArray) may mean more than
-    // its buffer, so it goes through `as_action`.
-    let ndarray = NDARRAY.get_or_try_init(py, || -> PyResult<Py<PyAny>> {
-        Ok(py.import("numpy")?.getattr("ndarray")?.unbind())
-    })?;
-    if action.get_type().is(ndarray.bind(py))
-        && let Some(a) = slice3::<f32>(action).or_else(|| slice3::<f64>(action))
-    {
-        return Ok(a);
-    }
-    let as_action = AS_ACTION.get_or_try_init(py, || -> PyResult<Py<PyAny>> {
-        Ok(py.import("throwlab.env")?.getattr("as_action")?.unbind())
-    })?;
-    let checked = as_action.bind(py).call1((action, (ACTION_DIM,)))?;
-    let checked = checked.cast::<PyArray1<f64>>()?.try_readonly()?;
-    action3(py, &checked)
-}
-
 // ---------------------------------------------------------------------------------------
 // One environment
 
@@ -321,7 +273,7 @@ impl PyThrowEnv {
     }
 
     /// Throws a normalised action in [-1, 1]^3: a float32/float64 array of length 3, or
-    /// anything `throwlab.env.as_action` accepts.
+    /// anything `as_action` accepts (converted and checked in Rust, [`action`]).
     fn step<'py>(slf: &Bound<'py, Self>, action: &Bound<'py, PyAny>) -> PyResult<StepTuple<'py>> {
         let py = slf.py();
         let a = read_action(py, action)?;
@@ -375,12 +327,9 @@ impl PyThrowEnv {
     }
 
     /// The physical command (alpha, beta, theta_s) of a normalised action.
-    fn command_of(
-        slf: &Bound<'_, Self>,
-        action: PyReadonlyArray1<'_, f64>,
-    ) -> PyResult<(f64, f64, f64)> {
+    fn command_of(slf: &Bound<'_, Self>, action: &Bound<'_, PyAny>) -> PyResult<(f64, f64, f64)> {
         let py = slf.py();
-        let a = action3(py, &action)?;
+        let a = read_action(py, action)?;
         let c = shared(slf, "command_of")?
             .env
             .config()
@@ -507,6 +456,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
         "STANDARD_GOAL_REGION",
         (pair(STANDARD_GOAL_REGION.x), pair(STANDARD_GOAL_REGION.y)),
     )?;
+    m.add_function(wrap_pyfunction!(action::as_action, m)?)?;
     m.add_function(wrap_pyfunction!(resolve_config, m)?)?;
     m.add_function(wrap_pyfunction!(preset_config, m)?)?;
     m.add_function(wrap_pyfunction!(config_json, m)?)?;

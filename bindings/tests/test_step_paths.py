@@ -1,6 +1,6 @@
-"""ThrowEnv.step reads float32/float64 vectors in Rust and sends anything else through
-``as_action``: every path gives the same throw; the info dict keeps its keys and order."""
-
+"""ThrowEnv.step reads float32/float64 vectors from their buffer and converts anything else
+in Rust (``_native.as_action``): every path gives the same throw, no Python code of
+throwlab runs; the info dict keeps its keys and order."""
 from __future__ import annotations
 
 import numpy as np
@@ -59,3 +59,60 @@ def test_bench_steps_times_the_rust_throw() -> None:
     env.reset(seed=0)
     s = env._env.bench_steps((0.0, 0.0, 0.0), 32)
     assert 0.0 < s < 0.1
+
+
+def test_int_forms_give_the_same_throw_as_their_floats() -> None:
+    ref = throw(np.array([1.0, 0.0, -1.0]))
+    for form in (
+        [1, 0, -1],
+        np.array([1, 0, -1], dtype=np.int8),
+        np.array([1, 0, -1], dtype=np.int64),
+        np.array([1, 0, -1], dtype=">i2"),  # big-endian: through numpy's astype
+    ):
+        out = throw(form)
+        np.testing.assert_array_equal(out[0], ref[0])
+        assert out[1:] == ref[1:]
+    np.testing.assert_array_equal(
+        throw(np.array([1, 0, 1], dtype=np.uint16))[0], throw(np.array([1.0, 0.0, 1.0]))[0]
+    )
+
+
+def test_the_native_step_calls_no_python_of_throwlab(monkeypatch) -> None:
+    # Every form that is not a plain float vector is converted in Rust: with the Python
+    # helper gone, step and command_of still take a list, a tuple, an int array.
+    import throwlab.env
+
+    def gone(*_: object) -> None:
+        raise AssertionError("throwlab.env.as_action was called")
+
+    monkeypatch.setattr(throwlab.env, "as_action", gone)
+    env = throwlab.ThrowEnv(goals="paper")
+    env.reset(options={"rust_seed": 5})
+    for form in ([0.25, -0.125, 0.5], (0, 0, 0), np.zeros(3, dtype=np.int64), np.zeros(6)[::2]):
+        env.step(form)
+        env.command_of(form)
+
+
+def test_as_action_returns_float64_of_the_shape_and_names_what_is_wrong() -> None:
+    import pytest
+
+    from throwlab.env import as_action
+
+    a = np.zeros((2, 3))
+    assert as_action(a, (2, 3)) is a  # already float64 and C-contiguous: not copied
+    out = as_action([[1, 2, 3], [4, 5, 6]], (2, 3))
+    assert out.dtype == np.float64 and out.flags.c_contiguous and out.tolist() == [[1, 2, 3], [4, 5, 6]]
+    f = np.asfortranarray(np.arange(6.0).reshape(2, 3))
+    np.testing.assert_array_equal(as_action(f, (2, 3)), f)
+    assert as_action(f, (2, 3)).flags.c_contiguous
+    np.testing.assert_array_equal(as_action(np.arange(3, dtype=">i4"), (3,)), [0, 1, 2])
+    for bad, message in (
+        (np.zeros(3, dtype=bool), "got dtype bool"),
+        ([True, False, True], "got dtype bool"),
+        (np.zeros((3, 1)), r"shape \(3,\), got \(3, 1\)"),
+        (np.float64(0.0), r"shape \(3,\), got \(\)"),
+        (np.ma.masked_array(np.zeros(3), mask=[0, 0, 1]), r"action\[2\] is masked"),
+        ([[0.0, 1.0], [0.0]], "not an array of numbers"),
+    ):
+        with pytest.raises(throwlab.InvalidActionError, match=message):
+            as_action(bad, (3,))

@@ -49,25 +49,9 @@ def check_render_mode(render_mode: str | None) -> None:
 def as_action(action: Any, shape: tuple[int, ...]) -> NDArray[np.float64]:
     """``action`` as a C-contiguous float64 array of ``shape``, or InvalidActionError
     (a ``numpy.ma.MaskedArray`` with a masked element is refused: its data there means
-    nothing)."""
-    mask: Any = getattr(action, "mask", None) if isinstance(action, np.ma.MaskedArray) else None
-    if mask is not None and np.any(mask):
-        where = np.argwhere(np.broadcast_to(mask, np.shape(action)))[0]
-        raise InvalidActionError(
-            f"action[{', '.join(str(int(i)) for i in where)}] is masked; give a value "
-            "for every component"
-        )
-    try:
-        a = np.asarray(action)
-    except Exception as e:  # noqa: BLE001 - anything numpy cannot convert is a bad action
-        raise InvalidActionError(f"action is not an array of numbers: {e}") from e
-    if a.dtype.kind not in "fiu":
-        raise InvalidActionError(
-            f"action must be an array of real numbers (float or int), got dtype {a.dtype}"
-        )
-    if a.shape != shape:
-        raise InvalidActionError(f"action must have shape {shape}, got {a.shape}")
-    return np.ascontiguousarray(a, dtype=np.float64)
+    nothing; so is a dtype that is not float or int, e.g. bool). Converted and checked in
+    Rust (``_native.as_action``), the same code that ``ThrowEnv.step`` runs."""
+    return _native.as_action(action, shape)
 
 
 class ThrowEnv(gym.Env[ObsArray, NDArray[np.float32]], NativeEnv):
@@ -281,8 +265,9 @@ class ThrowEnv(gym.Env[ObsArray, NDArray[np.float32]], NativeEnv):
     def step(
         self, action: Any
     ) -> tuple[ObsArray, SupportsFloat, bool, bool, dict[str, Any]]:
-        # Validation happens in Rust (a float32/float64 vector is read directly; anything
-        # else goes through `as_action`); range and NaN checks are the Rust env's.
+        # Conversion and validation happen in Rust (a float32/float64 vector is read
+        # directly; anything else as `as_action` converts it); range and NaN checks are
+        # the Rust env's.
         return self._env.step(action)
 
     @exclusive
@@ -295,7 +280,7 @@ class ThrowEnv(gym.Env[ObsArray, NDArray[np.float32]], NativeEnv):
 
     def command_of(self, action: Any) -> tuple[float, float, float]:
         """The physical command (α, β, θs) of a normalised action."""
-        return self._env.command_of(as_action(action, (3,)))
+        return self._env.command_of(action)
 
     def normalize_command(
         self, alpha: float, beta: float, theta_s: float
