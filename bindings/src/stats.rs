@@ -10,6 +10,25 @@ fn slices(strata: &[Vec<f64>]) -> Vec<&[f64]> {
     strata.iter().map(Vec::as_slice).collect()
 }
 
+/// An aggregate of pooled scores and its bootstrap interval (seed, resamples → [lo, hi]).
+type Aggregate = (fn(&[&[f64]]) -> f64, fn(&[&[f64]], u64, usize) -> [f64; 2]);
+
+/// `(point, lo, hi)` of `aggregate` over `strata`, the GIL released: the one body of
+/// [`iqm_interval`] and [`mean_interval`].
+fn interval(
+    py: Python<'_>,
+    (point, ci): Aggregate,
+    strata: &[Vec<f64>],
+    label: &str,
+    resamples: usize,
+) -> (f64, f64, f64) {
+    py.detach(|| {
+        let s = slices(strata);
+        let [lo, hi] = ci(&s, stats::seed_of(label, &s), resamples);
+        (point(&s), lo, hi)
+    })
+}
+
 /// The IQM of all scores pooled (rliable's `aggregate_iqm`) and its 95 % percentile
 /// stratified-bootstrap interval (`resamples` resamples of each stratum's runs, the
 /// generator seeded from `label` and the scores, as the leaderboard seeds it), as
@@ -22,11 +41,8 @@ pub fn iqm_interval(
     label: &str,
     resamples: usize,
 ) -> (f64, f64, f64) {
-    py.detach(|| {
-        let s = slices(&strata);
-        let [lo, hi] = stats::iqm_ci_with(&s, stats::seed_of(label, &s), resamples);
-        (stats::pooled_iqm(&s), lo, hi)
-    })
+    let iqm: Aggregate = (stats::pooled_iqm, stats::iqm_ci_with);
+    interval(py, iqm, &strata, label, resamples)
 }
 
 /// [`iqm_interval`] for the mean of all scores pooled (rliable's `aggregate_mean`), as
@@ -39,11 +55,8 @@ pub fn mean_interval(
     label: &str,
     resamples: usize,
 ) -> (f64, f64, f64) {
-    py.detach(|| {
-        let s = slices(&strata);
-        let [lo, hi] = stats::mean_ci_with(&s, stats::seed_of(label, &s), resamples);
-        (stats::pooled_mean(&s), lo, hi)
-    })
+    let mean: Aggregate = (stats::pooled_mean, stats::mean_ci_with);
+    interval(py, mean, &strata, label, resamples)
 }
 
 /// rliable's probability of improvement of X over Y, averaged over tasks (`x[k]`, `y[k]`:
