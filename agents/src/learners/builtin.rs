@@ -251,9 +251,22 @@ pub const NEWTON_ILC_TRANSFER: LearnerEntry<IlcTransferSettings> =
         |p, s| Ok(Box::new(newton_ilc_transfer::IlcTransfer::new(p, *s))),
     );
 
+/// A `ppo` learner on the policy `policy` gives (trained once per process), or the
+/// error of training or building it ([`BuildError::Learner`]).
 #[cfg(feature = "torch")]
-fn ppo_learner(policy: super::ppo::SharedPolicy, fine_tune: bool) -> Built {
-    Ok(Box::new(super::ppo::PpoLearner::new(policy, fine_tune)))
+fn ppo_learner(
+    name: &'static str,
+    policy: fn() -> Result<super::ppo::SharedPolicy, super::ppo::PpoError>,
+    fine_tune: bool,
+) -> Built {
+    let failed = |e: super::ppo::PpoError| BuildError::Learner {
+        learner: name,
+        reason: e.to_string(),
+    };
+    let policy = policy().map_err(failed)?;
+    Ok(Box::new(
+        super::ppo::PpoLearner::new(policy, fine_tune).map_err(failed)?,
+    ))
 }
 
 /// Without the feature `torch` the `ppo` entries are not registered; their builder is
@@ -270,7 +283,7 @@ pub const PPO: LearnerEntry<NoSettingsFile> = LearnerEntry::<NoSettingsFile>::ne
     "a goal-conditioned PPO policy trained over random goals (feature torch)",
     |_, _| {
         #[cfg(feature = "torch")]
-        return ppo_learner(super::ppo::default_policy(), false);
+        return ppo_learner(super::torch_names::PPO, super::ppo::default_policy, false);
         #[cfg(not(feature = "torch"))]
         return torch_missing();
     },
@@ -284,7 +297,11 @@ pub const PPO_FINETUNE: LearnerEntry<NoSettingsFile> = LearnerEntry::<NoSettings
     "ppo, its policy fine-tuned on the episode's throws (feature torch)",
     |_, _| {
         #[cfg(feature = "torch")]
-        return ppo_learner(super::ppo::default_policy(), true);
+        return ppo_learner(
+            super::torch_names::PPO_FINETUNE,
+            super::ppo::default_policy,
+            true,
+        );
         #[cfg(not(feature = "torch"))]
         return torch_missing();
     },
@@ -298,7 +315,11 @@ pub const PPO_RESIDUAL: LearnerEntry<NoSettingsFile> = LearnerEntry::<NoSettings
     "a PPO policy's bounded correction to the model-inverse command (feature torch)",
     |_, _| {
         #[cfg(feature = "torch")]
-        return ppo_learner(super::ppo::residual_policy(), false);
+        return ppo_learner(
+            super::torch_names::PPO_RESIDUAL,
+            super::ppo::residual_policy,
+            false,
+        );
         #[cfg(not(feature = "torch"))]
         return torch_missing();
     },

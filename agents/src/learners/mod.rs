@@ -111,6 +111,14 @@ pub enum BuildError {
     /// A learner of a cargo feature this build does not have.
     #[error("this learner needs the cargo feature `{0}`; build with --features {0}")]
     NeedsFeature(&'static str),
+    /// The learner's own construction failed (e.g. training the `ppo` policy it runs).
+    #[error("building learner `{learner}` failed: {reason}")]
+    Learner {
+        /// The learner's registry name.
+        learner: &'static str,
+        /// Why, in words (the underlying error's message).
+        reason: String,
+    },
 }
 
 /// Builds the built-in learner `name` on the nominal model `params` with `settings`

@@ -8,6 +8,7 @@ use throwlab_env::{ACTION_DIM, ActionBox, ArmCommand, REWARD_CLIP};
 
 use super::action::{ActionMap, policy_observation};
 use super::config::PpoConfig;
+use super::error::PpoError;
 use super::net::{PolicyNet, gaussian_log_prob, obs_tensor, to_vec};
 use super::rollout::gae;
 use super::train::SharedPolicy;
@@ -43,23 +44,27 @@ struct Sample {
     reward: f64,
 }
 
-fn copy_net(policy: &SharedPolicy) -> (PolicyNet, PpoConfig, ActionBox, u64) {
+fn copy_net(policy: &SharedPolicy) -> Result<(PolicyNet, PpoConfig, ActionBox, u64), PpoError> {
     let p = policy.lock().unwrap_or_else(|e| e.into_inner());
-    (
-        p.net.copy(p.config.hidden),
+    p.config.validate()?;
+    Ok((
+        p.net.copy(p.config.hidden)?,
         p.config.clone(),
         p.action_box,
         p.training_throws,
-    )
+    ))
 }
 
 impl PpoLearner {
-    /// A learner running `policy`; with `fine_tune`, it keeps learning online. Infallible:
-    /// a [`TrainedPolicy`](super::TrainedPolicy) exists only with a configuration that
-    /// [`train`](super::train) validated.
-    pub fn new(policy: SharedPolicy, fine_tune: bool) -> Self {
-        let (net, config, action_box, training_throws) = copy_net(&policy);
-        PpoLearner {
+    /// A learner running `policy`; with `fine_tune`, it keeps learning online.
+    ///
+    /// # Errors
+    /// [`PpoError::Config`] if the policy's configuration is out of range (never for a
+    /// [`TrainedPolicy`](super::TrainedPolicy) of [`train`](super::train), which validated
+    /// it), [`PpoError::Torch`] if libtorch cannot copy its weights. Nothing is built then.
+    pub fn new(policy: SharedPolicy, fine_tune: bool) -> Result<Self, PpoError> {
+        let (net, config, action_box, training_throws) = copy_net(&policy)?;
+        Ok(PpoLearner {
             net,
             map: ActionMap::new(&config, action_box),
             config,
@@ -70,7 +75,7 @@ impl PpoLearner {
             pending: None,
             episode: Vec::new(),
             policy,
-        }
+        })
     }
 
     fn finetune_update(&mut self) {
@@ -120,7 +125,11 @@ impl Learner for PpoLearner {
     }
 
     fn reset(&mut self, seed: u64) {
-        self.net = copy_net(&self.policy).0;
+        // The copy succeeded in `new` with the same policy, so it does here; were it to
+        // fail, the episode would start from the weights the learner has.
+        if let Ok((net, ..)) = copy_net(&self.policy) {
+            self.net = net;
+        }
         self.opt = None;
         self.seed = seed;
         self.pending = None;
@@ -187,6 +196,33 @@ mod tests {
     use super::*;
     use crate::learners::ppo_residual::ResidualBase;
 
+    /// A policy whose configuration is out of range, or whose weights do not fit the
+    /// configured net, is refused with a typed error, not a panic.
+    #[test]
+    fn new_refuses_a_policy_it_cannot_run() {
+        let _serial = TORCH_RNG.lock().unwrap_or_else(|e| e.into_inner());
+        let trained = || {
+            train(PpoConfig {
+                updates: 0,
+                ..PpoConfig::default()
+            })
+            .unwrap()
+        };
+        let mut bad = trained();
+        bad.config.gamma = f64::NAN;
+        match PpoLearner::new(Arc::new(Mutex::new(bad)), false) {
+            Err(PpoError::Config(e)) => assert!(e.to_string().contains("gamma"), "{e}"),
+            other => panic!("{other:?}"),
+        }
+        let mut other_width = trained();
+        other_width.config.hidden += 1;
+        match PpoLearner::new(Arc::new(Mutex::new(other_width)), true) {
+            Err(PpoError::Torch(_)) => {}
+            other => panic!("{other:?}"),
+        }
+        assert!(PpoLearner::new(Arc::new(Mutex::new(trained())), true).is_ok());
+    }
+
     /// A `ppo-residual` learner whose policy has not trained throws (nearly) the model's
     /// command: the policy's output layer starts at gain 0.01, so the correction is small.
     #[test]
@@ -198,7 +234,7 @@ mod tests {
         })
         .unwrap();
         assert_eq!(policy.training_throws, 0);
-        let mut learner = PpoLearner::new(Arc::new(Mutex::new(policy)), false);
+        let mut learner = PpoLearner::new(Arc::new(Mutex::new(policy)), false).unwrap();
         assert_eq!(learner.name(), "ppo-residual");
         learner.reset(0);
         let mut base = ResidualBase::default();

@@ -76,11 +76,12 @@ impl PolicyNet {
     }
 
     /// A copy of the weights (`hidden`: this net's width).
-    pub(super) fn copy(&self, hidden: i64) -> Self {
+    pub(super) fn copy(&self, hidden: i64) -> Result<Self, tch::TchError> {
         let mut n = PolicyNet::new(hidden, 0.0);
-        // Same variable names in both stores; copying cannot fail.
-        let _ = n.vs.copy(&self.vs);
-        n
+        // Same variable names in both stores when `hidden` is the net's own; libtorch says
+        // so otherwise.
+        n.vs.copy(&self.vs)?;
+        Ok(n)
     }
 
     /// The mean of the normalised action for each row of observations.

@@ -92,28 +92,41 @@ pub fn train(config: PpoConfig) -> Result<TrainedPolicy, PpoError> {
 /// hence the mutex; each learner copies the weights once per episode).
 pub type SharedPolicy = Arc<Mutex<TrainedPolicy>>;
 
-/// Trains a recipe of this module, valid by construction (a test trains both).
-fn train_recipe(config: PpoConfig) -> SharedPolicy {
-    let policy = train(config).expect("the ppo recipes are valid configs (tested)");
-    Arc::new(Mutex::new(policy))
+/// The policy trained once per process from `recipe`, kept in `slot`: trained on the first
+/// call that needs it; a training that fails is returned as its error and not kept (the
+/// next call trains again).
+fn trained_once(
+    slot: &'static Mutex<Option<SharedPolicy>>,
+    recipe: fn() -> PpoConfig,
+) -> Result<SharedPolicy, PpoError> {
+    let mut slot = slot.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(policy) = slot.as_ref() {
+        return Ok(policy.clone());
+    }
+    let policy = Arc::new(Mutex::new(train(recipe())?));
+    *slot = Some(policy.clone());
+    Ok(policy)
 }
 
 /// The policy trained once per process with [`PpoConfig::default`] (200,192 training
 /// throws), shared by every `ppo` / `ppo-finetune` learner the registry builds.
-pub fn default_policy() -> SharedPolicy {
-    static POLICY: std::sync::OnceLock<SharedPolicy> = std::sync::OnceLock::new();
-    POLICY
-        .get_or_init(|| train_recipe(PpoConfig::default()))
-        .clone()
+///
+/// # Errors
+/// What [`train`] returns (the recipe is valid: a test trains it; libtorch or the
+/// environment may still fail); nothing is kept then.
+pub fn default_policy() -> Result<SharedPolicy, PpoError> {
+    static POLICY: Mutex<Option<SharedPolicy>> = Mutex::new(None);
+    trained_once(&POLICY, PpoConfig::default)
 }
 
 /// The residual policy trained once per process with [`PpoConfig::residual`] (the same
 /// 200,192 training throws as [`default_policy`]), shared by every `ppo-residual` learner.
-pub fn residual_policy() -> SharedPolicy {
-    static POLICY: std::sync::OnceLock<SharedPolicy> = std::sync::OnceLock::new();
-    POLICY
-        .get_or_init(|| train_recipe(PpoConfig::residual()))
-        .clone()
+///
+/// # Errors
+/// As [`default_policy`].
+pub fn residual_policy() -> Result<SharedPolicy, PpoError> {
+    static POLICY: Mutex<Option<SharedPolicy>> = Mutex::new(None);
+    trained_once(&POLICY, PpoConfig::residual)
 }
 
 #[cfg(test)]
