@@ -36,6 +36,7 @@ use crate::scenario::ScenarioKind;
 use crate::tuned::TunedFile;
 
 pub mod classes;
+mod defaults;
 pub mod html;
 pub mod model_worth;
 pub mod rank;
@@ -45,6 +46,7 @@ pub mod statistics;
 mod statistics_markdown;
 pub mod thresholds;
 
+pub use defaults::{DEFAULT_PRESETS, DEFAULT_SEEDS};
 pub use model_worth::{ClassBest, ModelWorthRow, PairedDifference, SeedThrows};
 pub use report::{CurveSet, FIRST_THROW_LEARNERS, FirstThrowSet, figure_stem};
 pub use run::{
@@ -62,18 +64,6 @@ pub use thresholds::{
 /// `throwlab leaderboard --seeds`, `throwlab reproduce --seeds`): larger counts are refused
 /// up front with [`LeaderboardError::TooManySeeds`] instead of exhausting memory.
 pub const MAX_SEEDS: u64 = 100_000;
-
-/// Seeds per (learner, scenario, preset) when none are given ([`LeaderboardConfig::default`],
-/// `throwlab leaderboard --seeds`, `throwlab.sweep`); the tuner keeps off them.
-pub const DEFAULT_SEEDS: u64 = 32;
-
-/// The noise presets of a run when none are given ([`LeaderboardConfig::default`],
-/// `throwlab leaderboard --presets`, Python's `throwlab.sweep`).
-pub const DEFAULT_PRESETS: [NoisePreset; 3] = [
-    NoisePreset::Paper,
-    NoisePreset::Windy,
-    NoisePreset::NoisyCamera,
-];
 
 /// What to run.
 #[derive(Debug, Clone, PartialEq)]
