@@ -2,7 +2,7 @@
 //! last two lie in SPEC §7's larger region, outside the G of issue #10): how often does
 //! `virtual-goal-nolimits` leave the actuator region, and what does it cost?
 //! `cargo run --release -p throwlab-eval --example ablation [-- --seeds N]` (default 16).
-use throwlab_agents::learners::build_learner;
+use throwlab_agents::learners::{build_learner, builtin};
 use throwlab_agents::model::ModelParams;
 use throwlab_env::{GoalSchedule, NoisePreset};
 use throwlab_eval::metrics::{EPSILON, episode_metrics, summarize};
@@ -29,7 +29,10 @@ fn main() {
             second,
             switch_at: 18,
         };
-        for name in ["virtual-goal", "virtual-goal-nolimits"] {
+        for name in [
+            builtin::VIRTUAL_GOAL.name,
+            builtin::VIRTUAL_GOAL_NOLIMITS.name,
+        ] {
             let logs = runner
                 .run_seeds(&s, || build_learner(name, params).unwrap(), &seeds)
                 .unwrap();

@@ -11,9 +11,9 @@
 use std::path::Path;
 use std::sync::Arc;
 
-use throwlab_agents::learners::LearnerClass;
 use throwlab_agents::learners::registry::KnobScale::{Linear, Log};
 use throwlab_agents::learners::registry::{Knob, LearnerEntry, Registry};
+use throwlab_agents::learners::{LearnerClass, builtin};
 use throwlab_env::NoisePreset;
 use throwlab_eval::leaderboard::{self, Leaderboard, LeaderboardConfig, LeaderboardError};
 use throwlab_eval::scenario::ScenarioKind;
@@ -108,8 +108,8 @@ pub fn demo(out: &Path, trials: usize, seeds: u64) -> Result<Demo, DemoError> {
     let board = leaderboard::run(&LeaderboardConfig {
         learners: vec![
             NELDER_MEAD.name.to_owned(),
-            "cmaes".to_owned(),
-            "newton-ilc".to_owned(),
+            builtin::CMAES.name.to_owned(),
+            builtin::NEWTON_ILC.name.to_owned(),
         ],
         scenarios: vec![ScenarioKind::Paper, ScenarioKind::Budget],
         presets: vec![NoisePreset::Paper],
