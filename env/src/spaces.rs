@@ -391,7 +391,7 @@ impl ObservationMode {
 #[serde(rename_all = "kebab-case")]
 pub enum RewardMode {
     /// −‖e‖ in metres; a throw without measurement gets
-    /// [`NO_MEASUREMENT_REWARD`](crate::NO_MEASUREMENT_REWARD) = −1.
+    /// [`NO_MEASUREMENT_REWARD`] = −1.
     Metres,
     /// The default: −min(‖e‖/ε, `reward_clip`) with ε = 5 mm ([`GOAL_TOLERANCE`],
     /// \[paper\]); a throw without measurement gets −`reward_clip`.

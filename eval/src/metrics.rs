@@ -14,9 +14,9 @@
 //! `generalize`'s `learn` and `unseen`) counts throws to ε and the held fraction per goal
 //! ([`GoalMetrics`]: 1-based within that goal's throws of the segment, the held fraction
 //! over that goal's later throws), and over seeds takes their median over goals and seeds
-//! (the success rate is then the share of (seed, goal) pairs that reached ε) [issue #14].
+//! (the success rate is then the share of (seed, goal) pairs that reached ε) \[issue #14\].
 //!
-//! First-throw error [issue #14]: ‖e‖ (mm) of the first throw at each goal that is new in
+//! First-throw error \[issue #14\]: ‖e‖ (mm) of the first throw at each goal that is new in
 //! the episode (not thrown at before), per segment; over seeds the median over the new
 //! goals of every seed ([`SegmentSummary::first_throw_error_mm_median`]; NaN, null in JSON,
 //! for a segment without a new goal, e.g. `alternate`). An unmeasured first throw is left

@@ -103,7 +103,7 @@ pub(crate) fn notify(
 }
 
 /// Feeds a finished episode to `observers` hook by hook, as the runner would have during
-/// the run (here, beside [`notify`], so that the observers never reach back into the
+/// the run (here, beside `notify`, so that the observers never reach back into the
 /// runner); the first error stops it and is returned with the hook it came from.
 pub fn replay(log: &EpisodeLog, observers: &mut [&mut dyn Observer]) -> Result<(), RunError> {
     let start = EpisodeStart::of(log, log.throws.len());

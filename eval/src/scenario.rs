@@ -6,7 +6,7 @@
 //! | `random-goal` | 24 | one goal per episode, uniform in G = [0.10, 0.25] × [0.30, 0.36] m | `goal` |
 //! | `juggle` | 32 | A = (0.10, 0.30), B = (0.22, 0.35): 10 learning throws each, then 12 alternating [paper, video task 3] [ours: goals] | `learn-a`, `learn-b`, `alternate` |
 //! | `storage` | 42 | three boxes (0.12, 0.32), (0.18, 0.35), (0.24, 0.31): 10 learning throws each, then 12 in turn [paper, video task 2] [ours: goals] | `learn-1..3`, `in-turn` |
-//! | `budget` | 400 | one goal per episode from the fixed set [`BUDGET_GOALS`] (seed s throws at goal s mod 8), held for all 400 throws [ours] | `goal` |
+//! | `budget` | 400 | one goal per episode from the fixed set [`BUDGET_GOALS`] (seed s throws at goal s mod 8), held for all 400 throws \[ours\] | `goal` |
 //! | `generalize` | 102 | the three [`GENERALIZE_LEARNED_GOALS`], 10 throws each, then 12 unseen goals ([`unseen_goals`], a function of the seed), 6 throws each [ours, issue #14] | `learn` (1–30), `unseen` (31–102) |
 //!
 //! `budget` is the long-horizon comparison: model-free learners need hundreds of throws
@@ -21,14 +21,14 @@
 //! the held fraction are counted per goal (1-based within that goal's throws) and the
 //! first-throw error is taken at each new goal ([`crate::metrics`]).
 //!
-//! The learned goals are the corners of a triangle that spans G [ours]: two low goals near
+//! The learned goals are the corners of a triangle that spans G \[ours\]: two low goals near
 //! G's bottom corners and one high goal in the middle of the top edge, each inset from G's
 //! edges by 0.01–0.02 m. Three non-collinear goals determine an affine function of the
 //! goal exactly, so a regression on the features (1, x, y) is well posed; the triangle
 //! covers about a third of G, so about half of the unseen goals are interpolated and the
 //! farthest (G's top corners) lie about 0.06 m outside it.
 //!
-//! The unseen goals are stratified uniformly over G [ours]: G is cut into a 4 × 3 grid of
+//! The unseen goals are stratified uniformly over G \[ours\]: G is cut into a 4 × 3 grid of
 //! cells, one goal is drawn uniformly in each cell, redrawn while it lies within
 //! [`UNSEEN_MIN_DISTANCE`] of a learned goal, and the 12 goals are thrown at in an order
 //! shuffled by the seed. Everything is drawn from a generator seeded by the episode seed

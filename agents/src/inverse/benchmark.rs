@@ -24,9 +24,9 @@ pub struct InverseInstance {
     pub margins: ActuatorMargins,
     /// Whether the τmax and θ̇max rows of h_M are included.
     pub with_actuator_limits: bool,
-    /// The variable scale `s` of Δũ = (u − u_prev)/s ([`u_scale`]).
+    /// The variable scale `s` of Δũ = (u − u_prev)/s ([`u_scale`](super::u_scale)).
     pub scale: [f64; 4],
-    /// The scale of each h_M row in the order of [`actuator_rows`] (the SQP sees
+    /// The scale of each h_M row in the order of [`actuator_rows`](crate::model::actuator_rows) (the SQP sees
     /// `row · row_scale`).
     pub row_scale: Vec<f64>,
     /// Our solution `u`.

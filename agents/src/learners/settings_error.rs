@@ -62,7 +62,7 @@ pub enum SettingsError {
 }
 
 /// `Ok` when `value` is finite and in [min, max], else the [`SettingsError::OutOfRange`]
-/// naming `learner` and `field`: the range check of a [`Settings::validate`], for the
+/// naming `learner` and `field`: the range check of a [`Settings::validate`](super::registry::Settings::validate), for the
 /// built-in learners and any other.
 pub fn check_range(
     learner: &'static str,

@@ -51,7 +51,7 @@ impl KktResidual {
     }
 }
 
-/// Lagrange multipliers, in the convention of [`NlpProblem`]:
+/// Lagrange multipliers, in the convention of [`NlpProblem`](super::NlpProblem):
 /// `∇f + J_eqᵀ eq + J_inᵀ ineq = 0` at a KKT point, `ineq ≥ 0`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 pub struct Multipliers {

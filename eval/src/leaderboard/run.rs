@@ -6,8 +6,8 @@
 //! | concern | module |
 //! |---|---|
 //! | the plan, its jobs, the settings of every job group, the assembly | this module |
-//! | external episodes: parsing and checking them against the run | [`external`] |
-//! | cells, curves and costs | [`cells`] |
+//! | external episodes: parsing and checking them against the run | `external` |
+//! | cells, curves and costs | `cells` |
 
 use std::collections::HashMap;
 use std::time::Instant;

@@ -130,7 +130,7 @@ impl From<Episode> for EpisodeLog {
 /// must be rankable ([`check_episode`]) and appear once per (learner, scenario, preset,
 /// seed), else a [`LeaderboardError::ExternalInvalid`] naming the line and the field. Its
 /// content is checked against the simulator when a run takes it
-/// ([`super::check_external`]).
+/// (`super::check_external`).
 pub fn parse_external_episodes(
     text: &str,
     source: &str,
