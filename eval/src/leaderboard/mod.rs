@@ -36,6 +36,7 @@ use crate::scenario::ScenarioKind;
 use crate::tuned::TunedFile;
 
 pub mod classes;
+mod defaults;
 pub mod html;
 pub mod model_worth;
 pub mod rank;
@@ -45,6 +46,7 @@ pub mod statistics;
 mod statistics_markdown;
 pub mod thresholds;
 
+pub use defaults::{DEFAULT_PRESETS, DEFAULT_SEEDS};
 pub use model_worth::{ClassBest, ModelWorthRow, PairedDifference, SeedThrows};
 pub use report::{CurveSet, FIRST_THROW_LEARNERS, FirstThrowSet, figure_stem};
 pub use run::{
@@ -122,8 +124,8 @@ pub struct LeaderboardConfig {
 
 impl Default for LeaderboardConfig {
     /// The full run: every built-in learner run by default
-    /// ([`Registry::default_names`]), every scenario, presets paper, windy and
-    /// noisy-camera, 32 seeds.
+    /// ([`Registry::default_names`]), every scenario, the presets [`DEFAULT_PRESETS`],
+    /// [`DEFAULT_SEEDS`] seeds.
     fn default() -> Self {
         let registry = Registry::builtin();
         LeaderboardConfig {
@@ -133,12 +135,8 @@ impl Default for LeaderboardConfig {
                 .map(|s| (*s).to_owned())
                 .collect(),
             scenarios: ScenarioKind::ALL.to_vec(),
-            presets: vec![
-                NoisePreset::Paper,
-                NoisePreset::Windy,
-                NoisePreset::NoisyCamera,
-            ],
-            seeds: 32,
+            presets: DEFAULT_PRESETS.to_vec(),
+            seeds: DEFAULT_SEEDS,
             params: ModelParams::default(),
             progress: false,
             external: Vec::new(),
