@@ -12,7 +12,8 @@
 #
 # Run elsewhere, and so not here:
 # - by cargo test / pytest: examples/byo-learner (scripts/test.sh), bindings/examples/
-#   sb3_compare.py and tune_sb3.py (bindings/tests/test_sb3_recipes.py), peers_compare.py
+#   sb3_compare.py and tune_sb3.py (bindings/tests/test_sb3_recipes.py; sb3_compare.py's
+#   --board, --save/--load and --algo td3-her in test_sb3_policy.py), peers_compare.py
 #   (test_peers.py, its quick mode), sb3_zoo.py (a module, test_sb3_recipes.py),
 #   rllib_ppo.py (bindings/tests_ray/test_rllib.py); the README's Rust and Python examples
 #   and the documentation site's Rust blocks (cargo test --doc; bindings/tests/test_readme.py);

@@ -2,12 +2,30 @@
 ``bindings/hyperparams/<algo>.yml`` (rl-baselines3-zoo format, tuned with Optuna by
 ``tune_sb3.py``): trained on random goals in G, evaluated on 512 deterministic throws at
 random goals never used in training or tuning, and on the paper scenario (32 throws, goal
-switch at throw 18).
+switch at throw 18). ``--algo sac-her td3-her``: the goal-conditioned recipes
+(``sac_her.yml``, ``td3_her.yml``: ``throwlab/ThrowGoal-v0``, ``MultiInputPolicy``, a HER
+replay buffer), evaluated on the same goals and the same paper episodes in the goal form.
 
-    python bindings/examples/sb3_compare.py [--algo ppo sac td3] [--timesteps N] \
-        [--eval-throws 512] [--seeds 0 1 2] [--json] [--out rows.jsonl] \
+    python bindings/examples/sb3_compare.py [--algo ppo sac td3 sac-her td3-her] \
+        [--timesteps N] [--eval-throws 512] [--seeds 0 1 2] [--json] [--out rows.jsonl] \
         [--episodes episodes.jsonl] [--preset paper] [--hyperparams DIR] \
-        [--rust-learners virtual-goal model-inverse ...] [--no-sb3]
+        [--rust-learners virtual-goal model-inverse ...] [--no-sb3] \
+        [--save DIR | --load DIR] [--board DIR [--board-seeds 32] \
+        [--board-learners NAME ...] [--board-presets paper] [--board-scenarios ...]]
+
+``--save DIR`` writes each trained model as ``DIR/sb3-<algo>-seed<s>.zip``; ``--load DIR``
+loads those instead of training (their ``training_throws`` are the saved ones).
+``--algo-seeds sac=0`` trains (or loads) ``sac`` with seed 0 only, the others with
+``--seeds``.
+
+``--board DIR``: the trained agents on the leaderboard (issue 25): each ``sb3-<algo>`` runs
+as a Python learner (``throwlab.sb3_policy.SB3PolicyLearner``, its training throws
+counted; the model of its k-th training seed of n throws the episodes of board seeds
+``s`` with ``s % n == k``) on every scenario of ``--board-scenarios`` (default
+all, ``throwlab.scenario_names()``) under ``--board-presets`` (default ``paper``), seeds
+0..``--board-seeds``, beside the Rust learners ``--board-learners`` (default every one of
+``throwlab.learner_names()``), ranked by ``throwlab.leaderboard`` and written to DIR as
+the Rust board writes it (leaderboard.md, .json, .csv, index.html, figures).
 
 ``--timesteps`` overrides the recipe's ``n_timesteps`` (its documented budget).
 ``--json``: the last output line is one JSON object, the pooled result of the first
@@ -105,21 +123,35 @@ def throw_record(throw: int, info: dict[str, Any], reward: float, previous: Any)
     }
 
 
+def first_throw_view(obs: Any, first: Any) -> Any:
+    """The observation of a first throw at ``obs``'s goal (``first``: the reset one), flat
+    or goal form."""
+    if isinstance(obs, dict):
+        return {
+            "observation": first["observation"].copy(),
+            "achieved_goal": first["achieved_goal"].copy(),
+            "desired_goal": obs["desired_goal"],
+        }
+    return np.concatenate([obs[:2], first[2:]])
+
+
 def evaluate(
     model: Any, preset: str, seed: int, zero_shot: bool
 ) -> tuple[list[float | None], list[dict[str, Any]]]:
-    """Errors (mm) and throw records of one evaluation episode on the paper scenario;
-    ``zero_shot``: every throw sees the observation of a first throw at its goal."""
-    env = throwlab.ThrowEnv(preset=preset, goals="paper", max_throws=32)
+    """Errors (mm) and throw records of one evaluation episode on the paper scenario (in the
+    goal form for a goal-conditioned model); ``zero_shot``: every throw sees the
+    observation of a first throw at its goal."""
+    cls = throwlab.ThrowGoalEnv if sb3_zoo.is_goal_model(model) else throwlab.ThrowEnv
+    env = cls(preset=preset, goals="paper", max_throws=32)
     obs, _ = env.reset(options={"rust_seed": EVAL_SEED_OFFSET + seed})
-    first = obs.copy()
+    first = {k: v.copy() for k, v in obs.items()} if isinstance(obs, dict) else obs.copy()
     errors: list[float | None] = []
     records: list[dict[str, Any]] = []
     done = False
     previous = None
     while not done:
         if zero_shot:
-            obs = np.concatenate([obs[:2], first[2:]])
+            obs = first_throw_view(obs, first)
         action, _ = model.predict(obs, deterministic=True)
         obs, reward, terminated, truncated, info = env.step(action)
         e = info["error"]
@@ -220,11 +252,76 @@ def pooled(results: list[dict[str, Any]], errors: list[np.ndarray]) -> dict[str,
     }
 
 
+def trained_model(
+    algo: str, recipe: dict[str, Any], seed: int, args: argparse.Namespace
+) -> tuple[Any, dict[str, Any]]:
+    """The model of ``algo`` for ``seed`` (trained, or loaded with ``--load``) and its
+    evaluation on the random goals (``sb3_zoo.train_and_evaluate``'s result)."""
+    if args.load is None:
+        model, result = sb3_zoo.train_and_evaluate(
+            algo, recipe, seed, args.timesteps, args.eval_throws, sb3_zoo.EVAL_SEED
+        )
+    else:
+        path = args.load / model_file(algo, seed)
+        env = None
+        if algo in sb3_zoo.GOAL_ALGOS:  # a HER buffer needs its env to load
+            from throwlab.sb3_goal import ThrowGoalVecEnv
+
+            env = ThrowGoalVecEnv(int(recipe.get("n_envs", 1)), goals="random",
+                                  **policy_options(recipe))
+        model = sb3_zoo.model_class(algo).load(path, env=env, device="cpu")
+        result = sb3_zoo.evaluate(model, args.eval_throws, sb3_zoo.EVAL_SEED)
+        result.update(algo=algo, seed=seed, training_throws=int(model.num_timesteps),
+                      wall_seconds=0.0)
+        if not math.isfinite(result["median_error_mm"]):
+            result["median_error_mm"] = None
+    if args.save is not None:
+        args.save.mkdir(parents=True, exist_ok=True)
+        model.save(args.save / model_file(algo, seed))
+    return model, result
+
+
+def model_file(algo: str, seed: int) -> str:
+    """The file name of a saved model (``--save``, ``--load``)."""
+    return f"sb3-{algo}-seed{seed}.zip"
+
+
+def policy_options(recipe: dict[str, Any]) -> dict[str, Any]:
+    """The env options a recipe's policy was trained with (``sb3_zoo.make_model``'s env:
+    the RL defaults and the recipe's ``max_throws``)."""
+    return {"max_throws": int(recipe.get("max_throws", 1))}
+
+
+def write_board(
+    out: Path, policies: list[tuple[str, list[Any], dict[str, Any]]], args: argparse.Namespace
+) -> Any:
+    """``throwlab.leaderboard`` of the trained policies (name, one model per training seed,
+    env options) beside the Rust learners, written to ``out``."""
+    from throwlab.sb3_policy import SB3PolicyLearner
+
+    learners = [
+        SB3PolicyLearner(models, name=name, env_options=options)
+        for name, models, options in policies
+    ]
+    board = throwlab.leaderboard(
+        args.board_learners,
+        args.board_scenarios,
+        args.board_presets,
+        args.board_seeds,
+        python_learners=learners,
+        out=out,
+    )
+    print(f"board: {board.episodes} episodes in {board.wall_seconds:.1f} s, written to {out}")
+    return board
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    ap.add_argument("--algo", nargs="+", choices=sb3_zoo.ALGOS, default=list(sb3_zoo.ALGOS))
+    ap.add_argument(
+        "--algo", nargs="+", choices=sb3_zoo.ALL_ALGOS, default=list(sb3_zoo.ALGOS)
+    )
     ap.add_argument("--timesteps", type=int, help="training throws (default: the recipe's)")
     ap.add_argument("--eval-throws", type=int, default=512)
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
@@ -248,13 +345,39 @@ def main() -> None:
         help="also write every paper episode as an EpisodeLog JSON line "
         "(for `throwlab leaderboard --external`)",
     )
+    ap.add_argument(
+        "--algo-seeds", nargs="+", default=[], metavar="ALGO=S,S",
+        help="training seeds of one --algo instead of --seeds (e.g. sac=0)",
+    )
+    ap.add_argument("--save", type=Path, help="folder to save each trained model in")
+    ap.add_argument("--load", type=Path, help="folder of saved models: load, do not train")
+    ap.add_argument("--board", type=Path, help="write a leaderboard of the agents here")
+    ap.add_argument("--board-seeds", type=int, default=32, help="leaderboard seeds 0..N")
+    ap.add_argument("--board-learners", nargs="*", choices=throwlab.learner_names(),
+                    metavar="NAME", help="Rust learners on the board (default: all)")
+    ap.add_argument("--board-presets", nargs="+", default=["paper"])
+    ap.add_argument("--board-scenarios", nargs="+", choices=throwlab.scenario_names(),
+                    help="default: every scenario")
     args = ap.parse_args()
+    if args.board is not None and args.no_sb3:
+        ap.error("--board ranks the SB3 agents: drop --no-sb3")
+    if args.board_seeds < 1:
+        ap.error("--board-seeds must be at least 1")
     if args.timesteps is not None and not 1 <= args.timesteps <= 100_000_000:
         ap.error("--timesteps must be in 1..=100000000")
     # The evaluation is one vector env of --eval-throws environments.
     if not 1 <= args.eval_throws <= throwlab.MAX_NUM_ENVS:
         ap.error(f"--eval-throws must be in 1..={throwlab.MAX_NUM_ENVS}")
-    if any(not 0 <= s < 10_000 for s in args.seeds):
+    algo_seeds: dict[str, list[int]] = {}
+    for item in args.algo_seeds:
+        algo, sep, seeds = item.partition("=")
+        try:
+            algo_seeds[algo] = [int(x) for x in seeds.split(",")]
+        except ValueError:
+            ap.error(f"--algo-seeds {item!r}: give ALGO=S,S,... with integer seeds")
+        if not sep or algo not in args.algo:
+            ap.error(f"--algo-seeds {item!r}: give ALGO=S,S,... for an ALGO of --algo")
+    if any(not 0 <= s < 10_000 for s in args.seeds + sum(algo_seeds.values(), [])):
         ap.error("--seeds must be in 0..10000 (the evaluation goals use seed 30000)")
     torch.set_num_threads(args.threads)
     rows = []
@@ -270,14 +393,14 @@ def main() -> None:
                 flush=True,
             )
     summaries = []
+    policies: list[tuple[str, list[Any], dict[str, Any]]] = []
     for algo in [] if args.no_sb3 else args.algo:
-        recipe = sb3_zoo.load_recipe(algo, args.hyperparams / f"{algo}.yml")
+        recipe = sb3_zoo.load_recipe(algo, sb3_zoo.recipe_path(algo, args.hyperparams))
         zero_shot = int(recipe.get("max_throws", 1)) == 1
-        results, errors = [], []
-        for seed in args.seeds:
-            model, result = sb3_zoo.train_and_evaluate(
-                algo, recipe, seed, args.timesteps, args.eval_throws, sb3_zoo.EVAL_SEED
-            )
+        results, errors, models = [], [], []
+        for seed in algo_seeds.get(algo, args.seeds):
+            model, result = trained_model(algo, recipe, seed, args)
+            models.append(model)
             errors.append(result.pop("errors_mm"))
             result["paper_goal_errors_mm"] = sb3_zoo.evaluate_paper(model, args.preset)
             results.append(result)
@@ -312,6 +435,7 @@ def main() -> None:
                 flush=True,
             )
         summaries.append(pooled(results, errors))
+        policies.append((f"sb3-{algo}", models, policy_options(recipe)))
     if args.out:
         with open(args.out, "w", encoding="utf-8") as f:
             for row in rows:
@@ -329,6 +453,8 @@ def main() -> None:
             f"({len(summary['seeds'])} seeds), misses {summary['miss_share']:.3f}",
             flush=True,
         )
+    if args.board is not None:
+        write_board(args.board, policies, args)
     if args.json and summaries:
         head = dict(summaries[0])
         if len(summaries) > 1:

@@ -3,7 +3,9 @@
 
 A recipe is one entry of ``bindings/hyperparams/<algo>.yml``, keyed by the gymnasium id
 ``throwlab/Throw-v0`` (random goals in G, the RL-ready defaults of issue 13), read the way
-the zoo reads its files:
+the zoo reads its files. The goal-conditioned recipes (:data:`GOAL_ALGOS`: ``sac-her`` in
+``sac_her.yml``, ``td3-her`` in ``td3_her.yml``, issue 25) are keyed by
+``throwlab/ThrowGoal-v0`` and train on a ``ThrowGoalVecEnv`` with ``MultiInputPolicy``:
 
 | key | meaning |
 |---|---|
@@ -14,6 +16,8 @@ the zoo reads its files:
 | ``policy_kwargs`` | a ``dict(...)`` expression (``log_std_init``, ``net_arch``) |
 | ``learning_rate`` | a number, or ``lin_<x>`` for a linear schedule from x to 0 |
 | ``noise_type``, ``noise_std`` | TD3's action noise (``normal``) |
+| ``replay_buffer_class`` | ``HerReplayBuffer`` or ``throwlab.her``'s ``RegionHerReplayBuffer`` |
+| ``replay_buffer_kwargs`` | a ``dict(...)`` expression (``n_sampled_goal``, ...) |
 | anything else | passed to the SB3 constructor as is (``gamma``, ``n_steps``, ...) |
 
 Evaluation (:func:`evaluate`): one deterministic throw at each of ``n`` goals drawn
@@ -38,6 +42,11 @@ import throwlab
 
 ENV_ID = "throwlab/Throw-v0"
 ALGOS = ("ppo", "sac", "td3")
+#: The goal-conditioned recipes (issue 25): algorithm -> its SB3 class name.
+GOAL_ENV_ID = "throwlab/ThrowGoal-v0"
+GOAL_ALGOS = ("sac-her", "td3-her")
+#: Every recipe ``sb3_compare.py`` trains.
+ALL_ALGOS = ALGOS + GOAL_ALGOS
 HYPERPARAMS_DIR = Path(__file__).resolve().parent.parent / "hyperparams"
 #: Evaluation goals of the tuning (Optuna's objective).
 TUNING_EVAL_SEED = 20_000
@@ -85,18 +94,25 @@ def parse_policy_kwargs(text: str | dict[str, Any]) -> dict[str, Any]:
     return value
 
 
+def recipe_path(algo: str, folder: Path = HYPERPARAMS_DIR) -> Path:
+    """``<folder>/<algo>.yml``, ``-`` written ``_`` (``sac-her`` -> ``sac_her.yml``)."""
+    return folder / f"{algo.replace('-', '_')}.yml"
+
+
 def load_recipe(algo: str, path: Path | None = None) -> dict[str, Any]:
-    """The ``throwlab/Throw-v0`` entry of ``hyperparams/<algo>.yml`` (or of ``path``)."""
+    """The ``throwlab/Throw-v0`` entry of ``hyperparams/<algo>.yml`` (or of ``path``); for
+    a goal recipe (:data:`GOAL_ALGOS`) the ``throwlab/ThrowGoal-v0`` entry."""
     import yaml
 
-    if algo not in ALGOS:
-        raise RecipeError(f"unknown algorithm {algo!r}: use one of {', '.join(ALGOS)}")
-    path = path or HYPERPARAMS_DIR / f"{algo}.yml"
+    if algo not in ALL_ALGOS:
+        raise RecipeError(f"unknown algorithm {algo!r}: use one of {', '.join(ALL_ALGOS)}")
+    path = path or recipe_path(algo)
+    env_id = GOAL_ENV_ID if algo in GOAL_ALGOS else ENV_ID
     with open(path, encoding="utf-8") as f:
         data = yaml.safe_load(f)
-    if not isinstance(data, dict) or ENV_ID not in data:
-        raise RecipeError(f"{path}: no entry {ENV_ID!r}")
-    return dict(data[ENV_ID])
+    if not isinstance(data, dict) or env_id not in data:
+        raise RecipeError(f"{path}: no entry {env_id!r}")
+    return dict(data[env_id])
 
 
 def learning_rate(value: Any) -> Any:
@@ -112,21 +128,30 @@ def make_model(
 ) -> tuple[Any, int]:
     """The SB3 model of ``recipe`` on a fresh ``ThrowVecEnv`` (random goals, seeded ``seed``)
     and the recipe's training throws."""
-    import stable_baselines3 as sb3
     from stable_baselines3.common.noise import NormalActionNoise
 
     from throwlab.sb3 import ThrowVecEnv
 
+    goal = algo in GOAL_ALGOS
     r = dict(recipe)
     timesteps = int(float(r.pop("n_timesteps")))
     n_envs = int(r.pop("n_envs", 1))
     max_throws = int(r.pop("max_throws", 1))
-    policy = r.pop("policy", "MlpPolicy")
+    policy = r.pop("policy", "MultiInputPolicy" if goal else "MlpPolicy")
     if "policy_kwargs" in r:
         r["policy_kwargs"] = parse_policy_kwargs(r["policy_kwargs"])
     if "learning_rate" in r:
         r["learning_rate"] = learning_rate(r["learning_rate"])
-    venv = ThrowVecEnv(n_envs, goals="random", max_throws=max_throws, **env_options)
+    if goal:
+        from throwlab.sb3_goal import ThrowGoalVecEnv
+
+        r.update(replay_buffer(r.pop("replay_buffer_class", "HerReplayBuffer"),
+                               r.pop("replay_buffer_kwargs", "dict()")))
+        venv: Any = ThrowGoalVecEnv(
+            n_envs, goals="random", max_throws=max_throws, **env_options
+        )
+    else:
+        venv = ThrowVecEnv(n_envs, goals="random", max_throws=max_throws, **env_options)
     venv.seed(seed)
     noise_type = r.pop("noise_type", None)
     noise_std = float(r.pop("noise_std", 0.1))
@@ -135,15 +160,53 @@ def make_model(
             raise RecipeError(f"noise_type {noise_type!r}: only 'normal' is supported")
         dim = venv.action_space.shape[0]
         r["action_noise"] = NormalActionNoise(np.zeros(dim), noise_std * np.ones(dim))
-    cls = {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3}[algo]
-    model = cls(policy, venv, seed=seed, device="cpu", verbose=0, **r)
+    model = model_class(algo)(policy, venv, seed=seed, device="cpu", verbose=0, **r)
     return model, timesteps
+
+
+def model_class(algo: str) -> Any:
+    """The SB3 class of a recipe (``sac-her`` is SAC with a HER buffer)."""
+    import stable_baselines3 as sb3
+
+    classes = {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3, "sac-her": sb3.SAC,
+               "td3-her": sb3.TD3}
+    if algo not in classes:
+        raise RecipeError(f"unknown algorithm {algo!r}: use one of {', '.join(ALL_ALGOS)}")
+    return classes[algo]
+
+
+def replay_buffer(name: str, kwargs: str | dict[str, Any]) -> dict[str, Any]:
+    """The SB3 arguments of a goal recipe's ``replay_buffer_class`` (``HerReplayBuffer``,
+    or ``RegionHerReplayBuffer``: relabelled goals in G) and ``replay_buffer_kwargs``."""
+    from stable_baselines3 import HerReplayBuffer
+
+    from throwlab.her import RegionHerReplayBuffer
+
+    classes = {"HerReplayBuffer": HerReplayBuffer, "RegionHerReplayBuffer": RegionHerReplayBuffer}
+    if name not in classes:
+        raise RecipeError(f"replay_buffer_class {name!r}: use one of {', '.join(classes)}")
+    return {"replay_buffer_class": classes[name],
+            "replay_buffer_kwargs": parse_policy_kwargs(kwargs)}
+
+
+def is_goal_model(model: Any) -> bool:
+    """Whether ``model`` is goal-conditioned (a dict observation space)."""
+    from gymnasium import spaces
+
+    return isinstance(getattr(model, "observation_space", None), spaces.Dict)
+
+
+def vector_env(model: Any, n: int, **options: Any) -> Any:
+    """The Gymnasium vector env of ``n`` throws for ``model``'s form (flat or goal)."""
+    if is_goal_model(model):
+        return throwlab.ThrowGoalVectorEnv(n, **options)
+    return throwlab.ThrowVectorEnv(n, **options)
 
 
 def evaluate(model: Any, n: int = 512, seed: int = EVAL_SEED, **env_options: Any) -> dict[str, Any]:
     """One deterministic throw at each of ``n`` random goals in G (see the module doc);
     ``errors_mm`` holds the n errors (inf: unmeasured)."""
-    env = throwlab.ThrowVectorEnv(n, goals="random", max_throws=1, **env_options)
+    env = vector_env(model, n, goals="random", max_throws=1, **env_options)
     obs, _ = env.reset(seed=seed)
     action, _ = model.predict(obs, deterministic=True)
     _, _, _, _, info = env.step(action)
@@ -163,7 +226,7 @@ def evaluate_paper(model: Any, preset: str = "paper", seed: int = EVAL_SEED) -> 
     at each (the policy does not learn during them; inf if unmeasured)."""
     out = []
     for goal in ((0.10, 0.30), (0.15, 0.35)):
-        env = throwlab.ThrowVectorEnv(10, goals="fixed", goal=goal, max_throws=1, preset=preset)
+        env = vector_env(model, 10, goals="fixed", goal=goal, max_throws=1, preset=preset)
         obs, _ = env.reset(seed=seed)
         action, _ = model.predict(obs, deterministic=True)
         _, _, _, _, info = env.step(action)

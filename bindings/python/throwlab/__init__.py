@@ -9,6 +9,8 @@
 - Bring your own learner: :func:`run_scenario` also runs any Python object with
   ``reset``/``propose``/``learn`` (:mod:`throwlab.byo`) by the Rust runner, and
   :func:`leaderboard` ranks such learners beside the Rust ones.
+- :class:`SB3PolicyLearner` (:mod:`throwlab.sb3_policy`): a trained stable-baselines3
+  policy as such a learner, on every scenario and on the leaderboard (issue 25).
 - :mod:`throwlab.sb3`: ``ThrowVecEnv``, the native vector env as a stable-baselines3
   ``VecEnv`` (import it explicitly; it needs stable-baselines3).
 
@@ -58,6 +60,7 @@ from ._native import (
 from .byo import PythonLearner, leaderboard
 from .env import ThrowEnv
 from .goal_env import NO_MEASUREMENT_GOAL, InvalidGoalError, ThrowGoalEnv, ThrowGoalVectorEnv
+from .sb3_policy import PolicySpaceError, SB3PolicyLearner
 from .learners import (
     EPSILON,
     Learner,
@@ -87,8 +90,10 @@ __all__ = [
     "InvalidGoalError",
     "Learner",
     "LearnerError",
+    "PolicySpaceError",
     "PythonLearner",
     "ResetNeededError",
+    "SB3PolicyLearner",
     "ThrowEnv",
     "ThrowGoalEnv",
     "ThrowGoalVectorEnv",

@@ -1,0 +1,30 @@
+# TD3 with hindsight experience replay on the goal-conditioned form (rl-baselines3-zoo
+# format; issue 25). NOT TUNED BY A STUDY: td3.yml's recipe (tuned on 10 trials of 20000
+# throws before G shrank) moved to throwlab/ThrowGoal-v0 (dict observations,
+# MultiInputPolicy) with SB3's HerReplayBuffer as sac_her.yml has it ('future', 4 sampled
+# goals) and sac_her.yml's update-to-data ratio, 16 gradient steps per 8 throws (td3.yml:
+# 2), and sac_her.yml's budget of 10000 throws. Every other value is td3.yml's. A study
+# (tune_sb3.py at this budget, on tuning seeds) has yet to choose them.
+#   python bindings/examples/sb3_compare.py --algo td3-her --seeds 0 --json
+#
+# One throw is a one-step goal-conditioned problem (gamma 0; sac_her.yml explains what
+# the goal selection strategies do with one-throw episodes).
+throwlab/ThrowGoal-v0:
+  n_timesteps: 10000.0
+  policy: MultiInputPolicy
+  max_throws: 1
+  gamma: 0.0
+  learning_rate: 0.000296
+  n_envs: 8
+  batch_size: 512
+  buffer_size: 100000
+  learning_starts: 1000
+  train_freq: 1
+  gradient_steps: 16
+  tau: 0.02
+  policy_kwargs: dict(net_arch=[256, 256])
+  noise_type: normal
+  noise_std: 0.1
+  policy_delay: 2
+  replay_buffer_class: HerReplayBuffer
+  replay_buffer_kwargs: dict(goal_selection_strategy='future', n_sampled_goal=4)

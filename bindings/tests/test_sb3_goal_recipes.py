@@ -1,0 +1,73 @@
+"""The goal-conditioned SB3 recipes of issue 25 (``bindings/hyperparams/sac_her.yml``,
+``td3_her.yml``) load through ``sb3_zoo`` and build HER models on ``ThrowGoalVecEnv``;
+``sb3_compare.py --algo sac-her td3-her`` evaluates them on the same 512 goals and paper
+episodes as the others (tiny budgets: plumbing, not learning)."""
+
+from __future__ import annotations
+
+import importlib.util
+import pathlib
+from types import ModuleType
+
+import pytest
+
+import throwlab
+from conftest import optional
+
+EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
+
+
+def zoo() -> ModuleType:
+    optional("torch")
+    optional("stable_baselines3")
+    optional("yaml")
+    spec = importlib.util.spec_from_file_location("sb3_zoo", EXAMPLES / "sb3_zoo.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.parametrize("algo", ["sac-her", "td3-her"])
+def test_goal_recipe_builds_a_her_model_on_the_goal_env(algo: str) -> None:
+    z = zoo()
+    from stable_baselines3 import HerReplayBuffer
+
+    from throwlab.sb3_goal import ThrowGoalVecEnv
+
+    assert z.recipe_path(algo).name == algo.replace("-", "_") + ".yml"
+    recipe = z.load_recipe(algo)
+    assert recipe["policy"] == "MultiInputPolicy" and recipe["gamma"] == 0.0
+    # sac_her.yml's update-to-data ratio: 16 gradient steps per 8 throws
+    assert recipe["gradient_steps"] == 16 and recipe["n_envs"] == 8
+    model, budget = z.make_model(algo, recipe, seed=2)
+    assert budget == int(float(recipe["n_timesteps"]))
+    assert type(model).__name__ == algo.split("-")[0].upper()
+    assert isinstance(model.get_env(), ThrowGoalVecEnv)
+    assert isinstance(model.replay_buffer, HerReplayBuffer) and z.is_goal_model(model)
+    result = z.evaluate(model, 8)
+    assert result["eval_throws"] == 8 and len(result["errors_mm"]) == 8
+    assert len(z.evaluate_paper(model)) == 2
+
+
+def test_td3_her_header_says_it_is_not_tuned() -> None:
+    text = (EXAMPLES.parent / "hyperparams" / "td3_her.yml").read_text(encoding="utf-8")
+    assert "NOT TUNED BY A STUDY" in text
+
+
+def test_goal_evaluation_uses_the_flat_evaluations_goals() -> None:
+    """The goal form's 512 evaluation goals of seed 30000 are the flat form's."""
+    z = zoo()
+    flat, _ = throwlab.ThrowVectorEnv(16, goals="random", max_throws=1).reset(seed=z.EVAL_SEED)
+    goal, _ = throwlab.ThrowGoalVectorEnv(16, goals="random", max_throws=1).reset(
+        seed=z.EVAL_SEED
+    )
+    assert (goal["desired_goal"].astype("float32") == flat[:, :2]).all()
+
+
+def test_bad_replay_buffer_and_unknown_algorithm_are_recipe_errors() -> None:
+    z = zoo()
+    with pytest.raises(z.RecipeError, match="replay_buffer_class"):
+        z.replay_buffer("PrioritizedReplayBuffer", "dict()")
+    with pytest.raises(z.RecipeError, match="unknown algorithm"):
+        z.model_class("ddpg-her")
