@@ -27,6 +27,7 @@ fn every_committed_page_is_the_page_of_its_board() {
         "docs/leaderboard",
         "docs/leaderboard-peers",
         "docs/leaderboard-torch",
+        "docs/leaderboard-rl",
     ] {
         let out = std::env::temp_dir().join(format!(
             "throwlab-page-{}-{}",
