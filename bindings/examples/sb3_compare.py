@@ -361,6 +361,8 @@ def main() -> None:
     args = ap.parse_args()
     if args.board is not None and args.no_sb3:
         ap.error("--board ranks the SB3 agents: drop --no-sb3")
+    if args.load is not None and args.timesteps is not None:
+        ap.error("--timesteps trains; --load does not: give one of them")
     if args.board_seeds < 1:
         ap.error("--board-seeds must be at least 1")
     if args.timesteps is not None and not 1 <= args.timesteps <= 100_000_000:

@@ -284,9 +284,10 @@ def test_compare_board_and_her_recipes_end_to_end(tmp_path: pathlib.Path) -> Non
         assert a["training_throws"] == b["training_throws"]
 
 
-def test_compare_rejects_seeds_of_an_algorithm_it_does_not_run() -> None:
+@pytest.mark.parametrize("bad", [["--algo-seeds", "sac=0"], ["--load", ".", "--timesteps", "8"]])
+def test_compare_rejects_arguments_that_contradict(bad: list[str]) -> None:
     run = subprocess.run(
-        [sys.executable, str(EXAMPLES / "sb3_compare.py"), "--algo", "ppo", "--algo-seeds",
-         "sac=0"], capture_output=True, text=True, timeout=120,
+        [sys.executable, str(EXAMPLES / "sb3_compare.py"), "--algo", "ppo", *bad],
+        capture_output=True, text=True, timeout=120,
     )
-    assert run.returncode == 2 and "--algo-seeds" in run.stderr, run.stderr[-500:]
+    assert run.returncode == 2 and bad[0] in run.stderr, run.stderr[-500:]
