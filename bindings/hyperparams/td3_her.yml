@@ -6,6 +6,10 @@
 # 2), and sac_her.yml's budget of 10000 throws. Every other value is td3.yml's. A study
 # (tune_sb3.py at this budget, on tuning seeds) has yet to choose them.
 #   python bindings/examples/sb3_compare.py --algo td3-her --seeds 0 --json
+# Measured once (2026-12-23, training seed 0, 10000 throws, 652 s on the loaded 2-core
+# machine; 512 goals of seed 30000): median 8.41 mm, p90 16.1 mm, no misses, nothing
+# outside h_M; zero-shot at the paper's goals 11.6 / 12.1 mm. sac_her.yml's SAC at the same
+# budget: 3.67 mm (her_compare.py --her future): as it stands this recipe is far behind.
 #
 # One throw is a one-step goal-conditioned problem (gamma 0; sac_her.yml explains what
 # the goal selection strategies do with one-throw episodes).
