@@ -8,10 +8,11 @@ docs_dir: docs
 site_dir: target/site
 # Pages as files (page.html, not page/index.html), so the built site reads from file://.
 use_directory_urls: false
-# The peers' web page sits beside their README.md, which MkDocs would also render as that
+# The peers' and the RL board's web pages sit beside their README.md, which MkDocs would also render as that
 # folder's index.html: the page stays a committed file (open it from file://), not a site page.
 exclude_docs: |
   leaderboard-peers/index.html
+  leaderboard-rl/index.html
 theme:
   name: material
   features:
@@ -62,3 +63,6 @@ nav:
       - The torch board: leaderboard-torch/leaderboard.md
       - stable-baselines3 beside the Rust learners: sb3/README.md
       - The stable-baselines3 board: sb3/leaderboard/leaderboard.md
+      - The trained RL agents on every scenario: leaderboard-rl/README.md
+      - The RL agents' board: leaderboard-rl/leaderboard.md
+      - RL learning curves: rl-curves/README.md
