@@ -64,10 +64,6 @@ def load_recipe(path: Path = RECIPE) -> dict[str, Any]:
     return dict(data[ENV_ID])
 
 
-#: The replay buffers a recipe's ``replay_buffer_class`` may name.
-BUFFERS = ("HerReplayBuffer", "RegionHerReplayBuffer", "DictReplayBuffer")
-
-
 def make_model(
     recipe: dict[str, Any],
     seed: int,
@@ -76,53 +72,28 @@ def make_model(
     gradient_steps: int | None = None,
     max_throws: int | None = None,
 ) -> tuple[Any, int]:
-    """The SAC model of ``recipe`` on a fresh ``ThrowGoalVecEnv`` (random goals, seeded
-    ``seed``; the recipe's ``env_kwargs``, a ``dict(...)`` as in rl-baselines3-zoo, are its
-    keywords, e.g. ``reward_clip``) and the recipe's training throws. The recipe's ``replay_buffer_class`` is one
-    of :data:`BUFFERS` (``RegionHerReplayBuffer``: ``throwlab.her``'s, relabelled goals in
-    G; ``DictReplayBuffer``: no relabelling). ``her`` overrides it: a goal selection
-    strategy, or ``"none"`` for no relabelling; ``region`` too: ``"G"`` relabels only with
-    goals in G, ``"all"`` with any."""
-    from stable_baselines3 import SAC, HerReplayBuffer
-    from stable_baselines3.common.buffers import DictReplayBuffer
-
-    from throwlab.her import RegionHerReplayBuffer
-    from throwlab.sb3_goal import ThrowGoalVecEnv
-
+    """``sb3_zoo.make_model("sac-her", ...)`` of ``recipe`` with these overrides: ``her`` a
+    goal selection strategy, or ``"none"`` for no relabelling (``DictReplayBuffer``);
+    ``region`` ``"G"`` to relabel only with goals in G (``RegionHerReplayBuffer``), ``"all"``
+    with any; ``gradient_steps`` per 8 throws; ``max_throws`` per training episode."""
     r = dict(recipe)
-    timesteps = int(float(r.pop("n_timesteps")))
-    n_envs = int(r.pop("n_envs", 1))
-    throws = int(r.pop("max_throws", 1)) if max_throws is None else max_throws
-    policy = r.pop("policy", "MultiInputPolicy")
-    env_kwargs = sb3_zoo.parse_policy_kwargs(r.pop("env_kwargs", "dict()"))
-    r["policy_kwargs"] = sb3_zoo.parse_policy_kwargs(r.get("policy_kwargs", "dict()"))
-    r["learning_rate"] = sb3_zoo.learning_rate(r["learning_rate"])
-    kwargs = sb3_zoo.parse_policy_kwargs(r.pop("replay_buffer_kwargs", "dict()"))
-    buffer = r.pop("replay_buffer_class", "HerReplayBuffer")
-    if buffer not in BUFFERS:
-        raise sb3_zoo.RecipeError(
-            f"replay_buffer_class {buffer!r}: must be one of {', '.join(BUFFERS)}"
-        )
-    if her is not None:
-        buffer = "DictReplayBuffer" if her == "none" else buffer
-        if her != "none":
-            kwargs["goal_selection_strategy"] = her
-            buffer = "HerReplayBuffer" if buffer == "DictReplayBuffer" else buffer
+    buffer = r.get("replay_buffer_class", "HerReplayBuffer")
+    kwargs = sb3_zoo.parse_policy_kwargs(r.get("replay_buffer_kwargs", "dict()"))
+    if her == "none":
+        buffer = "DictReplayBuffer"
+    elif her is not None:
+        kwargs.setdefault("n_sampled_goal", 4)
+        kwargs["goal_selection_strategy"] = her
+        buffer = "HerReplayBuffer" if buffer == "DictReplayBuffer" else buffer
     if region is not None and buffer != "DictReplayBuffer":
         buffer = "RegionHerReplayBuffer" if region == "G" else "HerReplayBuffer"
+    r["replay_buffer_class"] = buffer
+    r["replay_buffer_kwargs"] = kwargs
     if gradient_steps is not None:
         r["gradient_steps"] = gradient_steps
-    if buffer == "DictReplayBuffer":
-        r["replay_buffer_class"] = DictReplayBuffer
-    else:
-        r["replay_buffer_class"] = (
-            RegionHerReplayBuffer if buffer == "RegionHerReplayBuffer" else HerReplayBuffer
-        )
-        r["replay_buffer_kwargs"] = kwargs
-    venv = ThrowGoalVecEnv(n_envs, goals="random", max_throws=throws, **env_kwargs)
-    venv.seed(seed)
-    model = SAC(policy, venv, seed=seed, device="cpu", verbose=0, **r)
-    return model, timesteps
+    if max_throws is not None:
+        r["max_throws"] = max_throws
+    return sb3_zoo.make_model("sac-her", r, seed)
 
 
 def evaluate(model: Any, n: int = 512, seed: int = sb3_zoo.EVAL_SEED) -> dict[str, Any]:

@@ -10,7 +10,8 @@ the ``budget`` scenario's "throws to ε".
         [--ppo-compare target/release/examples/ppo_compare] [--plot-only] [--threads 1]
 
 Agents (``AGENTS``): ``sb3-ppo``, ``sb3-sac``, ``sb3-td3`` (``hyperparams/<algo>.yml`` on
-``Throw-v0``), ``sb3-sac-her`` (``hyperparams/sac_her.yml`` on ``ThrowGoal-v0``) and
+``Throw-v0``), ``sb3-sac-her`` and ``sb3-sac-small`` (``hyperparams/sac_her.yml``, ``sac_small.yml`` on
+``ThrowGoal-v0``: the sac-her study's best HER recipe and its best overall) and
 ``tch-ppo`` (our PPO, the Rust ``ppo_compare`` example built with the ``torch`` feature).
 RLlib's PPO runs in its own venv (``bindings/requirements-ray.txt``): ``rllib_ppo.py
 --seed S --curve-out DIR/curves-rllib-ppo-S.csv`` writes its rows (the same checkpoints,
@@ -59,7 +60,8 @@ AGENTS: dict[str, tuple[str, str | None]] = {
     "sb3-ppo": ("sb3", "ppo"),
     "sb3-sac": ("sb3", "sac"),
     "sb3-td3": ("sb3", "td3"),
-    "sb3-sac-her": ("sb3-her", "sac-her"),
+    "sb3-sac-her": ("sb3-her", "sac_her.yml"),
+    "sb3-sac-small": ("sb3-her", "sac_small.yml"),
     "tch-ppo": ("tch", None),
 }
 #: The budget of ``tch-ppo``: ``ppo.yml``'s, which ``PpoConfig::default`` follows.
@@ -102,7 +104,8 @@ def sb3_curve(agent: str, seed: int, max_budget: int | None, eval_throws: int) -
     if kind == "sb3-her":
         import her_compare
 
-        model, budget = her_compare.make_model(her_compare.load_recipe(), seed)
+        recipe = her_compare.load_recipe(sb3_zoo.HYPERPARAMS_DIR / algo)
+        model, budget = sb3_zoo.make_model("sac-her", recipe, seed)
         evaluate: Callable[..., dict[str, Any]] = her_compare.evaluate
     else:
         model, budget = sb3_zoo.make_model(algo, sb3_zoo.load_recipe(algo), seed)

@@ -138,6 +138,8 @@ def make_model(
     n_envs = int(r.pop("n_envs", 1))
     max_throws = int(r.pop("max_throws", 1))
     policy = r.pop("policy", "MultiInputPolicy" if goal else "MlpPolicy")
+    # rl-baselines3-zoo's env_kwargs: the env's keywords (e.g. reward_clip) as dict(...).
+    env_options = {**parse_policy_kwargs(r.pop("env_kwargs", "dict()")), **env_options}
     if "policy_kwargs" in r:
         r["policy_kwargs"] = parse_policy_kwargs(r["policy_kwargs"])
     if "learning_rate" in r:
@@ -175,16 +177,25 @@ def model_class(algo: str) -> Any:
     return classes[algo]
 
 
+#: The replay buffers a goal recipe's ``replay_buffer_class`` may name.
+BUFFERS = ("HerReplayBuffer", "RegionHerReplayBuffer", "DictReplayBuffer")
+
+
 def replay_buffer(name: str, kwargs: str | dict[str, Any]) -> dict[str, Any]:
-    """The SB3 arguments of a goal recipe's ``replay_buffer_class`` (``HerReplayBuffer``,
-    or ``RegionHerReplayBuffer``: relabelled goals in G) and ``replay_buffer_kwargs``."""
+    """The SB3 arguments of a goal recipe's ``replay_buffer_class`` (:data:`BUFFERS`:
+    ``HerReplayBuffer``, ``RegionHerReplayBuffer``: relabelled goals in G, or
+    ``DictReplayBuffer``: no relabelling, no kwargs) and ``replay_buffer_kwargs``."""
     from stable_baselines3 import HerReplayBuffer
+    from stable_baselines3.common.buffers import DictReplayBuffer
 
     from throwlab.her import RegionHerReplayBuffer
 
-    classes = {"HerReplayBuffer": HerReplayBuffer, "RegionHerReplayBuffer": RegionHerReplayBuffer}
+    classes = {"HerReplayBuffer": HerReplayBuffer, "RegionHerReplayBuffer": RegionHerReplayBuffer,
+               "DictReplayBuffer": DictReplayBuffer}
     if name not in classes:
-        raise RecipeError(f"replay_buffer_class {name!r}: use one of {', '.join(classes)}")
+        raise RecipeError(f"replay_buffer_class {name!r}: use one of {', '.join(BUFFERS)}")
+    if name == "DictReplayBuffer":
+        return {"replay_buffer_class": DictReplayBuffer}
     return {"replay_buffer_class": classes[name],
             "replay_buffer_kwargs": parse_policy_kwargs(kwargs)}
 

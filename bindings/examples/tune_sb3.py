@@ -80,8 +80,6 @@ def env_id(algo: str) -> str:
 
 def build(algo: str, recipe: dict[str, Any], seed: int) -> Any:
     """The untrained model of ``recipe`` with training seed ``seed``."""
-    if algo == "sac-her":
-        return her_compare.make_model(recipe, seed)[0]
     return sb3_zoo.make_model(algo, recipe, seed)[0]
 
 

@@ -1,35 +1,30 @@
 # SAC with hindsight experience replay on the goal-conditioned form (rl-baselines3-zoo
-# format; issue 25): sac.yml's tuned SAC recipe on throwlab/ThrowGoal-v0 (dict
-# observations, MultiInputPolicy) with SB3's HerReplayBuffer, and the update-to-data ratio
-# the issue found to work: 16 gradient steps per 8 throws (sac.yml: 2).
-#   python bindings/examples/her_compare.py --her future --timesteps 10000 --seeds 0
-#
-# One throw is a one-step goal-conditioned problem (gamma 0). With max_throws 1 (as in
-# sac.yml) every episode is one throw, HerReplayBuffer's episodes end at every step, and
-# 'future', 'final' and 'episode' all relabel a throw with its own measured apex (reward 0,
-# the best; a throw without measurement keeps the floor). With max_throws > 1 (several
-# throws at one goal) 'episode'/'future' relabel with the apexes of the episode's other
-# (later) throws, but the observation's last error stays relative to the episode's goal.
-# n_sampled_goal 4: 80 % of each batch relabelled. her_compare.py --her none trains the same
-# recipe with a plain DictReplayBuffer; --region G uses throwlab.her.RegionHerReplayBuffer
-# (relabelled goals restricted to G). Measured (seed 0, 10000 throws, 512 goals of seed
-# 30000; her_compare.py's docstring): no HER 4.28 mm (p90 10.60), HER future 3.67 (p90
-# 11.64), HER future with goals in G 2.46 (p90 6.55).
+# format; issue 25), tuned with Optuna: the best HER trial of the sac-her study (the study,
+# its commands and its record: sac_small.yml's header, sac_her.yml.trials.csv,
+# sac_her.yml.rescore.csv): trial 1, 5.96 / 5.10 / 4.96 mm (training seeds 1001, 1100,
+# 1101), mean 5.34 mm at 2,000 throws on 256 goals of seed 20000; the study's best overall
+# (trial 17, mean 4.10 mm) relabels nothing and is sac_small.yml. 'future' with one throw
+# per episode (max_throws 1) relabels a throw with its own measured apex (reward 0, the
+# best); n_sampled_goal 2: two thirds of each batch relabelled. Before this study the file
+# held sac.yml's SAC at 16 gradient steps per 8 throws with 4 sampled goals (trial 0 of the
+# study: 11.59 mm). The learning rate is constant: the first 2,000 throws of a longer run
+# are the trial's. n_timesteps is 10,000, the budget of the issue's 2 mm target; results:
+# learning_curves.py --agents sb3-sac-her, her_compare.py, sb3_compare.py --algo sac-her.
 throwlab/ThrowGoal-v0:
   n_timesteps: 10000.0
   policy: MultiInputPolicy
   max_throws: 1
   gamma: 0.0
-  learning_rate: lin_0.00107
+  learning_rate: 0.00105
   n_envs: 8
-  batch_size: 512
+  batch_size: 128
   buffer_size: 100000
-  learning_starts: 1000
+  learning_starts: 100
   train_freq: 1
   gradient_steps: 16
-  tau: 0.01
+  tau: 0.02
   policy_kwargs: dict(net_arch=[256, 256])
   ent_coef: auto
   target_entropy: -12.0
   replay_buffer_class: HerReplayBuffer
-  replay_buffer_kwargs: dict(goal_selection_strategy='future', n_sampled_goal=4)
+  replay_buffer_kwargs: dict(goal_selection_strategy='future', n_sampled_goal=2)

@@ -109,7 +109,7 @@ def test_the_sac_her_recipe_builds_its_model(her: str, region: str) -> None:
     else:
         assert buffer == ("RegionHerReplayBuffer" if region == "G" else "HerReplayBuffer")
         assert model.replay_buffer.goal_selection_strategy.name == her.upper()
-        assert model.replay_buffer.n_sampled_goal == 4
+        assert model.replay_buffer.n_sampled_goal == 2  # the study's choice
     model.learn(16)  # two steps of 8 envs: the plumbing runs
     result = compare.evaluate(model, 8)
     assert result["eval_throws"] == 8 and len(result["errors_mm"]) == 8

@@ -183,7 +183,7 @@ def test_tuner_writes_a_sac_her_recipe_that_builds_its_model(tmp_path: pathlib.P
     compare = load("her_compare")
     recipe = compare.load_recipe(out)
     assert float(recipe["n_timesteps"]) == 10_000 and recipe["policy"] == "MultiInputPolicy"
-    assert recipe["gamma"] == 0.0 and recipe["replay_buffer_class"] in compare.BUFFERS
+    assert recipe["gamma"] == 0.0 and recipe["replay_buffer_class"] in load("sb3_zoo").BUFFERS
     model, budget = compare.make_model(recipe, seed=5)
     assert budget == 10_000 and model.gradient_steps == recipe["gradient_steps"]
     rows = list(csv.DictReader(
