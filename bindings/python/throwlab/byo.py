@@ -8,7 +8,8 @@ A learner is any object with three methods (:class:`PythonLearner`)::
     learn(goal, command, measured_apex, throw_index)
 
 ``goal`` is the (x, y) of the throw in m, ``observation`` the env's observation (float64
-of shape (8,), raw layout of ``throwlab_env::env``), ``throw_index`` 0-based, ``command``
+of shape (8,), the layout of ``throwlab_env::env`` in the scenario env's observation form:
+the default scaled form of SPEC §7, as ``ThrowEnv`` shows it), ``throw_index`` 0-based, ``command``
 the (alpha, beta, theta_s) that was thrown and ``measured_apex`` the camera's (x, y) in m,
 or None when the throw gave no measurement. Optional attributes: ``name`` (str, default
 the class name), ``training_throws`` (int >= 0, throws spent before the episode; default
