@@ -175,7 +175,9 @@ def test_tuner_writes_a_sac_her_recipe_that_builds_its_model(tmp_path: pathlib.P
     optional("optuna")
     out = tmp_path / "sac_her.yml"
     run = subprocess.run(
-        [sys.executable, str(EXAMPLES / "tune_sb3.py"), "--algo", "sac-her", "--trials", "2",
+        # one trial: sac_her.yml's former recipe, which starts learning at throw 1000 (a
+        # second, sampled trial trains up to 900 throws at 4 updates per throw: 40 s)
+        [sys.executable, str(EXAMPLES / "tune_sb3.py"), "--algo", "sac-her", "--trials", "1",
          "--trial-throws", "1000", "--budget", "10000", "--out", str(out)],
         capture_output=True, text=True, timeout=300,
     )
