@@ -317,8 +317,9 @@ def main(argv: list[str] | None = None) -> None:
         ap.error(f"--max-budget must be in {FIRST_CHECKPOINT}..=10000000")
     if not 1 <= args.eval_throws <= 4096:
         ap.error("--eval-throws must be in 1..=4096 (one vector env)")
-    if not 1 <= args.threads <= (os.cpu_count() or 1) * 4:
-        ap.error("--threads must be at least 1")
+    most = (os.cpu_count() or 1) * 4
+    if not 1 <= args.threads <= most:
+        ap.error(f"--threads must be in 1..={most}")
     args.out.mkdir(parents=True, exist_ok=True)
     if not args.plot_only:
         import torch
