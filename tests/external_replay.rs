@@ -290,6 +290,30 @@ fn committed_sb3_episodes_replay_exactly() {
 }
 
 #[test]
+fn an_episode_replays_only_on_the_arm_scheme_it_names() {
+    // The committed SB3 episodes ran before issue 28's closed-form arm step and say
+    // `"arm_scheme": "rk4"`; told the default scheme instead, the first of them is refused.
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/docs/sb3/episodes.jsonl");
+    let external = throwlab::eval::leaderboard::read_external_episodes(path.as_ref()).unwrap();
+    let mut log = external[0].log.clone();
+    assert_eq!(log.arm_scheme, throwlab::env::ArmScheme::Rk4);
+    let scenario = Scenario::new(log.scenario.parse().unwrap(), log.preset.parse().unwrap());
+    log.arm_scheme = throwlab::env::ArmScheme::ClosedForm;
+    let e = throwlab::eval::verify::replay(&scenario, &log).unwrap_err();
+    assert_eq!(e.field(), "throws[0].measured_apex", "{e}");
+    // And the runner's own episodes name the default, so they replay as they are.
+    let own = &episodes()[0];
+    assert_eq!(own.arm_scheme, throwlab::env::ArmScheme::ClosedForm);
+    assert!(
+        serde_json::to_string(own)
+            .unwrap()
+            .find("arm_scheme")
+            .is_none()
+    );
+    throwlab::eval::verify::replay(&scenario, own).unwrap();
+}
+
+#[test]
 fn duplicate_names_in_the_run_are_refused_before_any_work() {
     let base = config(Vec::new());
     for (config, argument, value) in [

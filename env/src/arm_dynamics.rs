@@ -23,6 +23,9 @@
 
 use crate::config::SimConfig;
 
+mod closed_form;
+pub use closed_form::{ArmScheme, LagMoments, StepConstants};
+
 /// Speed v_s below which the Coulomb friction τ_c·sign(θ̇) is smoothed, rad/s \[ours\].
 ///
 /// An exact sign(θ̇) makes the arm chatter about θ̇ = 0 at the start of every throw, and
@@ -73,6 +76,8 @@ pub struct CurrentLoop {
     decay_full: f64,
     /// `lag_response` at h/2 and h.
     response: [[f64; 2]; 2],
+    /// The closed form's constants of a substep ([`StepConstants`]).
+    constants: StepConstants,
 }
 
 impl CurrentLoop {
@@ -85,6 +90,7 @@ impl CurrentLoop {
                 substep,
                 decay_full: (-substep / lag).exp(),
                 response: [lag_response(lag, 0.5 * substep), lag_response(lag, substep)],
+                constants: StepConstants::new(lag, substep),
             }
         } else {
             CurrentLoop {
@@ -92,7 +98,19 @@ impl CurrentLoop {
                 substep,
                 decay_full: 0.0,
                 response: [[0.0; 2]; 2],
+                constants: StepConstants::new(0.0, substep),
             }
+        }
+    }
+
+    /// The closed form's constants of a step of length `h`: the precomputed ones for a
+    /// substep, else computed (the release's root finding steps into a substep).
+    #[inline]
+    pub fn step_constants(&self, h: f64) -> StepConstants {
+        if h == self.substep {
+            self.constants
+        } else {
+            StepConstants::new(self.lag, h)
         }
     }
 
@@ -133,6 +151,7 @@ static INSTANT_LOOP: CurrentLoop = CurrentLoop {
     substep: 1.0,
     decay_full: 0.0,
     response: [[0.0; 2]; 2],
+    constants: StepConstants::ZERO,
 };
 
 /// The delivered torque τ(s) = τ_cmd + (τ₀ − τ_cmd) e^(−s/T_lag) over one substep, s from

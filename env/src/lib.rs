@@ -67,7 +67,7 @@ pub mod trajectory;
 pub mod vector;
 
 pub use config::{
-    AirConfig, ArmConfig, CameraConfig, FlightConfig, FrictionConfig, IntegratorConfig,
+    AirConfig, ArmConfig, ArmScheme, CameraConfig, FlightConfig, FrictionConfig, IntegratorConfig,
     MotorConfig, NoisePreset, ObjectConfig, ServoConfig, SimConfig,
 };
 pub use env::{

@@ -25,7 +25,7 @@
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 
-use crate::arm_dynamics::{ArmDynamics, ArmState, CurrentLoop};
+use crate::arm_dynamics::{ArmDynamics, ArmScheme, ArmState, CurrentLoop};
 use crate::camera::{Camera, CameraFrames, FitFailure};
 use crate::config::SimConfig;
 use crate::error::ConfigError;
@@ -244,6 +244,8 @@ impl Simulator {
         let period = c.servo.control_period;
         let n_sub = c.integrator.arm_substeps;
         let h = period / f64::from(n_sub);
+        let scheme = c.integrator.arm_scheme;
+        let constants = self.current_loop.step_constants(h);
         let t_stop = command.stop_time();
         let command_ticks = (2.0 * t_stop / period).ceil() as usize;
         let total_ticks = if trace.is_some() {
@@ -347,7 +349,8 @@ impl Simulator {
                     }
                 }
                 let torque_end = profile.end();
-                let (next, s1, c1) = dynamics.rk4_step_trig(state, sin, cos, a0, &profile, h);
+                let (next, s1, c1) =
+                    dynamics.step_trig(scheme, state, sin, cos, a0, &profile, &constants);
                 let a1 = dynamics.acceleration_with(next, torque_end, s1, c1);
                 if !(next.angle.is_finite() && next.velocity.is_finite() && a1.is_finite()) {
                     if watching {
@@ -361,16 +364,27 @@ impl Simulator {
                         ContactCheck::OnArm => None,
                         ContactCheck::ThrowingCondition => {
                             let h0 = watch.condition(sin, cos, state.velocity, a0);
-                            // The state at τ into the substep, by an RK4 step of length τ
-                            // from its start: sin/cos of the start angle from libm once (as
-                            // `ArmDynamics::rk4_step` takes them), and of the end angle once
-                            // per evaluation, shared by θ̈ and the condition.
-                            let start_trig = state.angle.sin_cos();
+                            // The state at τ into the substep, by a step of the scheme of
+                            // length τ from its start. The closed form uses the end angle's
+                            // sin/cos the step returns; RK4 those of libm, from the start
+                            // and the end angle, as the simulator before issue 28 did (so
+                            // that `"rk4"` is that simulator bit for bit).
+                            let libm_trig = scheme == ArmScheme::Rk4;
+                            let start_trig = if libm_trig {
+                                state.angle.sin_cos()
+                            } else {
+                                (sin, cos)
+                            };
                             let at = |tau: f64| {
+                                let k = self.current_loop.step_constants(tau);
                                 let (s0, c0) = start_trig;
-                                let (s, _, _) =
-                                    dynamics.rk4_step_trig(state, s0, c0, a0, &profile, tau);
-                                let trig = s.angle.sin_cos();
+                                let (s, s1, c1) =
+                                    dynamics.step_trig(scheme, state, s0, c0, a0, &profile, &k);
+                                let trig = if libm_trig {
+                                    s.angle.sin_cos()
+                                } else {
+                                    (s1, c1)
+                                };
                                 let a =
                                     dynamics.acceleration_with(s, profile.at(tau), trig.0, trig.1);
                                 (s, a, trig)

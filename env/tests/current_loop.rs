@@ -2,7 +2,9 @@
 //! command, so the release is no longer pinned to control-tick boundaries; `torque_lag = 0`
 //! is the former zero-order hold, bit for bit.
 
-use throwlab_env::{ArmCommand, EnvConfig, GoalSchedule, NoisePreset, ThrowEnv, ThrowTrace};
+use throwlab_env::{
+    ArmCommand, ArmScheme, EnvConfig, GoalSchedule, NoisePreset, ThrowEnv, ThrowTrace,
+};
 
 fn env_with_lag(lag: f64) -> ThrowEnv {
     let mut config = EnvConfig::preset(NoisePreset::Paper);
@@ -10,6 +12,9 @@ fn env_with_lag(lag: f64) -> ThrowEnv {
     // The bits below were recorded with the encoder of that time (2^20 counts per joint
     // revolution; issue #10 moved the default to 2^17 · 100).
     config.sim.servo.encoder_counts_per_rev = 1 << 20;
+    // ... and with the arm integrated by RK4, the scheme of that time (the closed form of
+    // issue 28 is held to it by env/tests/arm_scheme.rs).
+    config.sim.integrator.arm_scheme = ArmScheme::Rk4;
     config.goals = GoalSchedule::Fixed { goal: [0.15, 0.35] };
     config.max_throws = 10_000;
     ThrowEnv::new(config).expect("valid config")

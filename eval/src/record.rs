@@ -3,7 +3,11 @@
 
 use serde::{Deserialize, Serialize};
 use throwlab_agents::learners::LearnerClass;
-use throwlab_env::{ArmCommand, ThrowStatus};
+use throwlab_env::{ArmCommand, ArmScheme, ThrowStatus};
+
+fn is_default_scheme(s: &ArmScheme) -> bool {
+    *s == ArmScheme::default()
+}
 
 /// One throw as logged (CSV and JSON lines, and the figures).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -56,6 +60,11 @@ pub struct EpisodeLog {
     /// `None` (its learners are the registry's); absent from JSON when `None`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub learner_class: Option<LearnerClass>,
+    /// How the simulator integrated the arm (`integrator.arm_scheme`): a replay
+    /// ([`crate::verify::replay`]) throws with it. Absent from JSON when it is the default,
+    /// `closed-form` (issue 28); episodes recorded before that ran `rk4` and say so.
+    #[serde(default, skip_serializing_if = "is_default_scheme")]
+    pub arm_scheme: ArmScheme,
     /// Training throws the learner spent before the episode.
     pub training_throws: u64,
     /// The throws.

@@ -166,7 +166,9 @@ impl Runner {
         seed: u64,
         mut event: impl FnMut(Event<'_>) -> Result<(), E>,
     ) -> Result<EpisodeLog, E> {
-        let mut env = ThrowEnv::new(scenario.env_for_seed(seed)).map_err(EnvError::from)?;
+        let config = scenario.env_for_seed(seed);
+        let arm_scheme = config.sim.integrator.arm_scheme;
+        let mut env = ThrowEnv::new(config).map_err(EnvError::from)?;
         let mut observation = env.reset(Some(seed));
         learner.reset(seed);
         check_learner(learner, seed, Hook::Start)?;
@@ -177,6 +179,7 @@ impl Runner {
             preset: scenario.preset.name().to_owned(),
             seed,
             learner_class: None,
+            arm_scheme,
             training_throws: learner.training_throws(),
             throws: Vec::with_capacity(scenario.throws()),
         };

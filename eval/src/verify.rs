@@ -150,7 +150,8 @@ fn env_of(scenario: &Scenario, log: &EpisodeLog) -> Result<(ThrowEnv, EnvConfig)
             expected,
         });
     }
-    let config = scenario.env_for_seed(log.seed);
+    let mut config = scenario.env_for_seed(log.seed);
+    config.sim.integrator.arm_scheme = log.arm_scheme;
     let mut env = ThrowEnv::new(config.clone()).map_err(|e| Mismatch::Refused {
         throw: 1,
         reason: e.to_string(),

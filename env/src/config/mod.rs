@@ -13,6 +13,7 @@ use std::str::FromStr;
 
 use serde::{Deserialize, Serialize};
 
+pub use crate::arm_dynamics::ArmScheme;
 use crate::error::ConfigError;
 use crate::trajectory::ActuatorLimits;
 
@@ -460,7 +461,13 @@ impl CameraConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct IntegratorConfig {
-    /// RK4 substeps of the arm per control tick. Default 1 (one 1 ms step per tick, during
+    /// How the arm is integrated over a substep: `"closed-form"` (the torque, Coulomb and
+    /// lag terms exactly, gravity's and viscous friction's change over the step by Picard
+    /// iteration, RK4 near zero speed; `env/src/arm_dynamics/closed_form.rs`) or `"rk4"`
+    /// (classic RK4, the reference). They differ by under 1e-11 rad and 5e-9 rad/s per
+    /// step; over a throw see `env/tests/arm_scheme.rs`. Default `"closed-form"` \[ours\].
+    pub arm_scheme: ArmScheme,
+    /// Substeps of the arm per control tick. Default 1 (one 1 ms step per tick, during
     /// which the torque command is held; halving the step moves the measured apex by well
     /// under 1 µm, see `env/tests/integration_step.rs`) \[ours\].
     ///
@@ -483,6 +490,7 @@ pub struct IntegratorConfig {
 impl Default for IntegratorConfig {
     fn default() -> Self {
         IntegratorConfig {
+            arm_scheme: ArmScheme::ClosedForm,
             arm_substeps: 1,
             flight_step: 0.04,
             release_time_tolerance: 1e-10,

@@ -4,7 +4,7 @@
 
 use serde::Deserialize;
 use throwlab_agents::learners::LearnerClass;
-use throwlab_env::{ArmCommand, ThrowStatus, clip};
+use throwlab_env::{ArmCommand, ArmScheme, ThrowStatus, clip};
 
 use super::{EpisodeKey, HashMap, LeaderboardError, duplicate, episode_key};
 use crate::record::{EpisodeLog, ThrowRecord};
@@ -81,6 +81,8 @@ struct Episode {
     seed: u64,
     #[serde(default)]
     learner_class: Option<LearnerClass>,
+    #[serde(default)]
+    arm_scheme: ArmScheme,
     training_throws: u64,
     throws: Vec<Throw>,
 }
@@ -117,6 +119,7 @@ impl From<Episode> for EpisodeLog {
             preset: e.preset,
             seed: e.seed,
             learner_class: e.learner_class,
+            arm_scheme: e.arm_scheme,
             training_throws: e.training_throws,
             throws: e.throws.into_iter().map(ThrowRecord::from).collect(),
         }
