@@ -45,3 +45,17 @@ pub(crate) fn exclusive<'py, T: PyClass<Frozen = False>>(
 ) -> PyResult<PyRefMut<'py, T>> {
     slf.try_borrow_mut().map_err(|_| busy(slf, method))
 }
+
+/// As [`exclusive`], and `ConcurrentUseError` too while `locked(&object)` says a use lock
+/// held outside native calls is taken (`ThrowEnv`'s, which its Python methods hold).
+pub(crate) fn exclusive_unlocked<'py, T: PyClass<Frozen = False>>(
+    slf: &Bound<'py, T>,
+    method: &str,
+    locked: impl FnOnce(&T) -> bool,
+) -> PyResult<PyRefMut<'py, T>> {
+    let this = exclusive(slf, method)?;
+    if locked(&this) {
+        return Err(busy(slf, method));
+    }
+    Ok(this)
+}

@@ -15,6 +15,7 @@ mod config;
 mod errors;
 mod goal;
 mod guard;
+mod info;
 mod learners;
 mod page;
 mod space;
@@ -28,7 +29,8 @@ pub(crate) use errors::{
     INVALID_ACTION, INVALID_CONFIG, LEARNER_ERROR, THROWLAB_ERROR, action_error, config_error,
     env_error, invalid_action, raise,
 };
-use guard::{exclusive, shared};
+use guard::{exclusive, exclusive_unlocked, shared};
+use info::{InfoKeys, report_dict};
 use vector::PyVecThrowEnv;
 
 use numpy::ndarray::Array3;
@@ -37,16 +39,15 @@ use numpy::{
     PyUntypedArrayMethods,
 };
 use pyo3::exceptions::PyRuntimeError;
-use pyo3::intern;
 use pyo3::prelude::*;
-use pyo3::sync::PyOnceLock;
-use pyo3::types::{PyDict, PyString};
+use pyo3::types::PyDict;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use throwlab_env::{
     ACTION_DIM, ActionBox, ArmCommand, ConfigError, EnvConfig, EnvError, GOAL_TOLERANCE,
     GoalSchedule, MAX_REWARD_CLIP, NO_MEASUREMENT_REWARD, OBS_DIM, ObservationMode, RAW_ERROR_CLIP,
-    REWARD_CLIP, RewardMode, SCALED_ERROR_CLIP, STANDARD_GOAL_REGION, ThrowEnv, ThrowReport,
-    ThrowStatus, VecThrowEnv, overlay_toml, render_rgb, render_svg,
+    REWARD_CLIP, RewardMode, SCALED_ERROR_CLIP, STANDARD_GOAL_REGION, ThrowEnv, VecThrowEnv,
+    overlay_toml, render_rgb, render_svg,
 };
 
 /// The most environments one vector env holds (the vector env's own bound, exported to
@@ -66,120 +67,6 @@ fn not_picklable(what: &str) -> PyErr {
 
 fn pair(v: [f64; 2]) -> (f64, f64) {
     (v[0], v[1])
-}
-
-/// The status's name as a Python string, interned for the known statuses.
-fn status_str<'py>(py: Python<'py>, status: ThrowStatus) -> Bound<'py, PyString> {
-    let s = match status {
-        ThrowStatus::Measured => intern!(py, "measured"),
-        ThrowStatus::Slipped => intern!(py, "slipped"),
-        ThrowStatus::NoRelease => intern!(py, "no-release"),
-        ThrowStatus::JointLimit => intern!(py, "joint-limit"),
-        ThrowStatus::OutOfView => intern!(py, "out-of-view"),
-        ThrowStatus::BadFit => intern!(py, "bad-fit"),
-        ThrowStatus::NumericalFault => intern!(py, "numerical-fault"),
-        // `ThrowStatus` is non-exhaustive.
-        other => return PyString::new(py, other.name()),
-    };
-    s.clone()
-}
-
-const INFO_KEYS: &[&str] = &[
-    "status",
-    "goal",
-    "measured_apex",
-    "error",
-    "true_apex",
-    "release",
-    "friction",
-    "object_center_radius",
-    "wind",
-    "max_tracking_error",
-    "saturated_ticks",
-    "outside_actuator_region",
-    "camera_frames",
-    "command",
-    "error_m",
-    "reward_m",
-];
-const RELEASE_KEYS: &[&str] = &[
-    "time",
-    "angle",
-    "angular_velocity",
-    "angular_acceleration",
-    "position",
-    "velocity",
-];
-static INFO_TEMPLATE: PyOnceLock<Py<PyDict>> = PyOnceLock::new();
-static RELEASE_TEMPLATE: PyOnceLock<Py<PyDict>> = PyOnceLock::new();
-
-/// A fresh dict holding `keys` (values None), made by copying a template built once:
-/// CPython copies a clean dict's key table in one go, so filling it in never resizes.
-fn presized<'py>(
-    py: Python<'py>,
-    template: &PyOnceLock<Py<PyDict>>,
-    keys: &[&str],
-) -> PyResult<Bound<'py, PyDict>> {
-    let t = template.get_or_try_init(py, || -> PyResult<Py<PyDict>> {
-        let d = PyDict::new(py);
-        for k in keys {
-            d.set_item(PyString::intern(py, k), py.None())?;
-        }
-        Ok(d.unbind())
-    })?;
-    t.bind(py).copy()
-}
-
-/// The throw report as plain Python values. Keys are interned strings (built once per
-/// interpreter), so a step's info costs only its values.
-fn report_dict<'py>(py: Python<'py>, r: &ThrowReport) -> PyResult<Bound<'py, PyDict>> {
-    let d = presized(py, &INFO_TEMPLATE, INFO_KEYS)?;
-    d.set_item(intern!(py, "status"), status_str(py, r.status))?;
-    d.set_item(intern!(py, "goal"), pair(r.goal))?;
-    d.set_item(intern!(py, "measured_apex"), r.measured_apex.map(pair))?;
-    d.set_item(intern!(py, "error"), r.error.map(pair))?;
-    d.set_item(intern!(py, "true_apex"), r.true_apex.map(pair))?;
-    // Empty (not None) without a release, so that the info's types do not change from
-    // throw to throw (Gymnasium's SyncVectorEnv merges infos by type).
-    let rd = match r.release {
-        Some(_) => presized(py, &RELEASE_TEMPLATE, RELEASE_KEYS)?,
-        None => PyDict::new(py),
-    };
-    if let Some(rel) = r.release {
-        rd.set_item(intern!(py, "time"), rel.time)?;
-        rd.set_item(intern!(py, "angle"), rel.angle)?;
-        rd.set_item(intern!(py, "angular_velocity"), rel.angular_velocity)?;
-        rd.set_item(
-            intern!(py, "angular_acceleration"),
-            rel.angular_acceleration,
-        )?;
-        rd.set_item(intern!(py, "position"), pair(rel.position))?;
-        rd.set_item(intern!(py, "velocity"), pair(rel.velocity))?;
-    }
-    d.set_item(intern!(py, "release"), rd)?;
-    d.set_item(intern!(py, "friction"), r.friction_coefficient)?;
-    d.set_item(intern!(py, "object_center_radius"), r.object_center_radius)?;
-    d.set_item(intern!(py, "wind"), r.wind)?;
-    d.set_item(intern!(py, "max_tracking_error"), r.max_tracking_error)?;
-    d.set_item(intern!(py, "saturated_ticks"), r.saturated_ticks)?;
-    d.set_item(
-        intern!(py, "outside_actuator_region"),
-        r.outside_actuator_region,
-    )?;
-    d.set_item(intern!(py, "camera_frames"), r.camera_frames)?;
-    d.set_item(
-        intern!(py, "command"),
-        (r.command.alpha, r.command.beta, r.command.theta_s),
-    )?;
-    // Metres whatever the reward's form: ‖e‖ (None without measurement) and the metre
-    // reward −‖e‖ (NO_MEASUREMENT_REWARD without measurement).
-    let norm = r.error_norm();
-    d.set_item(intern!(py, "error_m"), norm)?;
-    d.set_item(
-        intern!(py, "reward_m"),
-        RewardMode::Metres.reward(norm, 0.0),
-    )?;
-    Ok(d)
 }
 
 fn obs_array<'py>(py: Python<'py>, obs: &[f64; OBS_DIM]) -> Bound<'py, PyArray1<f32>> {
@@ -218,6 +105,12 @@ fn frame<'py>(
 struct PyThrowEnv {
     env: ThrowEnv,
     config_toml: String,
+    /// The keys of each step's info ([`info`]).
+    info: InfoKeys,
+    /// The use lock of the Python class's methods (`throwlab.ThrowEnv.reset` etc. hold it
+    /// through `_try_lock`/`_unlock`): `step` and `step_command`, which the Python class
+    /// calls without a Python lock, refuse to run while it is held.
+    busy: AtomicBool,
 }
 
 type StepTuple<'py> = (
@@ -230,6 +123,7 @@ type StepTuple<'py> = (
 
 impl PyThrowEnv {
     fn finish<'py>(
+        &self,
         py: Python<'py>,
         step: Result<throwlab_env::Step, EnvError>,
     ) -> PyResult<StepTuple<'py>> {
@@ -239,21 +133,58 @@ impl PyThrowEnv {
             s.reward,
             s.terminated,
             s.truncated,
-            report_dict(py, &s.report)?,
+            self.info.dict(py, &s.report)?,
         ))
     }
 }
 
 #[pymethods]
 impl PyThrowEnv {
+    /// `info` selects the keys of each step's info: `"full"` (the default), `"minimal"` or
+    /// a list of keys of `INFO_KEYS` ([`info`]).
     #[new]
-    fn new(py: Python<'_>, config_toml: &str) -> PyResult<Self> {
+    #[pyo3(signature = (config_toml, info=None))]
+    fn new(py: Python<'_>, config_toml: &str, info: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let info = match info {
+            Some(spec) => InfoKeys::parse(py, spec)?,
+            None => InfoKeys::full(py)?,
+        };
         let config = parse_config(config_toml).map_err(|e| config_error(py, &e))?;
         let env = ThrowEnv::new(config).map_err(|e| config_error(py, &e))?;
         Ok(PyThrowEnv {
             env,
             config_toml: config_toml.to_owned(),
+            info,
+            busy: AtomicBool::new(false),
         })
+    }
+
+    /// The keys of each step's info, in the order the dict holds them.
+    #[getter]
+    fn info_keys(slf: &Bound<'_, Self>) -> PyResult<Vec<&'static str>> {
+        Ok(shared(slf, "info_keys")?.info.keys())
+    }
+
+    /// Takes the use lock of the Python class's methods: false while another thread holds
+    /// it or is inside a native call of this object.
+    fn _try_lock(slf: &Bound<'_, Self>) -> bool {
+        shared(slf, "_try_lock").is_ok_and(|this| {
+            this.busy
+                .compare_exchange(false, true, Ordering::AcqRel, Ordering::Acquire)
+                .is_ok()
+        })
+    }
+
+    /// Gives the use lock back (see `_try_lock`).
+    fn _unlock(slf: &Bound<'_, Self>) -> PyResult<()> {
+        shared(slf, "_unlock")?.busy.store(false, Ordering::Release);
+        Ok(())
+    }
+
+    /// Whether the use lock is held (see `_try_lock`).
+    #[getter]
+    fn _locked(slf: &Bound<'_, Self>) -> PyResult<bool> {
+        Ok(shared(slf, "_locked")?.busy.load(Ordering::Acquire))
     }
 
     /// The configuration this environment was built from, as TOML text.
@@ -277,10 +208,10 @@ impl PyThrowEnv {
     fn step<'py>(slf: &Bound<'py, Self>, action: &Bound<'py, PyAny>) -> PyResult<StepTuple<'py>> {
         let py = slf.py();
         let a = read_action(py, action)?;
-        let mut this = exclusive(slf, "step")?;
+        let mut this = exclusive_unlocked(slf, "step", |t: &Self| t.busy.load(Ordering::Acquire))?;
         let env = &mut this.env;
         let step = py.detach(|| env.step_normalized(a));
-        Self::finish(py, step)
+        this.finish(py, step)
     }
 
     /// Benchmark helper: `n` steps of the normalised `action` in Rust alone (no Python
@@ -320,10 +251,12 @@ impl PyThrowEnv {
         theta_s: f64,
     ) -> PyResult<StepTuple<'py>> {
         let py = slf.py();
-        let mut this = exclusive(slf, "step_command")?;
+        let mut this = exclusive_unlocked(slf, "step_command", |t: &Self| {
+            t.busy.load(Ordering::Acquire)
+        })?;
         let env = &mut this.env;
         let step = py.detach(|| env.step(ArmCommand::new(alpha, beta, theta_s)));
-        Self::finish(py, step)
+        this.finish(py, step)
     }
 
     /// The physical command (alpha, beta, theta_s) of a normalised action.
@@ -410,6 +343,8 @@ impl PyThrowEnv {
         Ok(PyThrowEnv {
             env: this.env.clone(),
             config_toml: this.config_toml.clone(),
+            info: this.info.clone_ref(slf.py()),
+            busy: AtomicBool::new(false),
         })
     }
 
@@ -432,6 +367,9 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
 
     m.add("OBS_DIM", OBS_DIM)?;
+    m.add("INFO_KEYS", info::INFO_KEYS.to_vec())?;
+    m.add("INFO_MINIMAL", info::INFO_MINIMAL.to_vec())?;
+    m.add("INFO_LEVELS", info::INFO_LEVELS.to_vec())?;
     m.add("ACTION_DIM", ACTION_DIM)?;
     m.add("MAX_NUM_ENVS", MAX_NUM_ENVS)?;
     m.add("NO_MEASUREMENT_REWARD", NO_MEASUREMENT_REWARD)?;

@@ -58,7 +58,7 @@ from ._native import (
     ThrowlabError,
 )
 from .byo import PythonLearner, leaderboard
-from .env import ThrowEnv
+from .env import INFO_KEYS, INFO_MINIMAL, ThrowEnv
 from .goal_env import NO_MEASUREMENT_GOAL, InvalidGoalError, ThrowGoalEnv, ThrowGoalVectorEnv
 from .sb3_policy import PolicySpaceError, SB3PolicyLearner
 from .learners import (
@@ -76,6 +76,8 @@ __all__ = [
     "ACTION_DIM",
     "EPSILON",
     "GOAL_TOLERANCE",
+    "INFO_KEYS",
+    "INFO_MINIMAL",
     "MAX_NUM_ENVS",
     "NO_MEASUREMENT_GOAL",
     "NO_MEASUREMENT_REWARD",

@@ -1,7 +1,7 @@
 """Type stubs of the private native module ``throwlab._native`` (PyO3)."""
 
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any, final
 
 import numpy as np
@@ -15,6 +15,9 @@ __all__ = [
     "ConcurrentUseError",
     "LearnerError",
     "OBS_DIM",
+    "INFO_KEYS",
+    "INFO_MINIMAL",
+    "INFO_LEVELS",
     "ACTION_DIM",
     "MAX_NUM_ENVS",
     "NO_MEASUREMENT_REWARD",
@@ -69,6 +72,9 @@ __all__ = [
 ]
 
 OBS_DIM: int
+INFO_KEYS: list[str]
+INFO_MINIMAL: list[str]
+INFO_LEVELS: list[str]
 ACTION_DIM: int
 MAX_NUM_ENVS: int  # the Rust vector env's bound (throwlab_env::vector::MAX_NUM_ENVS)
 NO_MEASUREMENT_REWARD: float
@@ -123,9 +129,15 @@ _StepTuple = tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]
 
 @final
 class ThrowEnv:
-    def __new__(cls, config_toml: str) -> ThrowEnv: ...
+    def __new__(cls, config_toml: str, info: str | Sequence[str] | None = None) -> ThrowEnv: ...
     @property
     def config_toml(self) -> str: ...
+    @property
+    def info_keys(self) -> list[str]: ...
+    def _try_lock(self) -> bool: ...
+    def _unlock(self) -> None: ...
+    @property
+    def _locked(self) -> bool: ...
     @property
     def goal(self) -> tuple[float, float]: ...
     @property

@@ -18,7 +18,7 @@ import os
 import threading
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, TypedDict, TypeVar, cast
+from typing import TYPE_CHECKING, Any, Protocol, TypedDict, TypeVar, cast
 
 import numpy as np
 from gymnasium import spaces
@@ -36,6 +36,7 @@ __all__ = [
     "MAX_RENDER_SIZE",
     "EnvOptions",
     "NativeEnv",
+    "NativeLock",
     "Resolved",
     "StepBuffers",
     "check_index",
@@ -90,7 +91,7 @@ def exclusive(method: F) -> F:
 
     @functools.wraps(method)
     def guarded(self: Any, *args: Any, **kwargs: Any) -> Any:
-        lock: threading.Lock = self._use_lock
+        lock: UseLock = self._use_lock
         if not lock.acquire(blocking=False):
             raise ConcurrentUseError(
                 f"{type(self).__name__}.{method.__name__}: this environment is in use by "
@@ -105,13 +106,56 @@ def exclusive(method: F) -> F:
     return cast(F, guarded)
 
 
+class UseLock(Protocol):
+    """What :func:`exclusive` needs of an env's use lock (a ``threading.Lock`` has it)."""
+
+    def acquire(self, blocking: bool = ..., timeout: float = ...) -> bool: ...
+
+    def release(self) -> None: ...
+
+
+class NativeLock:
+    """The use lock of an env whose ``step`` is one native call (``ThrowEnv``): held in
+    Rust (``_native.ThrowEnv._try_lock``), so that the native ``step``, which the Python
+    class calls without taking a Python lock (a decorator and ``threading.Lock`` cost
+    ~0.9 µs a step, half the binding's overhead, issue 28), refuses to run while a
+    Python-level method (``reset``, ``render``, ...) holds it, and ``reset`` refuses while a
+    step is inside Rust. Non-blocking: ``acquire`` returns False at once when it is held."""
+
+    __slots__ = ("_native",)
+
+    def __init__(self, native: _native.ThrowEnv) -> None:
+        self._native = native
+
+    def acquire(self, blocking: bool = False, timeout: float = -1) -> bool:
+        return self._native._try_lock()
+
+    def release(self) -> None:
+        self._native._unlock()
+
+    def locked(self) -> bool:
+        return self._native._locked
+
+    def __enter__(self) -> NativeLock:
+        if not self.acquire():
+            raise ConcurrentUseError(
+                "this environment is in use by another thread; one env must not be used "
+                "from two threads at once"
+            )
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.release()
+
+
 class NativeEnv:
     """Copying and pickling of an environment that holds native state: ``copy.copy`` and
     ``copy.deepcopy`` both give an independent environment (the native envs cloned: same
     configuration, RNG state and episode; nothing shared); pickling raises ``TypeError``.
-    Subclasses create ``self._use_lock`` first in ``__init__`` (see :func:`exclusive`)."""
+    Subclasses create ``self._use_lock`` first in ``__init__`` (see :func:`exclusive`; a
+    :class:`NativeLock` of ``self._env`` right after creating it)."""
 
-    _use_lock: threading.Lock
+    _use_lock: UseLock
 
     def __copy__(self) -> Any:
         return self.__deepcopy__({})
@@ -120,10 +164,13 @@ class NativeEnv:
         new = object.__new__(type(self))
         memo[id(self)] = new
         for key, value in self.__dict__.items():
-            if key == "_use_lock":
-                new.__dict__[key] = threading.Lock()
-            else:
+            if key != "_use_lock":
                 new.__dict__[key] = copy.deepcopy(value, memo)
+        # A fresh use lock, of the copy's own native env for a NativeLock.
+        lock = self.__dict__.get("_use_lock")
+        new.__dict__["_use_lock"] = (
+            NativeLock(new.__dict__["_env"]) if isinstance(lock, NativeLock) else threading.Lock()
+        )
         return new
 
     def __reduce_ex__(self, protocol: Any) -> Any:

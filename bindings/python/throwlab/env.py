@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import threading
+from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any, SupportsFloat
 
 import gymnasium as gym
@@ -11,12 +11,25 @@ from numpy.typing import NDArray
 
 from . import _native
 from ._native import InvalidActionError, InvalidConfigError
-from ._options import MAX_RENDER_SIZE, EnvOptions, NativeEnv, check_int, exclusive, resolve
+from ._options import (
+    MAX_RENDER_SIZE,
+    EnvOptions,
+    NativeEnv,
+    NativeLock,
+    check_int,
+    exclusive,
+    resolve,
+)
 
 if TYPE_CHECKING:
     from typing_extensions import Unpack
 
-__all__ = ["ThrowEnv", "as_action", "rust_seed"]
+__all__ = ["INFO_KEYS", "INFO_MINIMAL", "ThrowEnv", "as_action", "rust_seed"]
+
+#: Every key of ``ThrowEnv.step``'s info (``info="full"``, the default), in dict order.
+INFO_KEYS: tuple[str, ...] = tuple(_native.INFO_KEYS)
+#: The keys of ``info="minimal"``: ``status``, ``error_m`` and ``reward_m``.
+INFO_MINIMAL: tuple[str, ...] = tuple(_native.INFO_MINIMAL)
 
 ObsArray = NDArray[np.float32]
 #: The largest seed ``reset(seed=...)`` accepts.
@@ -154,6 +167,15 @@ class ThrowEnv(gym.Env[ObsArray, NDArray[np.float32]], NativeEnv):
     the metre reward whatever the ``reward`` option) and more analysis values (``wind``, ``max_tracking_error``, ``object_center_radius``).
     A learner that plays fair reads only ``measured_apex`` and ``error``.
 
+    ``info`` selects the keys (issue 28): ``"full"`` (the default, every key of
+    :data:`throwlab.INFO_KEYS`), ``"minimal"`` (:data:`throwlab.INFO_MINIMAL`: ``status``,
+    ``error_m``, ``reward_m``) or a list of keys of ``INFO_KEYS``; anything else raises
+    :class:`throwlab.InvalidConfigError` naming it. Each step returns a new ``dict``
+    (keep it, or write into it as stable-baselines3 does: the next step does not touch
+    it), built in Rust with only the selected values: the full report's ~36 Python objects
+    cost ~1.1 µs a step on the 2-core machine, the minimal one's ~0.1 µs (a whole step
+    ~10 µs). ``reset``'s info is ``{"goal": (x, y)}`` whatever ``info``.
+
     ## Arguments
 
     ```python
@@ -183,12 +205,15 @@ class ThrowEnv(gym.Env[ObsArray, NDArray[np.float32]], NativeEnv):
     | ``config`` | None | any field of the Rust ``EnvConfig`` as nested dicts |
     | ``config_file`` | None | a TOML file with the same fields |
     | ``render_width``, ``render_height`` | 600, 400 | frame size in pixels |
+    | ``info`` | ``"full"`` | keys of ``step``'s info: ``"full"``, ``"minimal"`` or a list (see Information) |
 
     Precedence: preset < config_file < config < the explicit keyword arguments. Bad values
     raise :class:`throwlab.InvalidConfigError` naming the field.
 
     Threads and copies: one environment must not be stepped from two threads at once; a
     call while another thread is inside one raises :class:`throwlab.ConcurrentUseError`.
+    ``step`` is one call into Rust with no Python lock (the Rust side holds the use lock,
+    :class:`throwlab._options.NativeLock`) and releases the GIL during the throw.
     ``copy.copy`` and ``copy.deepcopy`` give an independent environment (native state
     cloned); pickling raises ``TypeError``.
 
@@ -207,9 +232,9 @@ class ThrowEnv(gym.Env[ObsArray, NDArray[np.float32]], NativeEnv):
         *,
         render_width: int = 600,
         render_height: int = 400,
+        info: str | Sequence[str] = "full",
         **options: Unpack[EnvOptions],
     ) -> None:
-        self._use_lock = threading.Lock()
         check_render_mode(render_mode)
         if render_mode == "rgb_array":
             options["record_trace"] = True
@@ -217,7 +242,9 @@ class ThrowEnv(gym.Env[ObsArray, NDArray[np.float32]], NativeEnv):
         self.render_width = check_int(render_width, "render_width", 1, MAX_RENDER_SIZE)
         self.render_height = check_int(render_height, "render_height", 1, MAX_RENDER_SIZE)
         resolved = resolve(type(self).__name__, options)
-        self._env = _native.ThrowEnv(resolved.toml)
+        self._env = _native.ThrowEnv(resolved.toml, info)
+        # Held in Rust, so that `step` (no Python lock) sees it (see NativeLock).
+        self._use_lock = NativeLock(self._env)
         #: The complete configuration (the Rust ``EnvConfig``) as a dict.
         self.config: dict[str, Any] = resolved.config
         self.observation_space = resolved.observation_space
@@ -228,6 +255,11 @@ class ThrowEnv(gym.Env[ObsArray, NDArray[np.float32]], NativeEnv):
     def config_toml(self) -> str:
         """The complete configuration as TOML text (loadable with ``config_file=``)."""
         return self._env.config_toml
+
+    @property
+    def info_keys(self) -> tuple[str, ...]:
+        """The keys of ``step``'s info (the ``info`` argument), in dict order."""
+        return tuple(self._env.info_keys)
 
     @exclusive
     def reset(
@@ -261,16 +293,16 @@ class ThrowEnv(gym.Env[ObsArray, NDArray[np.float32]], NativeEnv):
         obs = self._env.reset(native_seed)
         return obs, {"goal": self._env.goal}
 
-    @exclusive
     def step(
         self, action: Any
     ) -> tuple[ObsArray, SupportsFloat, bool, bool, dict[str, Any]]:
-        # Conversion and validation happen in Rust (a float32/float64 vector is read
-        # directly; anything else as `as_action` converts it); range and NaN checks are
-        # the Rust env's.
+        # One native call and nothing else (issue 28): conversion and validation happen in
+        # Rust (a float32/float64 vector is read directly; anything else as `as_action`
+        # converts it), range and NaN checks are the Rust env's, and so is the use lock
+        # (the native step refuses while another thread holds `_use_lock` or is inside a
+        # native call), so no Python decorator or lock wraps it.
         return self._env.step(action)
 
-    @exclusive
     def step_command(
         self, alpha: float, beta: float, theta_s: float
     ) -> tuple[ObsArray, float, bool, bool, dict[str, Any]]:
