@@ -76,7 +76,7 @@ run compare_learners "newton-ilc" "$py" bindings/examples/compare_learners.py \
     --learners newton-ilc spsa --seeds 1 --json "$out/compare.jsonl"
 run floor_family "." "$py" bindings/examples/floor_family.py --goal 0.30 0.42 \
     --start -2647.34 241.616 -1.01453 --members 1 --throws 8
-run step_overhead "target >= 50,000 throws/s" "$py" bindings/bench/step_overhead.py \
+run step_overhead "ThrowVectorEnv\\(8\\) >= 400,000 throws/s: (met|NOT met)" "$py" bindings/bench/step_overhead.py \
     --envs 8 --seconds 0.02
 # The CLI as cargo test --workspace built it for the integration tests (`cargo run` would
 # rebuild it without the dev-dependencies' features).

@@ -5,11 +5,16 @@
 1. One ``ThrowEnv.step`` (a whole simulated throw, Rust) against one step of Gymnasium's
    ``Pendulum-v1`` (pure Python/NumPy), both unwrapped, in the same process, timed in
    interleaved rounds of ~5 ms batches (the median of the per-round ratios is the figure
-   least moved by other load on the machine); and the same
-   throw stepped in Rust alone (``_native.ThrowEnv.bench_steps``), so that
+   least moved by other load on the machine); the same with ``info="minimal"``; and the
+   same throw stepped in Rust alone (``_native.ThrowEnv.bench_steps``), so that
    ``step - rust`` is the Python binding's overhead per step.
-2. ``ThrowVectorEnv`` throughput with 256 envs (target >= 50,000 throws/s on 2 cores), with
-   ``copy=False`` (the Rust-written buffers) and ``copy=True``, and the SB3 adapter.
+2. ``ThrowVectorEnv`` throughput with 256 envs, with ``copy=False`` (the Rust-written
+   buffers) and ``copy=True``, and the SB3 adapter.
+
+Targets (issue 28, on the 2-core machine): a Python step at most 0.6x a ``Pendulum-v1``
+step, binding overhead at most 0.6 us, ``ThrowVectorEnv(256)`` at least 400,000 throws/s
+on 2 threads. The script reports whether each is met; it fails on none (CI runs it with
+small arguments to check that it runs, scripts/run-examples.sh).
 
 Build in release mode first (``maturin develop --release -m bindings/Cargo.toml``).
 """
@@ -33,6 +38,10 @@ except ImportError:
 
 #: The most throws of an episode, the bound of ``EnvConfig::max_throws`` (``MAX_THROWS``).
 MAX_THROWS = 1_000_000
+#: Issue 28's targets: step / Pendulum-v1 step, binding overhead (us), vector throws/s.
+TARGET_RATIO = 0.6
+TARGET_OVERHEAD_US = 0.6
+TARGET_THROWS_PER_S = 400_000
 
 
 def batch_size(fn, target: float = 0.005) -> int:
@@ -92,6 +101,13 @@ def main() -> None:
         if env.step(action)[3]:
             env.reset()
 
+    minimal = throwlab.ThrowEnv(goals="random", max_throws=MAX_THROWS, info="minimal")
+    minimal.reset(seed=0)
+
+    def throw_minimal() -> None:
+        if minimal.step(action)[3]:
+            minimal.reset()
+
     action = np.array(env.normalize_command(-2400.0, 184.0, -0.1), dtype=np.float32)
     pendulum = gym.make("Pendulum-v1").unwrapped
     pendulum.reset(seed=0)
@@ -100,9 +116,10 @@ def main() -> None:
     rust_env.reset(seed=1)
     rust_action = tuple(float(x) for x in action)
     rust_batch = 64
-    throw_samples, pendulum_samples, rust_samples = interleaved(
+    throw_samples, minimal_samples, pendulum_samples, rust_samples = interleaved(
         [
             throw,
+            throw_minimal,
             lambda: pendulum.step(p_action),
             # 64 throws in one call, no Python per throw.
             lambda: rust_env.unwrapped._env.bench_steps(rust_action, rust_batch),
@@ -110,6 +127,7 @@ def main() -> None:
         args.seconds,
     )
     throw_s = float(np.median(throw_samples))
+    minimal_s = float(np.median(minimal_samples))
     pendulum_s = float(np.median(pendulum_samples))
     rust_s = float(np.median(rust_samples)) / rust_batch
     # The ratio of each round's pair: the two batches ran back to back, so a disturbance
@@ -141,11 +159,15 @@ def main() -> None:
         "rounds": len(throw_samples),
         "rust_throw_only_us": rust_s * 1e6,
         "binding_overhead_us": (throw_s - rust_s) * 1e6,
+        "throwenv_step_minimal_info_us": minimal_s * 1e6,
+        "binding_overhead_minimal_info_us": (minimal_s - rust_s) * 1e6,
         "num_envs": n,
         "vector_throws_per_s_copy_false": results["vector_copy_False"],
         "vector_throws_per_s_copy_true": results["vector_copy_True"],
         "sb3_adapter_throws_per_s": results["sb3_adapter"],
-        "target_throws_per_s": 50_000,
+        "target_ratio": TARGET_RATIO,
+        "target_overhead_us": TARGET_OVERHEAD_US,
+        "target_throws_per_s": TARGET_THROWS_PER_S,
     }
     print(f"ThrowEnv.step (one whole throw): {report['throwenv_step_us']:8.2f} us")
     print(f"Pendulum-v1 step:                {report['pendulum_v1_step_us']:8.2f} us")
@@ -153,14 +175,28 @@ def main() -> None:
     print(f"  median ratio of {len(throw_samples)} rounds:   {round_ratio:8.2f}")
     print(f"the throw in Rust alone:         {report['rust_throw_only_us']:8.2f} us")
     print(f"  binding overhead per step:     {report['binding_overhead_us']:8.2f} us")
+    print(f"ThrowEnv.step, info=\"minimal\":   {report['throwenv_step_minimal_info_us']:8.2f} us")
+    print(f"  binding overhead per step:     {report['binding_overhead_minimal_info_us']:8.2f} us")
     print(f"ThrowVectorEnv({n}) copy=False: {results['vector_copy_False']:10.0f} throws/s")
     print(f"ThrowVectorEnv({n}) copy=True:  {results['vector_copy_True']:10.0f} throws/s")
     if results["sb3_adapter"] is None:
         print(f"sb3 ThrowVecEnv({n}):           (stable-baselines3 is not installed)")
     else:
         print(f"sb3 ThrowVecEnv({n}):           {results['sb3_adapter']:10.0f} throws/s")
-    ok = results["vector_copy_False"] >= 50_000
-    print(f"target >= 50,000 throws/s on {os.cpu_count()} cores: {'met' if ok else 'NOT met'}")
+
+    def met(ok: bool) -> str:
+        return "met" if ok else "NOT met"
+
+    print(f"targets (issue 28, {os.cpu_count()} cores):")
+    print(f"  step <= {TARGET_RATIO}x Pendulum-v1: {met(round_ratio <= TARGET_RATIO)}")
+    print(
+        f"  binding overhead <= {TARGET_OVERHEAD_US} us: "
+        f"{met(report['binding_overhead_us'] <= TARGET_OVERHEAD_US)} (info=\"full\"), "
+        f"{met(report['binding_overhead_minimal_info_us'] <= TARGET_OVERHEAD_US)} "
+        '(info="minimal")'
+    )
+    ok = results["vector_copy_False"] >= TARGET_THROWS_PER_S
+    print(f"  ThrowVectorEnv({n}) >= {TARGET_THROWS_PER_S:,} throws/s: {met(ok)}")
     print(json.dumps(report))
 
 
