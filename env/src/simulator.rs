@@ -166,7 +166,12 @@ impl Simulator {
         let arm = if self.config.servo.perfect_tracking {
             self.arm_perfect_tracking(command, disturbance, trace.as_deref_mut())
         } else {
-            self.arm_servo(command, disturbance, trace.as_deref_mut())
+            // Monomorphised on whether there is a trace: without one the loop carries none of
+            // a trace's bookkeeping (the arithmetic, and so the bits, are the same).
+            match trace.as_deref_mut() {
+                Some(tr) => self.arm_servo::<true>(command, disturbance, Some(tr)),
+                None => self.arm_servo::<false>(command, disturbance, None),
+            }
         };
         let mut report = ThrowReport {
             command: *command,
@@ -218,7 +223,7 @@ impl Simulator {
     /// [`ThrowTrace::arm_after_release`] after the release, or for [`TRACE_SETTLE_TIME`]
     /// after the command when there was none: nothing after the release or the command's
     /// end changes the throw (SPEC §5: no release before 2 t_stop is `NoRelease`).
-    fn arm_servo(
+    fn arm_servo<const TRACED: bool>(
         &self,
         command: &ArmCommand,
         d: &ThrowDisturbance,
@@ -281,10 +286,10 @@ impl Simulator {
         let mut carried: Option<(f64, f64)> = None;
         let (mut sin, mut cos) = state.angle.sin_cos();
         for k in 0..total_ticks {
-            if k >= trace_end_tick {
+            if TRACED && k >= trace_end_tick {
                 break;
             }
-            if k == command_ticks {
+            if TRACED && k == command_ticks {
                 // The command ended with the object on the arm (`NoRelease`); a trace goes
                 // on drawing the arm with the object still on it.
                 watching = false;
@@ -300,7 +305,7 @@ impl Simulator {
             } else {
                 delivered
             };
-            if watching {
+            if !TRACED || watching {
                 out.saturated_ticks += u32::from(clipped);
                 let err = (desired.angle - state.angle).abs();
                 // `f64::max` without its NaN handling (a NaN error is skipped either way).
@@ -308,14 +313,14 @@ impl Simulator {
                     out.max_tracking_error = err;
                 }
             }
-            if let Some(tr) = trace.as_deref_mut() {
+            if TRACED && let Some(tr) = trace.as_deref_mut() {
                 tr.push_tick(t, state.angle, desired.angle, state.velocity, torque);
             }
             // θ̈ at the start of the tick with the delivered torque: θ̈ is linear in τ, so it
             // is the end of the last tick's θ̈ plus the torque step over the inertia (a jump
             // only with an instant current loop; with the lag the step is 0).
             let mut a0 = match carried {
-                Some((a_end, old_torque)) if watching => {
+                Some((a_end, old_torque)) if !TRACED || watching => {
                     dynamics.with_torque_step(a_end, old_torque, torque)
                 }
                 _ => dynamics.acceleration_with(state, torque, sin, cos),
@@ -323,14 +328,15 @@ impl Simulator {
             // With a lagging current loop the delivered torque is continuous across the
             // tick boundary, so the start of this tick is the end of the last one, with the
             // same θ̈, and it was checked there already.
-            let checked = watching && matches!(carried, Some((_, old)) if old == torque);
+            let checked =
+                (!TRACED || watching) && matches!(carried, Some((_, old)) if old == torque);
             for j in 0..n_sub {
                 let t0 = t + f64::from(j) * h;
                 let profile = self.current_loop.profile(command_torque, delivered);
                 let torque = profile.start();
                 // Within a tick the start of a substep is the end of the last one, which
                 // was checked; only a torque change at the tick boundary needs a check.
-                if watching && j == 0 && !checked {
+                if (!TRACED || watching) && j == 0 && !checked {
                     let (check, _) = watch.check(state.angle, sin, cos, state.velocity, a0);
                     if matches!(
                         check,
@@ -341,7 +347,7 @@ impl Simulator {
                         trace_end_tick = trace_end_tick.min(trace_end(&left));
                         out.record(left);
                         watching = false;
-                        if trace.is_none() {
+                        if !TRACED {
                             return out;
                         }
                         dynamics = unloaded;
@@ -353,12 +359,12 @@ impl Simulator {
                     dynamics.step_trig(scheme, state, sin, cos, a0, &profile, &constants);
                 let a1 = dynamics.acceleration_with(next, torque_end, s1, c1);
                 if !(next.angle.is_finite() && next.velocity.is_finite() && a1.is_finite()) {
-                    if watching {
+                    if !TRACED || watching {
                         out.failure = Some(ThrowStatus::NumericalFault);
                     }
                     return out;
                 }
-                if watching {
+                if !TRACED || watching {
                     let (check, h1) = watch.check(next.angle, s1, c1, next.velocity, a1);
                     let left = match check {
                         ContactCheck::OnArm => None,
@@ -413,7 +419,7 @@ impl Simulator {
                         trace_end_tick = trace_end_tick.min(trace_end(&left));
                         out.record(left);
                         watching = false;
-                        if trace.is_none() {
+                        if !TRACED {
                             return out;
                         }
                         dynamics = unloaded;
@@ -427,7 +433,7 @@ impl Simulator {
                 sin = s1;
                 cos = c1;
                 delivered = torque_end;
-                a0 = if watching {
+                a0 = if !TRACED || watching {
                     a1
                 } else {
                     dynamics.acceleration_with(state, torque_end, sin, cos)
