@@ -407,4 +407,6 @@ impl InverseSolver {
 }
 
 #[cfg(test)]
+mod optimum_regression;
+#[cfg(test)]
 mod tests;
