@@ -288,10 +288,13 @@ impl InverseSolver {
 
     /// Whether `u[3]` is the first root of h_T on (0, t_t] (to `first_root_tol`).
     pub fn first_root_ok(&self, u: &[f64; 4]) -> bool {
-        self.settings
-            .params
-            .first_release_time(u[0], u[1], u[2])
-            .is_some_and(|t1| (t1 - u[3]).abs() <= self.settings.first_root_tol)
+        self.settings.params.is_first_release_time(
+            u[0],
+            u[1],
+            u[2],
+            u[3],
+            self.settings.first_root_tol,
+        )
     }
 
     /// Solves eq. 19 for `goal` (m) warm-started from the previous command `u_prev`

@@ -16,6 +16,8 @@
 //! All model functions are generic over [`num_dual::DualNum`] so that gradients, Jacobians
 //! and Hessians come from automatic differentiation (`f64` itself is a `DualNum`).
 
+mod first_root;
+
 use num_dual::DualNum;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::FRAC_PI_2;
@@ -148,65 +150,6 @@ impl ModelParams {
     /// Throwing condition h_T along the command `(α, β, θs)` at time `t` (m/s²) [eq. 10].
     pub fn throwing_condition_at(&self, alpha: f64, beta: f64, theta_s: f64, t: f64) -> f64 {
         throwing_condition(self, &[alpha, beta, theta_s, t])
-    }
-
-    /// The first root of h_T(α, β, θs, t) = 0 for t in (0, −2β/α] (s), to 1e-12 s.
-    ///
-    /// h_T is sampled on a uniform grid of 400 points to bracket the first sign change from
-    /// positive to non-positive, which is then refined by bisection (at most
-    /// [`MAX_BISECTIONS`] halvings, and never past adjacent floats: a root beyond ~8192 s,
-    /// where 1e-12 s is below one ulp, is returned to the float resolution). Returns `None` when the
-    /// command is outside its domain (α ≥ 0, β ≤ 0, non-finite) or the object never leaves
-    /// the arm before the arm stops (no release, SPEC §5 `NoRelease`).
-    pub fn first_release_time(&self, alpha: f64, beta: f64, theta_s: f64) -> Option<f64> {
-        if !(alpha.is_finite() && beta.is_finite() && theta_s.is_finite()) {
-            return None;
-        }
-        if alpha >= 0.0 || beta <= 0.0 {
-            return None;
-        }
-        let t_stop = -2.0 * beta / alpha;
-        if !(t_stop.is_finite() && t_stop > 0.0) {
-            return None;
-        }
-        let h = |t: f64| self.throwing_condition_at(alpha, beta, theta_s, t);
-        let h0 = h(0.0);
-        if !h0.is_finite() {
-            return None;
-        }
-        if h0 <= 0.0 {
-            // Already thrown at t = 0: the first root on (0, T] is not defined.
-            return None;
-        }
-        const SAMPLES: usize = 400;
-        let mut t_lo = 0.0;
-        for k in 1..=SAMPLES {
-            let t_hi = t_stop * k as f64 / SAMPLES as f64;
-            let h_hi = h(t_hi);
-            if !h_hi.is_finite() {
-                return None;
-            }
-            if h_hi <= 0.0 {
-                let (mut a, mut b) = (t_lo, t_hi);
-                // Capped [ours]: 1e-12 s is below one ulp once the root lies beyond
-                // ~8192 s, so the width test alone could never end; the midpoint test
-                // ends it at adjacent floats, and 200 halvings bound it whatever happens.
-                for _ in 0..MAX_BISECTIONS {
-                    let mid = 0.5 * (a + b);
-                    if b - a <= 1e-12 || mid <= a || mid >= b {
-                        break;
-                    }
-                    if h(mid) > 0.0 {
-                        a = mid;
-                    } else {
-                        b = mid;
-                    }
-                }
-                return Some(0.5 * (a + b));
-            }
-            t_lo = t_hi;
-        }
-        None
     }
 
     /// The model apex (m) of the command `(α, β, θs)` released at its first root of h_T,

@@ -20,6 +20,9 @@ pub(crate) fn make_positive_definite(h: &mut DMatrix<f64>, min_abs: f64, min_rel
             h[(j, i)] = v;
         }
     }
+    if clearly_above_floor(h, min_abs, min_rel) {
+        return true;
+    }
     let Some(eig) = SymmetricEigen::try_new(h.clone(), f64::EPSILON, 1000) else {
         return false;
     };
@@ -40,12 +43,59 @@ pub(crate) fn is_positive_definite(h: &DMatrix<f64>, min_abs: f64, min_rel: f64)
     if !h.iter().all(|v| v.is_finite()) {
         return false;
     }
+    if clearly_above_floor(h, min_abs, min_rel) {
+        return true;
+    }
     let Some(eig) = SymmetricEigen::try_new(h.clone(), f64::EPSILON, 1000) else {
         return false;
     };
     let max_abs = eig.eigenvalues.iter().fold(0.0f64, |a, v| a.max(v.abs()));
     let delta = min_abs.max(min_rel * max_abs);
     eig.eigenvalues.iter().all(|&v| v >= delta)
+}
+
+/// Largest `n` of the allocation-free Cholesky test of [`clearly_above_floor`].
+const STACK_N: usize = 8;
+
+/// A cheap sufficient test that every eigenvalue of the symmetric, finite `h` is above
+/// the floor `δ = max(min_abs, min_rel · max|λ|)` of [`make_positive_definite`] by far more
+/// than the eigen-solver's error: `h − δ'I` has a Cholesky factor, with
+/// `δ' = 2 max(min_abs, min_rel · tr h) + 1e-10 · tr h` (`tr h ≥ λ_max` once `h` is
+/// positive definite; the 1e-10 · tr h margin is ~10⁵ times the rounding of either the
+/// factorisation or the eigenvalues). When it holds, the eigen-decomposition would have
+/// found every computed eigenvalue above its floor and left `h` unchanged, so skipping it
+/// changes nothing but time (an O(n³/6) factorisation on the stack instead of an
+/// allocating symmetric eigen-solve, the largest cost of a warm SQP iteration).
+fn clearly_above_floor(h: &DMatrix<f64>, min_abs: f64, min_rel: f64) -> bool {
+    let n = h.nrows();
+    if n == 0 || n > STACK_N || h.ncols() != n {
+        return false;
+    }
+    let tr = h.trace();
+    if !(tr.is_finite() && tr > 0.0) {
+        return false;
+    }
+    let shift = 2.0 * min_abs.max(min_rel * tr) + 1e-10 * tr;
+    let mut l = [0.0f64; STACK_N * STACK_N];
+    for j in 0..n {
+        let mut d = h[(j, j)] - shift;
+        for k in 0..j {
+            d -= l[j * STACK_N + k] * l[j * STACK_N + k];
+        }
+        if !(d > 0.0) {
+            return false;
+        }
+        let d = d.sqrt();
+        l[j * STACK_N + j] = d;
+        for i in j + 1..n {
+            let mut v = h[(i, j)];
+            for k in 0..j {
+                v -= l[i * STACK_N + k] * l[j * STACK_N + k];
+            }
+            l[i * STACK_N + j] = v / d;
+        }
+    }
+    true
 }
 
 /// Damped BFGS update of `b` with step `s` and gradient change `y` [Powell 1978]:
@@ -155,6 +205,61 @@ mod tests {
         let orig = pd.clone();
         assert!(make_positive_definite(&mut pd, 1e-8, 1e-10));
         assert_eq!(pd, orig);
+    }
+
+    #[test]
+    fn cholesky_pretest_agrees_with_the_eigenvalues() {
+        // Clearly above the floor: the pre-test holds and the eigenvalues agree.
+        let pd = DMatrix::from_row_slice(3, 3, &[2.0, 0.5, 0.1, 0.5, 1.0, 0.2, 0.1, 0.2, 0.3]);
+        assert!(clearly_above_floor(&pd, 1e-6, 1e-10));
+        assert!(is_positive_definite(&pd, 1e-6, 1e-10));
+        // Near or below the floor, or indefinite: the pre-test declines, the eigenvalue
+        // test decides.
+        for (h, pd_expected) in [
+            (
+                DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 1.5e-6]),
+                true,
+            ),
+            (
+                DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 0.5e-6]),
+                false,
+            ),
+            (DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0]), false),
+            (
+                DMatrix::from_row_slice(2, 2, &[-1.0, 0.0, 0.0, -2.0]),
+                false,
+            ),
+        ] {
+            assert!(!clearly_above_floor(&h, 1e-6, 1e-10), "{h}");
+            assert_eq!(is_positive_definite(&h, 1e-6, 1e-10), pd_expected, "{h}");
+        }
+        // Random symmetric matrices: whenever the pre-test holds, the eigenvalues clear
+        // the floor of the eigen test.
+        let mut state = 0x9E37_79B9_7F4A_7C15u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        let mut held = 0;
+        for case in 0..2000 {
+            let n = 1 + case % 6;
+            let a = DMatrix::from_fn(n, n, |_, _| next());
+            let shift = 10f64.powf(-8.0 + 8.0 * next().abs());
+            let h = a.tr_mul(&a) + DMatrix::identity(n, n) * (shift - 0.05);
+            if clearly_above_floor(&h, 1e-6, 1e-10) {
+                held += 1;
+                let eig = SymmetricEigen::new(h.clone()).eigenvalues;
+                let max_abs = eig.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                let floor = 1e-6f64.max(1e-10 * max_abs);
+                assert!(eig.iter().all(|&v| v >= floor), "{h} {eig}");
+                let mut m = h.clone();
+                assert!(make_positive_definite(&mut m, 1e-6, 1e-10));
+                assert_eq!(m, h);
+            }
+        }
+        assert!(held > 200, "pre-test held on {held} of 2000");
     }
 
     #[test]
