@@ -100,7 +100,7 @@ pub fn benchmark_instances(count: usize, seed: u64) -> Vec<InverseInstance> {
             margins: settings.margins,
             with_actuator_limits: settings.with_actuator_limits,
             scale: prob.scale,
-            row_scale: prob.row_scale.clone(),
+            row_scale: prob.row_scale[..actuator_row_count(settings.with_actuator_limits)].to_vec(),
             u: sol.u,
             objective: sol.objective,
             status: sol.status,

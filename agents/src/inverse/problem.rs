@@ -11,6 +11,11 @@ use crate::nlp::NlpProblem;
 use nalgebra::{DMatrix, SVector};
 use num_dual::{Dual2SVec64, DualNum, DualSVec64, gradient, hessian, jacobian};
 
+/// Most h_M rows (with the actuator limits).
+const MAX_ROWS: usize = actuator_row_count(true);
+/// Most residuals (with the Δu term).
+const MAX_RESIDUALS: usize = 7;
+
 /// Eq. 19 on scaled variables `ũ = u / s`.
 #[derive(Debug, Clone)]
 pub struct InverseProblem {
@@ -19,7 +24,8 @@ pub struct InverseProblem {
     margins: ActuatorMargins,
     limits: bool,
     pub(super) scale: [f64; 4],
-    pub(super) row_scale: Vec<f64>,
+    /// Scale of each h_M row (the first [`actuator_row_count`] entries are used).
+    pub(super) row_scale: [f64; MAX_ROWS],
     goal: [f64; 2],
     u_prev_scaled: Option<[f64; 4]>,
 }
@@ -31,9 +37,9 @@ impl InverseProblem {
         let scale = u_scale(&p);
         let (sa, sb, st) = (1.0 / scale[0], 1.0 / scale[1], 1.0 / scale[3]);
         let row_scale = if settings.with_actuator_limits {
-            vec![sa, sb, sb, sa, 1.0, 1.0, st, sb]
+            [sa, sb, sb, sa, 1.0, 1.0, st, sb]
         } else {
-            vec![sa, sb, 1.0, 1.0, st, sb]
+            [sa, sb, 1.0, 1.0, st, sb, 0.0, 0.0]
         };
         Self {
             params: p,
@@ -61,35 +67,48 @@ impl InverseProblem {
         std::array::from_fn(|i| z[i].clone() * self.scale[i])
     }
 
-    /// Residuals `r` with `J = ½‖r‖²` (eq. 19).
-    fn res<D: DualNum<Primitive = f64>>(&self, z: &[D]) -> Vec<D> {
+    /// Residuals `r` with `J = ½‖r‖²` (eq. 19): the first [`NlpProblem::num_residuals`]
+    /// entries (the rest 0). Fixed-size, so evaluating them allocates nothing.
+    fn res<D: DualNum<Primitive = f64>>(&self, z: &[D]) -> [D; MAX_RESIDUALS] {
         let w = &self.weights;
         let u = self.u_of(z);
         let a = apex(&self.params, &u);
-        let mut r = Vec::with_capacity(7);
-        r.push((-a[0].clone() + self.goal[0]) * (2.0 * w.wx).sqrt());
-        r.push((-a[1].clone() + self.goal[1]) * (2.0 * w.wy).sqrt());
-        r.push(u[1].clone() / &u[0] * (2.0 * w.wt).sqrt());
+        let mut r: [D; MAX_RESIDUALS] = std::array::from_fn(|_| D::from(0.0));
+        r[0] = (-a[0].clone() + self.goal[0]) * (2.0 * w.wx).sqrt();
+        r[1] = (-a[1].clone() + self.goal[1]) * (2.0 * w.wy).sqrt();
+        r[2] = u[1].clone() / &u[0] * (2.0 * w.wt).sqrt();
         if let Some(zp) = &self.u_prev_scaled {
             for i in 0..4 {
-                r.push((z[i].clone() - zp[i]) * (2.0 * w.wu[i]).sqrt());
+                r[3 + i] = (z[i].clone() - zp[i]) * (2.0 * w.wu[i]).sqrt();
             }
         }
         r
     }
 
     fn obj<D: DualNum<Primitive = f64>>(&self, z: &[D]) -> D {
-        self.res(z).into_iter().map(|r| r.clone() * r).sum::<D>() * 0.5
+        self.res(z)[..self.num_residuals()]
+            .iter()
+            .map(|r| r.clone() * r)
+            .sum::<D>()
+            * 0.5
     }
 
-    fn cin<D: DualNum<Primitive = f64>>(&self, z: &[D]) -> Vec<D> {
+    /// The scaled h_M rows: the first [`actuator_row_count`] entries (the rest 0).
+    fn cin<D: DualNum<Primitive = f64>>(&self, z: &[D]) -> [D; MAX_ROWS] {
         let u = self.u_of(z);
-        let mut rows = vec![D::from(0.0); actuator_row_count(self.limits)];
-        actuator_rows(&self.params, &self.margins, self.limits, &u, &mut rows);
-        rows.into_iter()
-            .zip(&self.row_scale)
-            .map(|(r, s)| r * *s)
-            .collect()
+        let count = actuator_row_count(self.limits);
+        let mut rows: [D; MAX_ROWS] = std::array::from_fn(|_| D::from(0.0));
+        actuator_rows(
+            &self.params,
+            &self.margins,
+            self.limits,
+            &u,
+            &mut rows[..count],
+        );
+        for (r, s) in rows[..count].iter_mut().zip(&self.row_scale) {
+            *r = r.clone() * *s;
+        }
+        rows
     }
 
     fn ceq<D: DualNum<Primitive = f64>>(&self, z: &[D]) -> D {
@@ -125,7 +144,7 @@ impl NlpProblem for InverseProblem {
         c[0] = self.ceq(x);
     }
     fn ineq_constraints(&self, x: &[f64], c: &mut [f64]) {
-        c.copy_from_slice(&self.cin(x));
+        c.copy_from_slice(&self.cin(x)[..c.len()]);
     }
     fn eq_jacobian(&self, x: &[f64], jac: &mut DMatrix<f64>) {
         let (_, gr) = gradient(
@@ -138,10 +157,10 @@ impl NlpProblem for InverseProblem {
     }
     fn ineq_jacobian(&self, x: &[f64], jac: &mut DMatrix<f64>) {
         let (_, j) = jacobian(
-            |v: SVector<DualSVec64<4>, 4>| nalgebra::DVector::from_vec(self.cin(v.as_slice())),
+            |v: SVector<DualSVec64<4>, 4>| SVector::from(self.cin(v.as_slice())),
             &sv(x),
         );
-        jac.copy_from(&j);
+        jac.copy_from(&j.rows(0, jac.nrows()));
     }
     fn has_lagrangian_hessian(&self) -> bool {
         true
@@ -176,13 +195,13 @@ impl NlpProblem for InverseProblem {
         if self.u_prev_scaled.is_some() { 7 } else { 3 }
     }
     fn residuals(&self, x: &[f64], r: &mut [f64]) {
-        r.copy_from_slice(&self.res(x));
+        r.copy_from_slice(&self.res(x)[..r.len()]);
     }
     fn residual_jacobian(&self, x: &[f64], jac: &mut DMatrix<f64>) {
         let (_, j) = jacobian(
-            |v: SVector<DualSVec64<4>, 4>| nalgebra::DVector::from_vec(self.res(v.as_slice())),
+            |v: SVector<DualSVec64<4>, 4>| SVector::from(self.res(v.as_slice())),
             &sv(x),
         );
-        jac.copy_from(&j);
+        jac.copy_from(&j.rows(0, jac.nrows()));
     }
 }

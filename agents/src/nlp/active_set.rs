@@ -28,6 +28,11 @@ pub(crate) struct ActiveSetWorkspace {
     in_work: Vec<bool>,
     kkt: DMatrix<f64>,
     rhs: DVector<f64>,
+    /// The KKT system's solution `(d, y, z_W)` and its residual.
+    sol: DVector<f64>,
+    res: DVector<f64>,
+    /// Multipliers of all inequality rows.
+    z: Vec<f64>,
 }
 
 /// Solution of a verified QP.
@@ -35,7 +40,7 @@ pub(crate) struct AsSolution<'a> {
     pub d: &'a [f64],
     pub y: &'a [f64],
     /// Multipliers of all inequality rows (0 outside the working set).
-    pub z: Vec<f64>,
+    pub z: &'a [f64],
 }
 
 /// Relative primal tolerance of the verification (rows outside `W`).
@@ -85,6 +90,8 @@ impl ActiveSetWorkspace {
             if self.kkt.nrows() != dim {
                 self.kkt = DMatrix::zeros(dim, dim);
                 self.rhs = DVector::zeros(dim);
+                self.sol = DVector::zeros(dim);
+                self.res = DVector::zeros(dim);
             } else {
                 self.kkt.fill(0.0);
             }
@@ -108,21 +115,28 @@ impl ActiveSetWorkspace {
                 }
                 self.rhs[n + me + k] = -cin[i];
             }
+            // (The LU's copy of K and its permutation are this pass's only allocations.)
             let lu = self.kkt.clone().lu();
-            let sol = lu.solve(&self.rhs)?;
+            self.sol.copy_from(&self.rhs);
+            if !lu.solve_mut(&mut self.sol) {
+                return None;
+            }
+            let sol = &self.sol;
             if !sol.iter().all(|v| v.is_finite()) {
                 return None;
             }
             // The system must be solved accurately (guards against near-singular K).
-            let res = (&self.kkt * &sol - &self.rhs).amax();
-            if res > 1e-10 * (1.0 + self.rhs.amax()) {
+            // K·sol − rhs in place: the bits of `(&kkt * &sol - &rhs)`.
+            self.kkt.mul_to(sol, &mut self.res);
+            self.res -= &self.rhs;
+            if self.res.amax() > 1e-10 * (1.0 + self.rhs.amax()) {
                 return None;
             }
             let d = sol.rows(0, n);
             // Most violated row outside W.
             let mut worst_p: Option<(usize, f64)> = None;
             for i in (0..mi).filter(|&i| !self.in_work[i]) {
-                let lin = cin[i] + jin.row(i).transpose().dot(&d);
+                let lin = cin[i] + jin.row(i).tr_dot(&d);
                 let tol = PRIMAL_TOL * (1.0 + cin[i].abs());
                 if lin > tol && worst_p.is_none_or(|(_, v)| lin > v) {
                     worst_p = Some((i, lin));
@@ -138,15 +152,15 @@ impl ActiveSetWorkspace {
             }
             match (worst_p, worst_d) {
                 (None, None) => {
-                    let mut z = vec![0.0; mi];
+                    self.z.clear();
+                    self.z.resize(mi, 0.0);
                     for (k, &i) in self.work.iter().enumerate() {
-                        z[i] = sol[n + me + k].max(0.0);
+                        self.z[i] = sol[n + me + k].max(0.0);
                     }
-                    self.rhs.copy_from(&sol);
                     return Some(AsSolution {
-                        d: &self.rhs.as_slice()[..n],
-                        y: &self.rhs.as_slice()[n..n + me],
-                        z,
+                        d: &self.sol.as_slice()[..n],
+                        y: &self.sol.as_slice()[n..n + me],
+                        z: &self.z,
                     });
                 }
                 (Some((i, _)), _) => {

@@ -124,6 +124,14 @@ pub(crate) fn damped_bfgs_update(b: &mut DMatrix<f64>, s: &DVector<f64>, y: &DVe
     }
 }
 
+/// Buffers of [`qp_hessian`] (the Gauss–Newton residual Jacobian and `JᵀJ`), kept by the
+/// solver so that an iteration allocates nothing for them.
+#[derive(Debug, Default)]
+pub(super) struct HessianWork {
+    jr: DMatrix<f64>,
+    jtj: DMatrix<f64>,
+}
+
 /// Builds the QP Hessian at `x` for the Hessian mode of `s` (exact, BFGS, Gauss–Newton),
 /// made positive definite: by the augmentation `H + ρ J_eqᵀJ_eq` where it suffices, else by
 /// [`make_positive_definite`]. Returns ρ (0 without augmentation), `None` when `H` cannot
@@ -138,6 +146,7 @@ pub(super) fn qp_hessian<P: NlpProblem + ?Sized>(
     bfgs: &DMatrix<f64>,
     jeq: &DMatrix<f64>,
     h: &mut DMatrix<f64>,
+    work: &mut HessianWork,
 ) -> Option<f64> {
     let n = x.len();
     match s.hessian {
@@ -148,15 +157,24 @@ pub(super) fn qp_hessian<P: NlpProblem + ?Sized>(
         HessianMode::Bfgs => h.copy_from(bfgs),
         HessianMode::GaussNewton | HessianMode::GaussNewtonPlain => {
             let nr = p.num_residuals();
-            let mut jr = DMatrix::zeros(nr, n);
-            p.residual_jacobian(x, &mut jr);
-            let jtj = jr.tr_mul(&jr);
-            let shift = s.gauss_newton_shift * jtj.diagonal().amax().max(1.0);
+            let (jr, jtj) = (&mut work.jr, &mut work.jtj);
+            if jr.shape() != (nr, n) {
+                *jr = DMatrix::zeros(nr, n);
+                *jtj = DMatrix::zeros(n, n);
+            } else {
+                jr.fill(0.0);
+            }
+            p.residual_jacobian(x, jr);
+            // Same bits as `jr.tr_mul(&jr)`, into the buffer.
+            jr.tr_mul_to(jr, jtj);
+            // `jtj.diagonal().amax()` without the diagonal's allocation.
+            let diag_max = (1..n).fold(jtj[(0, 0)].abs(), |a, i| a.max(jtj[(i, i)].abs()));
+            let shift = s.gauss_newton_shift * diag_max.max(1.0);
             h.fill(0.0);
             if s.hessian == HessianMode::GaussNewton && p.has_lagrangian_hessian() {
                 p.lagrangian_hessian(x, 0.0, y.as_slice(), z.as_slice(), h);
             }
-            *h += jtj;
+            *h += &*jtj;
             for i in 0..n {
                 h[(i, i)] += shift;
             }

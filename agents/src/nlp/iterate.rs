@@ -81,7 +81,14 @@ impl Eval {
     }
 
     pub(super) fn kkt(&self, y: &DVector<f64>, z: &DVector<f64>) -> KktResidual {
-        let stationarity = self.grad_lagrangian(y, z).amax();
+        // ‖∇f + J_eqᵀy + J_inᵀz‖∞ entry by entry, in the same operation order as
+        // `grad_lagrangian` (so the same bits), without allocating it.
+        // (`amax`'s fold: the first entry, then `f64::max`.)
+        let mut entries = (0..self.g.len())
+            .map(|j| (self.g[j] + self.jeq.column(j).dot(y) + self.jin.column(j).dot(z)).abs());
+        let stationarity = entries
+            .next()
+            .map_or(0.0, |first| entries.fold(first, f64::max));
         let feasibility = self
             .ceq
             .iter()

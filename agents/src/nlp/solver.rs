@@ -1,7 +1,7 @@
 //! The SQP iteration.
 
 use super::active_set::ActiveSetWorkspace;
-use super::hessian::{damped_bfgs_update, qp_hessian};
+use super::hessian::{HessianWork, damped_bfgs_update, qp_hessian};
 use super::iterate::{Eval, fill_linearised_constraints, fill_p, second_order_correction};
 use super::qp::{QpStatus, QpWorkspace};
 use super::solution::{Multipliers, SolveStatus, SqpSolution};
@@ -15,6 +15,7 @@ pub struct SqpSolver {
     qp: Option<QpWorkspace>,
     qp_elastic: Option<QpWorkspace>,
     active_set: ActiveSetWorkspace,
+    hessian: HessianWork,
 }
 
 impl std::fmt::Debug for SqpSolver {
@@ -34,12 +35,36 @@ pub fn solve<P: NlpProblem + ?Sized>(
     SqpSolver::new(settings.clone())?.solve(problem, x0)
 }
 
+/// The QP step and its multipliers; one per solve, refilled by every iteration.
 struct Step {
     d: DVector<f64>,
     y: DVector<f64>,
     z: DVector<f64>,
     elastic: bool,
     nu_elastic: f64,
+}
+
+impl Step {
+    fn new(n: usize, me: usize, mi: usize) -> Self {
+        Self {
+            d: DVector::zeros(n),
+            y: DVector::zeros(me),
+            z: DVector::zeros(mi),
+            elastic: false,
+            nu_elastic: 0.0,
+        }
+    }
+
+    /// Sets the step from slices (`z` clipped at 0 where `clip`).
+    fn set(&mut self, d: &[f64], y: &[f64], z: &[f64], clip: bool, elastic: bool, nu_el: f64) {
+        self.d.copy_from_slice(d);
+        self.y.copy_from_slice(y);
+        for (zi, &v) in self.z.iter_mut().zip(z) {
+            *zi = if clip { v.max(0.0) } else { v };
+        }
+        self.elastic = elastic;
+        self.nu_elastic = nu_el;
+    }
 }
 
 /// When no progress is possible from `step` (a vanishing step or a failed line search):
@@ -75,6 +100,7 @@ impl SqpSolver {
             qp: None,
             qp_elastic: None,
             active_set: ActiveSetWorkspace::default(),
+            hessian: HessianWork::default(),
         })
     }
 
@@ -193,7 +219,8 @@ impl SqpSolver {
         h: &DMatrix<f64>,
         z_prev: &DVector<f64>,
         nu_elastic: f64,
-    ) -> Result<Step, bool> {
+        out: &mut Step,
+    ) -> Result<(), bool> {
         let n = e.g.len();
         let (me, mi) = (e.ceq.len(), e.cin.len());
         if me + mi == 0 {
@@ -204,13 +231,8 @@ impl SqpSolver {
             if !d.iter().all(|v| v.is_finite()) {
                 return Err(false);
             }
-            return Ok(Step {
-                d,
-                y: DVector::zeros(0),
-                z: DVector::zeros(0),
-                elastic: false,
-                nu_elastic,
-            });
+            out.set(d.as_slice(), &[], &[], false, false, nu_elastic);
+            return Ok(());
         }
         if self.settings.qp_active_set {
             // Working set guess: rows active in the previous QP (or with warm multipliers)
@@ -220,13 +242,8 @@ impl SqpSolver {
                 self.active_set
                     .solve(h, &e.g, &e.ceq, &e.jeq, &e.cin, &e.jin, guess, me + mi + 2)
             {
-                return Ok(Step {
-                    d: DVector::from_column_slice(sol.d),
-                    y: DVector::from_column_slice(sol.y),
-                    z: DVector::from_vec(sol.z),
-                    elastic: false,
-                    nu_elastic,
-                });
+                out.set(sol.d, sol.y, sol.z, false, false, nu_elastic);
+                return Ok(());
             }
         }
         let s = self.settings.clone();
@@ -240,13 +257,8 @@ impl SqpSolver {
             fill_linearised_constraints(ws, e);
             match ws.solve() {
                 QpStatus::Solved => {
-                    return Ok(Step {
-                        d: DVector::from_column_slice(&ws.x),
-                        y: DVector::from_column_slice(&ws.z[..me]),
-                        z: DVector::from_iterator(mi, ws.z[me..].iter().map(|v| v.max(0.0))),
-                        elastic: false,
-                        nu_elastic,
-                    });
+                    out.set(&ws.x, &ws.z[..me], &ws.z[me..], true, false, nu_elastic);
+                    return Ok(());
                 }
                 QpStatus::Infeasible => infeasible = true,
                 QpStatus::Failed => infeasible = false,
@@ -278,13 +290,17 @@ impl SqpSolver {
             ws.b[me + mi + k] = 0.0;
         }
         match ws.solve() {
-            QpStatus::Solved => Ok(Step {
-                d: DVector::from_column_slice(&ws.x[..n]),
-                y: DVector::from_column_slice(&ws.z[..me]),
-                z: DVector::from_iterator(mi, ws.z[me..me + mi].iter().map(|v| v.max(0.0))),
-                elastic: true,
-                nu_elastic,
-            }),
+            QpStatus::Solved => {
+                out.set(
+                    &ws.x[..n],
+                    &ws.z[..me],
+                    &ws.z[me..me + mi],
+                    true,
+                    true,
+                    nu_elastic,
+                );
+                Ok(())
+            }
             _ => Err(infeasible),
         }
     }
@@ -320,6 +336,15 @@ impl SqpSolver {
         let mut bfgs_scaled = false;
         let mut h = DMatrix::zeros(n, n);
         let mut trial = e.clone();
+        // Buffers of the iteration, allocated once per solve: the next iterate's
+        // evaluation (swapped with `e`), the trial and accepted points, the linearised
+        // constraints at the step.
+        let mut e_next = e.clone();
+        let mut xt = x.clone();
+        let mut x_new = x.clone();
+        let mut lin_eq = DVector::zeros(me);
+        let mut lin_in = DVector::zeros(mi);
+        let mut step = Step::new(n, me, mi);
         let mut elastic_iterations = 0;
         let finish =
             |status, x: &DVector<f64>, e: &Eval, y: &DVector<f64>, z: &DVector<f64>, it, el, nu| {
@@ -375,6 +400,7 @@ impl SqpSolver {
                 &bfgs,
                 &e.jeq,
                 &mut h,
+                &mut self.hessian,
             ) else {
                 let st = stop_status(&e, &y, &z, SolveStatus::NumericalError);
                 return Ok(finish(st, &x, &e, &y, &z, it, elastic_iterations, nu));
@@ -390,8 +416,8 @@ impl SqpSolver {
             } else {
                 &e
             };
-            let step = match self.qp_step(e_qp, &h, &z, nu_el) {
-                Ok(st) => st,
+            match self.qp_step(e_qp, &h, &z, nu_el, &mut step) {
+                Ok(()) => {}
                 Err(infeasible) => {
                     let fallback = if infeasible {
                         SolveStatus::Infeasible
@@ -402,7 +428,6 @@ impl SqpSolver {
                     return Ok(finish(st, &x, &e, &y, &z, it + 1, elastic_iterations, nu));
                 }
             };
-            let mut step = step;
             if rho > 0.0 {
                 // Multipliers of the unaugmented QP: y = y' + ρ (J_eq d + c_eq).
                 step.y += (&e.jeq * &step.d + &e.ceq) * rho;
@@ -438,8 +463,11 @@ impl SqpSolver {
                 nu = nu.max(step.nu_elastic);
             }
             // Directional derivative (upper bound) of the ℓ1 merit along d.
-            let lin_eq = &e.ceq + &e.jeq * &step.d;
-            let lin_in = &e.cin + &e.jin * &step.d;
+            // c + J d (the bits of `&e.ceq + &e.jeq * &step.d`, in place).
+            e.jeq.mul_to(&step.d, &mut lin_eq);
+            lin_eq += &e.ceq;
+            e.jin.mul_to(&step.d, &mut lin_in);
+            lin_in += &e.cin;
             let lin_viol = lin_eq.iter().map(|c| c.abs()).sum::<f64>()
                 + lin_in.iter().map(|c| c.max(0.0)).sum::<f64>();
             let viol0 = e.viol1();
@@ -466,27 +494,32 @@ impl SqpSolver {
             let noise = 10.0 * f64::EPSILON * (1.0 + phi0.abs());
             // Backtracking line search with one second-order correction.
             let mut alpha = 1.0;
-            let mut accepted: Option<DVector<f64>> = None;
+            let mut accepted = false;
             let mut soc_tried = !s.second_order_correction;
             let mut any_finite = false;
             while alpha >= s.min_step {
-                let xt = &x + &step.d * alpha;
+                for i in 0..n {
+                    xt[i] = x[i] + step.d[i] * alpha;
+                }
                 if trial.values(p, xt.as_slice()) {
                     any_finite = true;
                     let phi = trial.f + nu * trial.viol1();
                     if phi <= phi0 + s.armijo * alpha * dphi + noise {
-                        accepted = Some(xt);
+                        x_new.copy_from(&xt);
+                        accepted = true;
                         break;
                     }
                     if !soc_tried
                         && trial.viol1() > lin_viol + 1e-14
                         && let Some(dc) = second_order_correction(&e, &trial, &lin_in)
                     {
-                        let xs = &xt + &dc;
-                        if trial.values(p, xs.as_slice()) {
+                        for i in 0..n {
+                            x_new[i] = xt[i] + dc[i];
+                        }
+                        if trial.values(p, x_new.as_slice()) {
                             let phi = trial.f + nu * trial.viol1();
                             if phi <= phi0 + s.armijo * dphi + noise {
-                                accepted = Some(xs);
+                                accepted = true;
                                 break;
                             }
                         }
@@ -496,8 +529,7 @@ impl SqpSolver {
                 alpha *= s.backtrack;
             }
             // A step too small to change x is no progress.
-            let accepted = accepted.filter(|xn| xn != &x);
-            let Some(x_new) = accepted else {
+            if !accepted || x_new == x {
                 if !any_finite {
                     // The problem functions were non-finite at every trial point.
                     let st = stop_status(&e, &y, &z, SolveStatus::NumericalError);
@@ -506,10 +538,10 @@ impl SqpSolver {
                 let (ny, nz, fallback) = stalled(&step, &y, &z, &e, s.tol_feasibility);
                 let st = stop_status(&e, ny, nz, fallback);
                 return Ok(finish(st, &x, &e, ny, nz, it + 1, elastic_iterations, nu));
-            };
+            }
             // Evaluate the new point fully.
-            let mut e_new = e.clone();
-            if !e_new.values(p, x_new.as_slice()) || e_new.derivatives(p, x_new.as_slice()).is_err()
+            if !e_next.values(p, x_new.as_slice())
+                || e_next.derivatives(p, x_new.as_slice()).is_err()
             {
                 let st = stop_status(&e, &y, &z, SolveStatus::NumericalError);
                 return Ok(finish(st, &x, &e, &y, &z, it + 1, elastic_iterations, nu));
@@ -517,7 +549,7 @@ impl SqpSolver {
             if s.hessian == HessianMode::Bfgs {
                 let sv = &x_new - &x;
                 let yv =
-                    e_new.grad_lagrangian(&step.y, &step.z) - e.grad_lagrangian(&step.y, &step.z);
+                    e_next.grad_lagrangian(&step.y, &step.z) - e.grad_lagrangian(&step.y, &step.z);
                 if !bfgs_scaled {
                     let sy = sv.dot(&yv);
                     let yy = yv.dot(&yv);
@@ -528,10 +560,10 @@ impl SqpSolver {
                 }
                 damped_bfgs_update(&mut bfgs, &sv, &yv);
             }
-            x = x_new;
-            e = e_new;
-            y = step.y;
-            z = step.z;
+            std::mem::swap(&mut x, &mut x_new);
+            std::mem::swap(&mut e, &mut e_next);
+            y.copy_from(&step.y);
+            z.copy_from(&step.z);
         }
         let st = stop_status(&e, &y, &z, SolveStatus::MaxIterations);
         Ok(finish(
