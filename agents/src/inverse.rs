@@ -320,9 +320,15 @@ impl InverseSolver {
             _ => self.sqp.solve(&prob, &z0),
         };
         match res {
-            Ok(sol) if sol.status != SolveStatus::Infeasible => {
-                self.last_multipliers = Some(sol.multipliers());
-                self.finish(&prob, &sol, sol.iterations, None)
+            Ok(mut sol) if sol.status != SolveStatus::Infeasible => {
+                let out = self.finish(&prob, &sol, sol.iterations, None);
+                // Moved, not cloned: the warm path's only heap allocations are the
+                // SqpSolution's three vectors.
+                self.last_multipliers = Some(Multipliers {
+                    eq: std::mem::take(&mut sol.multipliers_eq),
+                    ineq: std::mem::take(&mut sol.multipliers_ineq),
+                });
+                out
             }
             _ => self.solve_cold(goal),
         }

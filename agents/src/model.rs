@@ -244,20 +244,23 @@ pub fn actuator_rows<D: DualNum<Primitive = f64>>(
     out: &mut [D],
 ) {
     let [alpha, beta, theta_s, t] = u;
-    let mut rows: Vec<D> = Vec::with_capacity(8);
-    rows.push(alpha.clone() - m.alpha_max);
-    rows.push(-beta.clone() + m.beta_min);
+    // Written in place (no allocation: the SQP evaluates these rows every iteration).
+    let mut rows = out.iter_mut();
+    let mut put = |v: D| {
+        if let Some(o) = rows.next() {
+            *o = v;
+        }
+    };
+    put(alpha.clone() - m.alpha_max);
+    put(-beta.clone() + m.beta_min);
     if with_actuator_limits {
-        rows.push(beta.clone() - p.beta_max());
-        rows.push(alpha.clone() + beta.clone() * p.actuator_limits().speed_row_slope());
+        put(beta.clone() - p.beta_max());
+        put(alpha.clone() + beta.clone() * p.actuator_limits().speed_row_slope());
     }
-    rows.push(theta_s.clone() + m.theta_s_margin);
-    rows.push(-theta_s.clone() + (-FRAC_PI_2 + m.theta_s_margin));
-    rows.push(-t.clone() + m.t_min);
-    rows.push(-(alpha.clone() * t + beta.clone() * 2.0));
-    for (o, r) in out.iter_mut().zip(rows) {
-        *o = r;
-    }
+    put(theta_s.clone() + m.theta_s_margin);
+    put(-theta_s.clone() + (-FRAC_PI_2 + m.theta_s_margin));
+    put(-t.clone() + m.t_min);
+    put(-(alpha.clone() * t + beta.clone() * 2.0));
 }
 
 /// `true` when every h_M row of `u` is ≤ `tol` (natural units).

@@ -18,6 +18,7 @@
 //! caller falls back to Clarabel. Every returned solution is verified, so this changes
 //! speed, not results (beyond Clarabel's own 1e-10 tolerance).
 
+use super::small_lu::lu_solve;
 use nalgebra::{DMatrix, DVector};
 
 /// Reusable buffers of the active-set fast path.
@@ -26,11 +27,13 @@ pub(crate) struct ActiveSetWorkspace {
     /// Current working set (inequality row indices).
     work: Vec<usize>,
     in_work: Vec<bool>,
-    kkt: DMatrix<f64>,
-    rhs: DVector<f64>,
-    /// The KKT system's solution `(d, y, z_W)` and its residual.
-    sol: DVector<f64>,
-    res: DVector<f64>,
+    /// The KKT matrix (column-major), its LU factors, the right-hand side, the
+    /// solution `(d, y, z_W)` and the LU's row swaps.
+    kkt: Vec<f64>,
+    lu: Vec<f64>,
+    rhs: Vec<f64>,
+    sol: Vec<f64>,
+    swaps: Vec<usize>,
     /// Multipliers of all inequality rows.
     z: Vec<f64>,
 }
@@ -87,56 +90,70 @@ impl ActiveSetWorkspace {
                 return None;
             }
             let dim = n + na;
-            if self.kkt.nrows() != dim {
-                self.kkt = DMatrix::zeros(dim, dim);
-                self.rhs = DVector::zeros(dim);
-                self.sol = DVector::zeros(dim);
-                self.res = DVector::zeros(dim);
-            } else {
-                self.kkt.fill(0.0);
-            }
-            self.kkt.view_mut((0, 0), (n, n)).copy_from(h);
-            for j in 0..n {
-                self.rhs[j] = -g[j];
+            // Flat column-major buffers: resized within their capacity, so once grown to
+            // the largest working set they never allocate again.
+            let at = |r: usize, c: usize| r + c * dim;
+            self.kkt.clear();
+            self.kkt.resize(dim * dim, 0.0);
+            self.rhs.clear();
+            self.rhs.resize(dim, 0.0);
+            for c in 0..n {
+                for r in 0..n {
+                    self.kkt[at(r, c)] = h[(r, c)];
+                }
+                self.rhs[c] = -g[c];
             }
             for r in 0..me {
                 for c in 0..n {
                     let v = jeq[(r, c)];
-                    self.kkt[(n + r, c)] = v;
-                    self.kkt[(c, n + r)] = v;
+                    self.kkt[at(n + r, c)] = v;
+                    self.kkt[at(c, n + r)] = v;
                 }
                 self.rhs[n + r] = -ceq[r];
             }
             for (k, &i) in self.work.iter().enumerate() {
                 for c in 0..n {
                     let v = jin[(i, c)];
-                    self.kkt[(n + me + k, c)] = v;
-                    self.kkt[(c, n + me + k)] = v;
+                    self.kkt[at(n + me + k, c)] = v;
+                    self.kkt[at(c, n + me + k)] = v;
                 }
                 self.rhs[n + me + k] = -cin[i];
             }
-            // (The LU's copy of K and its permutation are this pass's only allocations.)
-            let lu = self.kkt.clone().lu();
-            self.sol.copy_from(&self.rhs);
-            if !lu.solve_mut(&mut self.sol) {
+            self.lu.clear();
+            self.lu.extend_from_slice(&self.kkt);
+            self.sol.clear();
+            self.sol.extend_from_slice(&self.rhs);
+            self.swaps.resize(dim, 0);
+            if !lu_solve(&mut self.lu, dim, &mut self.sol, &mut self.swaps) {
                 return None;
             }
             let sol = &self.sol;
             if !sol.iter().all(|v| v.is_finite()) {
                 return None;
             }
-            // The system must be solved accurately (guards against near-singular K).
-            // K·sol − rhs in place: the bits of `(&kkt * &sol - &rhs)`.
-            self.kkt.mul_to(sol, &mut self.res);
-            self.res -= &self.rhs;
-            if self.res.amax() > 1e-10 * (1.0 + self.rhs.amax()) {
+            // The system must be solved accurately (guards against near-singular K):
+            // ‖K·sol − rhs‖∞ ≤ 1e-10 (1 + ‖rhs‖∞).
+            let mut res_max = 0.0f64;
+            for r in 0..dim {
+                let mut v = 0.0;
+                for (c, sc) in sol.iter().enumerate() {
+                    v += self.kkt[at(r, c)] * sc;
+                }
+                res_max = res_max.max((v - self.rhs[r]).abs());
+            }
+            let rhs_max = self.rhs.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            if res_max > 1e-10 * (1.0 + rhs_max) {
                 return None;
             }
-            let d = sol.rows(0, n);
             // Most violated row outside W.
             let mut worst_p: Option<(usize, f64)> = None;
             for i in (0..mi).filter(|&i| !self.in_work[i]) {
-                let lin = cin[i] + jin.row(i).tr_dot(&d);
+                // J_i·d in `tr_dot`'s order.
+                let mut jd = 0.0;
+                for c in 0..n {
+                    jd += jin[(i, c)] * sol[c];
+                }
+                let lin = cin[i] + jd;
                 let tol = PRIMAL_TOL * (1.0 + cin[i].abs());
                 if lin > tol && worst_p.is_none_or(|(_, v)| lin > v) {
                     worst_p = Some((i, lin));
@@ -158,8 +175,8 @@ impl ActiveSetWorkspace {
                         self.z[i] = sol[n + me + k].max(0.0);
                     }
                     return Some(AsSolution {
-                        d: &self.sol.as_slice()[..n],
-                        y: &self.sol.as_slice()[n..n + me],
+                        d: &self.sol[..n],
+                        y: &self.sol[n..n + me],
                         z: &self.z,
                     });
                 }

@@ -82,7 +82,7 @@ fn clearly_above_floor(h: &DMatrix<f64>, min_abs: f64, min_rel: f64) -> bool {
         for k in 0..j {
             d -= l[j * STACK_N + k] * l[j * STACK_N + k];
         }
-        if !(d > 0.0) {
+        if d.is_nan() || d <= 0.0 {
             return false;
         }
         let d = d.sqrt();

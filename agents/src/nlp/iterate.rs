@@ -45,6 +45,13 @@ impl Eval {
                 .all(|v| v.is_finite())
     }
 
+    /// The values (`f`, `c_eq`, `c_in`) of `other`, an evaluation at the same point.
+    pub(super) fn copy_values_from(&mut self, other: &Eval) {
+        self.f = other.f;
+        self.ceq.copy_from(&other.ceq);
+        self.cin.copy_from(&other.cin);
+    }
+
     /// Derivatives; returns the name of the first non-finite one.
     pub(super) fn derivatives<P: NlpProblem + ?Sized>(
         &mut self,

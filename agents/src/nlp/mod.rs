@@ -79,6 +79,7 @@
 //! ```
 
 mod active_set;
+mod buffers;
 mod error;
 mod hessian;
 mod iterate;
@@ -86,6 +87,7 @@ mod multistart;
 mod problem;
 mod qp;
 mod settings;
+mod small_lu;
 mod solution;
 mod solver;
 

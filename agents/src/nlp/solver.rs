@@ -1,6 +1,7 @@
 //! The SQP iteration.
 
 use super::active_set::ActiveSetWorkspace;
+use super::buffers::{IterBuffers, Step};
 use super::hessian::{HessianWork, damped_bfgs_update, qp_hessian};
 use super::iterate::{Eval, fill_linearised_constraints, fill_p, second_order_correction};
 use super::qp::{QpStatus, QpWorkspace};
@@ -16,6 +17,7 @@ pub struct SqpSolver {
     qp_elastic: Option<QpWorkspace>,
     active_set: ActiveSetWorkspace,
     hessian: HessianWork,
+    buffers: Option<IterBuffers>,
 }
 
 impl std::fmt::Debug for SqpSolver {
@@ -33,38 +35,6 @@ pub fn solve<P: NlpProblem + ?Sized>(
     settings: &SqpSettings,
 ) -> Result<SqpSolution, SqpError> {
     SqpSolver::new(settings.clone())?.solve(problem, x0)
-}
-
-/// The QP step and its multipliers; one per solve, refilled by every iteration.
-struct Step {
-    d: DVector<f64>,
-    y: DVector<f64>,
-    z: DVector<f64>,
-    elastic: bool,
-    nu_elastic: f64,
-}
-
-impl Step {
-    fn new(n: usize, me: usize, mi: usize) -> Self {
-        Self {
-            d: DVector::zeros(n),
-            y: DVector::zeros(me),
-            z: DVector::zeros(mi),
-            elastic: false,
-            nu_elastic: 0.0,
-        }
-    }
-
-    /// Sets the step from slices (`z` clipped at 0 where `clip`).
-    fn set(&mut self, d: &[f64], y: &[f64], z: &[f64], clip: bool, elastic: bool, nu_el: f64) {
-        self.d.copy_from_slice(d);
-        self.y.copy_from_slice(y);
-        for (zi, &v) in self.z.iter_mut().zip(z) {
-            *zi = if clip { v.max(0.0) } else { v };
-        }
-        self.elastic = elastic;
-        self.nu_elastic = nu_el;
-    }
 }
 
 /// When no progress is possible from `step` (a vanishing step or a failed line search):
@@ -101,6 +71,7 @@ impl SqpSolver {
             qp_elastic: None,
             active_set: ActiveSetWorkspace::default(),
             hessian: HessianWork::default(),
+            buffers: None,
         })
     }
 
@@ -312,10 +283,41 @@ impl SqpSolver {
         warm: Option<&Multipliers>,
     ) -> Result<SqpSolution, SqpError> {
         self.check(p, x0, warm)?;
-        let s = self.settings.clone();
         let (n, me, mi) = (p.num_vars(), p.num_eq(), p.num_ineq());
-        let mut x = DVector::from_column_slice(x0);
-        let mut e = Eval::new(n, me, mi);
+        let mut buffers = match self.buffers.take() {
+            Some(b) if b.fits(n, me, mi) => b,
+            _ => IterBuffers::new(n, me, mi),
+        };
+        let result = self.iterate(p, x0, warm, &mut buffers);
+        self.buffers = Some(buffers);
+        result
+    }
+
+    fn iterate<P: NlpProblem + ?Sized>(
+        &mut self,
+        p: &P,
+        x0: &[f64],
+        warm: Option<&Multipliers>,
+        b: &mut IterBuffers,
+    ) -> Result<SqpSolution, SqpError> {
+        let s = self.settings.clone();
+        let n = p.num_vars();
+        let IterBuffers {
+            x,
+            xt,
+            x_new,
+            e,
+            trial,
+            e_next,
+            y,
+            z,
+            lin_eq,
+            lin_in,
+            step,
+            h,
+            bfgs,
+        } = b;
+        x.copy_from_slice(x0);
         if !e.values(p, x.as_slice()) {
             return Err(SqpError::NonFiniteAtStart {
                 what: "objective or a constraint",
@@ -324,27 +326,22 @@ impl SqpSolver {
         if let Err(what) = e.derivatives(p, x.as_slice()) {
             return Err(SqpError::NonFiniteAtStart { what });
         }
-        let (mut y, mut z) = match warm {
-            Some(w) => (
-                DVector::from_column_slice(&w.eq),
-                DVector::from_iterator(mi, w.ineq.iter().map(|v| v.max(0.0))),
-            ),
-            None => (DVector::zeros(me), DVector::zeros(mi)),
-        };
+        match warm {
+            Some(w) => {
+                y.copy_from_slice(&w.eq);
+                for (zi, v) in z.iter_mut().zip(&w.ineq) {
+                    *zi = v.max(0.0);
+                }
+            }
+            None => {
+                y.fill(0.0);
+                z.fill(0.0);
+            }
+        }
         let mut nu = s.penalty_init;
-        let mut bfgs = DMatrix::identity(n, n);
+        bfgs.fill_with_identity();
         let mut bfgs_scaled = false;
-        let mut h = DMatrix::zeros(n, n);
-        let mut trial = e.clone();
-        // Buffers of the iteration, allocated once per solve: the next iterate's
-        // evaluation (swapped with `e`), the trial and accepted points, the linearised
-        // constraints at the step.
-        let mut e_next = e.clone();
-        let mut xt = x.clone();
-        let mut x_new = x.clone();
-        let mut lin_eq = DVector::zeros(me);
-        let mut lin_in = DVector::zeros(mi);
-        let mut step = Step::new(n, me, mi);
+        h.fill(0.0);
         let mut elastic_iterations = 0;
         let finish =
             |status, x: &DVector<f64>, e: &Eval, y: &DVector<f64>, z: &DVector<f64>, it, el, nu| {
@@ -379,13 +376,13 @@ impl SqpSolver {
         };
 
         for it in 0..s.max_iter {
-            if e.kkt(&y, &z).within(&s, 1.0) {
+            if e.kkt(y, z).within(&s, 1.0) {
                 return Ok(finish(
                     SolveStatus::Solved,
-                    &x,
-                    &e,
-                    &y,
-                    &z,
+                    x,
+                    e,
+                    y,
+                    z,
                     it,
                     elastic_iterations,
                     nu,
@@ -395,15 +392,15 @@ impl SqpSolver {
                 &self.settings,
                 p,
                 x.as_slice(),
-                &y,
-                &z,
-                &bfgs,
+                y,
+                z,
+                bfgs,
                 &e.jeq,
-                &mut h,
+                h,
                 &mut self.hessian,
             ) else {
-                let st = stop_status(&e, &y, &z, SolveStatus::NumericalError);
-                return Ok(finish(st, &x, &e, &y, &z, it, elastic_iterations, nu));
+                let st = stop_status(e, y, z, SolveStatus::NumericalError);
+                return Ok(finish(st, x, e, y, z, it, elastic_iterations, nu));
             };
             let lam_max = y.amax().max(z.amax());
             let nu_el = s.elastic_penalty.max(10.0 * lam_max).max(nu);
@@ -414,9 +411,9 @@ impl SqpSolver {
                 qp_eval = shifted;
                 &qp_eval
             } else {
-                &e
+                &*e
             };
-            match self.qp_step(e_qp, &h, &z, nu_el, &mut step) {
+            match self.qp_step(e_qp, h, z, nu_el, step) {
                 Ok(()) => {}
                 Err(infeasible) => {
                     let fallback = if infeasible {
@@ -424,8 +421,8 @@ impl SqpSolver {
                     } else {
                         SolveStatus::NumericalError
                     };
-                    let st = stop_status(&e, &y, &z, fallback);
-                    return Ok(finish(st, &x, &e, &y, &z, it + 1, elastic_iterations, nu));
+                    let st = stop_status(e, y, z, fallback);
+                    return Ok(finish(st, x, e, y, z, it + 1, elastic_iterations, nu));
                 }
             };
             if rho > 0.0 {
@@ -439,8 +436,8 @@ impl SqpSolver {
             if !step.elastic && e.kkt(&step.y, &step.z).within(&s, 1.0) {
                 return Ok(finish(
                     SolveStatus::Solved,
-                    &x,
-                    &e,
+                    x,
+                    e,
                     &step.y,
                     &step.z,
                     it + 1,
@@ -450,9 +447,9 @@ impl SqpSolver {
             }
             let dnorm = step.d.amax();
             if dnorm <= s.tol_step * (1.0 + x.amax()) {
-                let (ny, nz, fallback) = stalled(&step, &y, &z, &e, s.tol_feasibility);
-                let st = stop_status(&e, ny, nz, fallback);
-                return Ok(finish(st, &x, &e, ny, nz, it + 1, elastic_iterations, nu));
+                let (ny, nz, fallback) = stalled(step, y, z, e, s.tol_feasibility);
+                let st = stop_status(e, ny, nz, fallback);
+                return Ok(finish(st, x, e, ny, nz, it + 1, elastic_iterations, nu));
             }
             // Penalty update.
             let lam_qp = step.y.amax().max(step.z.amax());
@@ -464,21 +461,21 @@ impl SqpSolver {
             }
             // Directional derivative (upper bound) of the ℓ1 merit along d.
             // c + J d (the bits of `&e.ceq + &e.jeq * &step.d`, in place).
-            e.jeq.mul_to(&step.d, &mut lin_eq);
-            lin_eq += &e.ceq;
-            e.jin.mul_to(&step.d, &mut lin_in);
-            lin_in += &e.cin;
+            e.jeq.mul_to(&step.d, lin_eq);
+            *lin_eq += &e.ceq;
+            e.jin.mul_to(&step.d, lin_in);
+            *lin_in += &e.cin;
             let lin_viol = lin_eq.iter().map(|c| c.abs()).sum::<f64>()
                 + lin_in.iter().map(|c| c.max(0.0)).sum::<f64>();
             let viol0 = e.viol1();
             let mut dphi = e.g.dot(&step.d) + nu * (lin_viol - viol0);
             if !dphi.is_finite() {
-                let st = stop_status(&e, &y, &z, SolveStatus::NumericalError);
-                return Ok(finish(st, &x, &e, &y, &z, it + 1, elastic_iterations, nu));
+                let st = stop_status(e, y, z, SolveStatus::NumericalError);
+                return Ok(finish(st, x, e, y, z, it + 1, elastic_iterations, nu));
             }
             if dphi > 0.0 && viol0 > lin_viol && viol0 > s.tol_feasibility {
                 // Raise ν until d is a descent direction (Nocedal & Wright eq. 18.36).
-                let dhd = step.d.dot(&(&h * &step.d));
+                let dhd = step.d.dot(&(&*h * &step.d));
                 let need = (e.g.dot(&step.d) + 0.5 * dhd) / (0.9 * (viol0 - lin_viol));
                 if need.is_finite() {
                     nu = nu.max(need);
@@ -505,13 +502,13 @@ impl SqpSolver {
                     any_finite = true;
                     let phi = trial.f + nu * trial.viol1();
                     if phi <= phi0 + s.armijo * alpha * dphi + noise {
-                        x_new.copy_from(&xt);
+                        x_new.copy_from(xt);
                         accepted = true;
                         break;
                     }
                     if !soc_tried
                         && trial.viol1() > lin_viol + 1e-14
-                        && let Some(dc) = second_order_correction(&e, &trial, &lin_in)
+                        && let Some(dc) = second_order_correction(e, trial, lin_in)
                     {
                         for i in 0..n {
                             x_new[i] = xt[i] + dc[i];
@@ -532,49 +529,41 @@ impl SqpSolver {
             if !accepted || x_new == x {
                 if !any_finite {
                     // The problem functions were non-finite at every trial point.
-                    let st = stop_status(&e, &y, &z, SolveStatus::NumericalError);
-                    return Ok(finish(st, &x, &e, &y, &z, it + 1, elastic_iterations, nu));
+                    let st = stop_status(e, y, z, SolveStatus::NumericalError);
+                    return Ok(finish(st, x, e, y, z, it + 1, elastic_iterations, nu));
                 }
-                let (ny, nz, fallback) = stalled(&step, &y, &z, &e, s.tol_feasibility);
-                let st = stop_status(&e, ny, nz, fallback);
-                return Ok(finish(st, &x, &e, ny, nz, it + 1, elastic_iterations, nu));
+                let (ny, nz, fallback) = stalled(step, y, z, e, s.tol_feasibility);
+                let st = stop_status(e, ny, nz, fallback);
+                return Ok(finish(st, x, e, ny, nz, it + 1, elastic_iterations, nu));
             }
-            // Evaluate the new point fully.
-            if !e_next.values(p, x_new.as_slice())
-                || e_next.derivatives(p, x_new.as_slice()).is_err()
-            {
-                let st = stop_status(&e, &y, &z, SolveStatus::NumericalError);
-                return Ok(finish(st, &x, &e, &y, &z, it + 1, elastic_iterations, nu));
+            // Evaluate the new point fully: its values are the accepted trial's (the
+            // line search's last, finite evaluation was at x_new), so only the
+            // derivatives are new.
+            e_next.copy_values_from(trial);
+            if e_next.derivatives(p, x_new.as_slice()).is_err() {
+                let st = stop_status(e, y, z, SolveStatus::NumericalError);
+                return Ok(finish(st, x, e, y, z, it + 1, elastic_iterations, nu));
             }
             if s.hessian == HessianMode::Bfgs {
-                let sv = &x_new - &x;
+                let sv = &*x_new - &*x;
                 let yv =
                     e_next.grad_lagrangian(&step.y, &step.z) - e.grad_lagrangian(&step.y, &step.z);
                 if !bfgs_scaled {
                     let sy = sv.dot(&yv);
                     let yy = yv.dot(&yv);
                     if sy > 0.0 && yy > 0.0 && (yy / sy).is_finite() {
-                        bfgs *= yy / sy;
+                        *bfgs *= yy / sy;
                         bfgs_scaled = true;
                     }
                 }
-                damped_bfgs_update(&mut bfgs, &sv, &yv);
+                damped_bfgs_update(bfgs, &sv, &yv);
             }
-            std::mem::swap(&mut x, &mut x_new);
-            std::mem::swap(&mut e, &mut e_next);
+            std::mem::swap(x, x_new);
+            std::mem::swap(e, e_next);
             y.copy_from(&step.y);
             z.copy_from(&step.z);
         }
-        let st = stop_status(&e, &y, &z, SolveStatus::MaxIterations);
-        Ok(finish(
-            st,
-            &x,
-            &e,
-            &y,
-            &z,
-            s.max_iter,
-            elastic_iterations,
-            nu,
-        ))
+        let st = stop_status(e, y, z, SolveStatus::MaxIterations);
+        Ok(finish(st, x, e, y, z, s.max_iter, elastic_iterations, nu))
     }
 }
