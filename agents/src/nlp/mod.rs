@@ -21,6 +21,23 @@
 //!   the working set of the previous QP is tried by one dense KKT solve and accepted only
 //!   when it satisfies the QP's KKT conditions (H is positive definite, so it is then the
 //!   QP's unique solution); warm-started solves of eq. 19 rarely need Clarabel at all.
+//! * **What is reused, and why** (issue 28; a warm solve of eq. 19 is 3–5 iterations of
+//!   a 4-variable QP, so set-up and allocation cost as much as the arithmetic): the
+//!   Clarabel solver is built once per QP shape and later QPs only refresh its values
+//!   (`update_P/q/A/b`: the CSC pattern is dense and fixed, presolve is off and explicit
+//!   zeros are kept, so Clarabel allows the update and keeps its symbolic KKT
+//!   factorisation and equilibration); the active-set path solves its dense KKT system by
+//!   an in-place LU with nalgebra's operation order (`small_lu`) on flat buffers that
+//!   only grow; the iterates, evaluations, QP step, Hessian and Gauss–Newton Jacobian
+//!   live in buffers kept per problem shape (`buffers`, `hessian::HessianWork`); the
+//!   accepted line-search point's values are not recomputed; the eigen-decomposition of
+//!   the Hessian modification is skipped when a Cholesky factorisation of `H − δ'I`
+//!   proves it would change nothing. Each of these keeps the arithmetic, so results are
+//!   bit-identical to the allocating code (checked on the 100 benchmark instances of
+//!   eq. 19 by `inverse::optimum_regression`). A warm solve of eq. 19 that stays on the
+//!   active-set path allocates only the returned [`SqpSolution`]'s three vectors
+//!   (`agents/tests/warm_alloc.rs`; it was 234); one that needs Clarabel or the elastic
+//!   QP also allocates inside Clarabel.
 //! * Hessian `H` ([`HessianMode`]): exact Lagrangian Hessian from the problem (for the
 //!   throwing model it comes from `num-dual`), made positive definite by an eigenvalue
 //!   modification; or damped BFGS (Powell damping); or Gauss–Newton `JᵀJ` (+ constraint

@@ -244,6 +244,10 @@ mod tests {
             let xb = (0.3 + 0.15 * round as f64).min(0.4);
             assert!((ws.x[0] - xb).abs() < 1e-8, "{:?}", ws.x);
             assert!((ws.x[0] + ws.x[1] - 1.0).abs() < 1e-8);
+            // The settings keep Clarabel's data updates allowed (no presolve, no dropped
+            // zeros), so later rounds refresh values on the same symbolic factorisation.
+            let s = ws.solver.as_ref().expect("solver kept");
+            assert!(s.is_data_update_allowed());
         }
         // Infeasible: x + y = 1 and x + y ≤ 0.
         ws.set_a(1, 1, 1.0);
