@@ -9,7 +9,7 @@ use nalgebra::{DMatrix, DVector, SymmetricEigen};
 /// value" modification, which keeps the curvature magnitude of indefinite directions).
 /// Returns `false` when `h` is not finite or the eigen-decomposition fails.
 pub(crate) fn make_positive_definite(h: &mut DMatrix<f64>, min_abs: f64, min_rel: f64) -> bool {
-    if !h.iter().all(|v| v.is_finite()) {
+    if !h.as_slice().iter().all(|v| v.is_finite()) {
         return false;
     }
     let n = h.nrows();
@@ -34,13 +34,13 @@ pub(crate) fn make_positive_definite(h: &mut DMatrix<f64>, min_abs: f64, min_rel
     let lam = eig.eigenvalues.map(|v| v.abs().max(delta));
     let v = &eig.eigenvectors;
     *h = v * DMatrix::from_diagonal(&lam) * v.transpose();
-    h.iter().all(|v| v.is_finite())
+    h.as_slice().iter().all(|v| v.is_finite())
 }
 
 /// Whether the symmetric matrix `h` has all eigenvalues ≥ `max(min_abs, min_rel ·
 /// max|λ|)` (the floor of [`make_positive_definite`]).
 pub(crate) fn is_positive_definite(h: &DMatrix<f64>, min_abs: f64, min_rel: f64) -> bool {
-    if !h.iter().all(|v| v.is_finite()) {
+    if !h.as_slice().iter().all(|v| v.is_finite()) {
         return false;
     }
     if clearly_above_floor(h, min_abs, min_rel) {

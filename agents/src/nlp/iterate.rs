@@ -33,15 +33,16 @@ impl Eval {
     /// Values only; returns `false` if any is non-finite.
     pub(super) fn values<P: NlpProblem + ?Sized>(&mut self, p: &P, x: &[f64]) -> bool {
         self.f = p.objective(x);
-        self.ceq.fill(0.0);
-        self.cin.fill(0.0);
+        self.ceq.as_mut_slice().fill(0.0);
+        self.cin.as_mut_slice().fill(0.0);
         p.eq_constraints(x, self.ceq.as_mut_slice());
         p.ineq_constraints(x, self.cin.as_mut_slice());
         self.f.is_finite()
             && self
                 .ceq
+                .as_slice()
                 .iter()
-                .chain(self.cin.iter())
+                .chain(self.cin.as_slice().iter())
                 .all(|v| v.is_finite())
     }
 
@@ -58,19 +59,20 @@ impl Eval {
         p: &P,
         x: &[f64],
     ) -> Result<(), &'static str> {
-        self.g.fill(0.0);
-        self.jeq.fill(0.0);
-        self.jin.fill(0.0);
+        self.g.as_mut_slice().fill(0.0);
+        self.jeq.as_mut_slice().fill(0.0);
+        self.jin.as_mut_slice().fill(0.0);
         p.gradient(x, self.g.as_mut_slice());
         p.eq_jacobian(x, &mut self.jeq);
         p.ineq_jacobian(x, &mut self.jin);
-        if !self.g.iter().all(|v| v.is_finite()) {
+        if !self.g.as_slice().iter().all(|v| v.is_finite()) {
             return Err("gradient");
         }
         if !self
             .jeq
+            .as_slice()
             .iter()
-            .chain(self.jin.iter())
+            .chain(self.jin.as_slice().iter())
             .all(|v| v.is_finite())
         {
             return Err("constraint Jacobian");
@@ -79,8 +81,8 @@ impl Eval {
     }
 
     pub(super) fn viol1(&self) -> f64 {
-        self.ceq.iter().map(|c| c.abs()).sum::<f64>()
-            + self.cin.iter().map(|c| c.max(0.0)).sum::<f64>()
+        self.ceq.as_slice().iter().map(|c| c.abs()).sum::<f64>()
+            + self.cin.as_slice().iter().map(|c| c.max(0.0)).sum::<f64>()
     }
 
     pub(super) fn grad_lagrangian(&self, y: &DVector<f64>, z: &DVector<f64>) -> DVector<f64> {
@@ -98,13 +100,15 @@ impl Eval {
             .map_or(0.0, |first| entries.fold(first, f64::max));
         let feasibility = self
             .ceq
+            .as_slice()
             .iter()
             .map(|c| c.abs())
-            .chain(self.cin.iter().map(|c| c.max(0.0)))
+            .chain(self.cin.as_slice().iter().map(|c| c.max(0.0)))
             .fold(0.0, f64::max);
         let complementarity = z
+            .as_slice()
             .iter()
-            .zip(self.cin.iter())
+            .zip(self.cin.as_slice().iter())
             .map(|(zi, ci)| (zi * ci).abs().max(-zi))
             .fold(0.0, f64::max);
         KktResidual {

@@ -347,10 +347,10 @@ impl SqpSolver {
             |status, x: &DVector<f64>, e: &Eval, y: &DVector<f64>, z: &DVector<f64>, it, el, nu| {
                 SqpSolution {
                     status,
-                    x: x.iter().copied().collect(),
+                    x: x.as_slice().to_vec(),
                     objective: e.f,
-                    multipliers_eq: y.iter().copied().collect(),
-                    multipliers_ineq: z.iter().copied().collect(),
+                    multipliers_eq: y.as_slice().to_vec(),
+                    multipliers_ineq: z.as_slice().to_vec(),
                     iterations: it,
                     elastic_iterations: el,
                     kkt: e.kkt(y, z),
@@ -465,8 +465,8 @@ impl SqpSolver {
             *lin_eq += &e.ceq;
             e.jin.mul_to(&step.d, lin_in);
             *lin_in += &e.cin;
-            let lin_viol = lin_eq.iter().map(|c| c.abs()).sum::<f64>()
-                + lin_in.iter().map(|c| c.max(0.0)).sum::<f64>();
+            let lin_viol = lin_eq.as_slice().iter().map(|c| c.abs()).sum::<f64>()
+                + lin_in.as_slice().iter().map(|c| c.max(0.0)).sum::<f64>();
             let viol0 = e.viol1();
             let mut dphi = e.g.dot(&step.d) + nu * (lin_viol - viol0);
             if !dphi.is_finite() {
