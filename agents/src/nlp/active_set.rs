@@ -28,11 +28,12 @@ pub(crate) struct ActiveSetWorkspace {
     work: Vec<usize>,
     in_work: Vec<bool>,
     /// The KKT matrix (column-major), its LU factors, the right-hand side, the
-    /// solution `(d, y, z_W)` and the LU's row swaps.
+    /// solution `(d, y, z_W)`, the residual `K·sol` and the LU's row swaps.
     kkt: Vec<f64>,
     lu: Vec<f64>,
     rhs: Vec<f64>,
     sol: Vec<f64>,
+    res: Vec<f64>,
     swaps: Vec<usize>,
     /// Multipliers of all inequality rows.
     z: Vec<f64>,
@@ -132,15 +133,19 @@ impl ActiveSetWorkspace {
                 return None;
             }
             // The system must be solved accurately (guards against near-singular K):
-            // ‖K·sol − rhs‖∞ ≤ 1e-10 (1 + ‖rhs‖∞).
-            let mut res_max = 0.0f64;
-            for r in 0..dim {
-                let mut v = 0.0;
-                for (c, sc) in sol.iter().enumerate() {
-                    v += self.kkt[at(r, c)] * sc;
+            // ‖K·sol − rhs‖∞ ≤ 1e-10 (1 + ‖rhs‖∞), K·sol accumulated column by column.
+            self.res.clear();
+            self.res.resize(dim, 0.0);
+            for (col, &sc) in self.kkt.chunks_exact(dim).zip(sol.iter()) {
+                for (rv, &k) in self.res.iter_mut().zip(col) {
+                    *rv += k * sc;
                 }
-                res_max = res_max.max((v - self.rhs[r]).abs());
             }
+            let res_max = self
+                .res
+                .iter()
+                .zip(&self.rhs)
+                .fold(0.0f64, |m, (v, r)| m.max((v - r).abs()));
             let rhs_max = self.rhs.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             if res_max > 1e-10 * (1.0 + rhs_max) {
                 return None;

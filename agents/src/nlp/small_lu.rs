@@ -13,17 +13,17 @@
 /// zero diagonal entry (`A` singular), as `nalgebra::LU::solve_mut` does.
 pub(super) fn lu_solve(a: &mut [f64], dim: usize, b: &mut [f64], swaps: &mut [usize]) -> bool {
     debug_assert!(a.len() >= dim * dim && b.len() >= dim && swaps.len() >= dim);
-    let at = |r: usize, c: usize| r + c * dim;
+    let (a, b) = (&mut a[..dim * dim], &mut b[..dim]);
     for i in 0..dim {
-        let (mut piv, mut best) = (i, a[at(i, i)].abs());
-        for r in i + 1..dim {
-            let v = a[at(r, i)].abs();
-            if v > best {
-                (piv, best) = (r, v);
+        // Column i from the diagonal down: the first entry of largest |a| is the pivot.
+        let (mut piv, mut best) = (i, a[i * dim + i].abs());
+        for (r, v) in a[i * dim + i + 1..(i + 1) * dim].iter().enumerate() {
+            if v.abs() > best {
+                (piv, best) = (i + 1 + r, v.abs());
             }
         }
         swaps[i] = i;
-        let diag = a[at(piv, i)];
+        let diag = a[i * dim + piv];
         if diag == 0.0 {
             continue;
         }
@@ -31,19 +31,22 @@ pub(super) fn lu_solve(a: &mut [f64], dim: usize, b: &mut [f64], swaps: &mut [us
         if piv != i {
             swaps[i] = piv;
             for c in 0..=i {
-                a.swap(at(i, c), at(piv, c));
+                a.swap(c * dim + i, c * dim + piv);
             }
         }
-        for r in i + 1..dim {
-            a[at(r, i)] *= inv;
+        for l in &mut a[i * dim + i + 1..(i + 1) * dim] {
+            *l *= inv;
         }
         for k in i + 1..dim {
+            let (left, right) = a.split_at_mut(k * dim);
+            let col_i = &left[i * dim..(i + 1) * dim];
+            let col_k = &mut right[..dim];
             if piv != i {
-                a.swap(at(i, k), at(piv, k));
+                col_k.swap(i, piv);
             }
-            let u = a[at(i, k)];
-            for r in i + 1..dim {
-                a[at(r, k)] += -u * a[at(r, i)];
+            let u = col_k[i];
+            for (x, &l) in col_k[i + 1..].iter_mut().zip(&col_i[i + 1..]) {
+                *x += -u * l;
             }
         }
     }
@@ -52,19 +55,21 @@ pub(super) fn lu_solve(a: &mut [f64], dim: usize, b: &mut [f64], swaps: &mut [us
     }
     for i in 0..dim.saturating_sub(1) {
         let coeff = b[i];
-        for r in i + 1..dim {
-            b[r] += -coeff * a[at(r, i)];
+        let col = &a[i * dim..(i + 1) * dim];
+        for (br, &l) in b[i + 1..].iter_mut().zip(&col[i + 1..]) {
+            *br += -coeff * l;
         }
     }
     for i in (0..dim).rev() {
-        let diag = a[at(i, i)];
+        let col = &a[i * dim..(i + 1) * dim];
+        let diag = col[i];
         if diag == 0.0 {
             return false;
         }
         let coeff = b[i] / diag;
         b[i] = coeff;
-        for r in 0..i {
-            b[r] += -coeff * a[at(r, i)];
+        for (br, &u) in b[..i].iter_mut().zip(&col[..i]) {
+            *br += -coeff * u;
         }
     }
     true
