@@ -18,6 +18,7 @@
 //! caller falls back to Clarabel. Every returned solution is verified, so this changes
 //! speed, not results (beyond Clarabel's own 1e-10 tolerance).
 
+use super::small_lu::lu_solve;
 use nalgebra::{DMatrix, DVector};
 
 /// Reusable buffers of the active-set fast path.
@@ -26,8 +27,16 @@ pub(crate) struct ActiveSetWorkspace {
     /// Current working set (inequality row indices).
     work: Vec<usize>,
     in_work: Vec<bool>,
-    kkt: DMatrix<f64>,
-    rhs: DVector<f64>,
+    /// The KKT matrix (column-major), its LU factors, the right-hand side, the
+    /// solution `(d, y, z_W)`, the residual `K·sol` and the LU's row swaps.
+    kkt: Vec<f64>,
+    lu: Vec<f64>,
+    rhs: Vec<f64>,
+    sol: Vec<f64>,
+    res: Vec<f64>,
+    swaps: Vec<usize>,
+    /// Multipliers of all inequality rows.
+    z: Vec<f64>,
 }
 
 /// Solution of a verified QP.
@@ -35,7 +44,7 @@ pub(crate) struct AsSolution<'a> {
     pub d: &'a [f64],
     pub y: &'a [f64],
     /// Multipliers of all inequality rows (0 outside the working set).
-    pub z: Vec<f64>,
+    pub z: &'a [f64],
 }
 
 /// Relative primal tolerance of the verification (rows outside `W`).
@@ -82,47 +91,74 @@ impl ActiveSetWorkspace {
                 return None;
             }
             let dim = n + na;
-            if self.kkt.nrows() != dim {
-                self.kkt = DMatrix::zeros(dim, dim);
-                self.rhs = DVector::zeros(dim);
-            } else {
-                self.kkt.fill(0.0);
-            }
-            self.kkt.view_mut((0, 0), (n, n)).copy_from(h);
-            for j in 0..n {
-                self.rhs[j] = -g[j];
+            // Flat column-major buffers: resized within their capacity, so once grown to
+            // the largest working set they never allocate again.
+            let at = |r: usize, c: usize| r + c * dim;
+            self.kkt.clear();
+            self.kkt.resize(dim * dim, 0.0);
+            self.rhs.clear();
+            self.rhs.resize(dim, 0.0);
+            for c in 0..n {
+                for r in 0..n {
+                    self.kkt[at(r, c)] = h[(r, c)];
+                }
+                self.rhs[c] = -g[c];
             }
             for r in 0..me {
                 for c in 0..n {
                     let v = jeq[(r, c)];
-                    self.kkt[(n + r, c)] = v;
-                    self.kkt[(c, n + r)] = v;
+                    self.kkt[at(n + r, c)] = v;
+                    self.kkt[at(c, n + r)] = v;
                 }
                 self.rhs[n + r] = -ceq[r];
             }
             for (k, &i) in self.work.iter().enumerate() {
                 for c in 0..n {
                     let v = jin[(i, c)];
-                    self.kkt[(n + me + k, c)] = v;
-                    self.kkt[(c, n + me + k)] = v;
+                    self.kkt[at(n + me + k, c)] = v;
+                    self.kkt[at(c, n + me + k)] = v;
                 }
                 self.rhs[n + me + k] = -cin[i];
             }
-            let lu = self.kkt.clone().lu();
-            let sol = lu.solve(&self.rhs)?;
+            self.lu.clear();
+            self.lu.extend_from_slice(&self.kkt);
+            self.sol.clear();
+            self.sol.extend_from_slice(&self.rhs);
+            self.swaps.resize(dim, 0);
+            if !lu_solve(&mut self.lu, dim, &mut self.sol, &mut self.swaps) {
+                return None;
+            }
+            let sol = &self.sol;
             if !sol.iter().all(|v| v.is_finite()) {
                 return None;
             }
-            // The system must be solved accurately (guards against near-singular K).
-            let res = (&self.kkt * &sol - &self.rhs).amax();
-            if res > 1e-10 * (1.0 + self.rhs.amax()) {
+            // The system must be solved accurately (guards against near-singular K):
+            // ‖K·sol − rhs‖∞ ≤ 1e-10 (1 + ‖rhs‖∞), K·sol accumulated column by column.
+            self.res.clear();
+            self.res.resize(dim, 0.0);
+            for (col, &sc) in self.kkt.chunks_exact(dim).zip(sol.iter()) {
+                for (rv, &k) in self.res.iter_mut().zip(col) {
+                    *rv += k * sc;
+                }
+            }
+            let res_max = self
+                .res
+                .iter()
+                .zip(&self.rhs)
+                .fold(0.0f64, |m, (v, r)| m.max((v - r).abs()));
+            let rhs_max = self.rhs.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            if res_max > 1e-10 * (1.0 + rhs_max) {
                 return None;
             }
-            let d = sol.rows(0, n);
             // Most violated row outside W.
             let mut worst_p: Option<(usize, f64)> = None;
             for i in (0..mi).filter(|&i| !self.in_work[i]) {
-                let lin = cin[i] + jin.row(i).transpose().dot(&d);
+                // J_i·d in `tr_dot`'s order.
+                let mut jd = 0.0;
+                for c in 0..n {
+                    jd += jin[(i, c)] * sol[c];
+                }
+                let lin = cin[i] + jd;
                 let tol = PRIMAL_TOL * (1.0 + cin[i].abs());
                 if lin > tol && worst_p.is_none_or(|(_, v)| lin > v) {
                     worst_p = Some((i, lin));
@@ -138,15 +174,15 @@ impl ActiveSetWorkspace {
             }
             match (worst_p, worst_d) {
                 (None, None) => {
-                    let mut z = vec![0.0; mi];
+                    self.z.clear();
+                    self.z.resize(mi, 0.0);
                     for (k, &i) in self.work.iter().enumerate() {
-                        z[i] = sol[n + me + k].max(0.0);
+                        self.z[i] = sol[n + me + k].max(0.0);
                     }
-                    self.rhs.copy_from(&sol);
                     return Some(AsSolution {
-                        d: &self.rhs.as_slice()[..n],
-                        y: &self.rhs.as_slice()[n..n + me],
-                        z,
+                        d: &self.sol[..n],
+                        y: &self.sol[n..n + me],
+                        z: &self.z,
                     });
                 }
                 (Some((i, _)), _) => {

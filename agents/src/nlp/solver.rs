@@ -1,7 +1,8 @@
 //! The SQP iteration.
 
 use super::active_set::ActiveSetWorkspace;
-use super::hessian::{damped_bfgs_update, qp_hessian};
+use super::buffers::{IterBuffers, Step};
+use super::hessian::{HessianWork, damped_bfgs_update, qp_hessian};
 use super::iterate::{Eval, fill_linearised_constraints, fill_p, second_order_correction};
 use super::qp::{QpStatus, QpWorkspace};
 use super::solution::{Multipliers, SolveStatus, SqpSolution};
@@ -15,6 +16,8 @@ pub struct SqpSolver {
     qp: Option<QpWorkspace>,
     qp_elastic: Option<QpWorkspace>,
     active_set: ActiveSetWorkspace,
+    hessian: HessianWork,
+    buffers: Option<IterBuffers>,
 }
 
 impl std::fmt::Debug for SqpSolver {
@@ -32,14 +35,6 @@ pub fn solve<P: NlpProblem + ?Sized>(
     settings: &SqpSettings,
 ) -> Result<SqpSolution, SqpError> {
     SqpSolver::new(settings.clone())?.solve(problem, x0)
-}
-
-struct Step {
-    d: DVector<f64>,
-    y: DVector<f64>,
-    z: DVector<f64>,
-    elastic: bool,
-    nu_elastic: f64,
 }
 
 /// When no progress is possible from `step` (a vanishing step or a failed line search):
@@ -75,6 +70,8 @@ impl SqpSolver {
             qp: None,
             qp_elastic: None,
             active_set: ActiveSetWorkspace::default(),
+            hessian: HessianWork::default(),
+            buffers: None,
         })
     }
 
@@ -193,7 +190,8 @@ impl SqpSolver {
         h: &DMatrix<f64>,
         z_prev: &DVector<f64>,
         nu_elastic: f64,
-    ) -> Result<Step, bool> {
+        out: &mut Step,
+    ) -> Result<(), bool> {
         let n = e.g.len();
         let (me, mi) = (e.ceq.len(), e.cin.len());
         if me + mi == 0 {
@@ -204,13 +202,8 @@ impl SqpSolver {
             if !d.iter().all(|v| v.is_finite()) {
                 return Err(false);
             }
-            return Ok(Step {
-                d,
-                y: DVector::zeros(0),
-                z: DVector::zeros(0),
-                elastic: false,
-                nu_elastic,
-            });
+            out.set(d.as_slice(), &[], &[], false, false, nu_elastic);
+            return Ok(());
         }
         if self.settings.qp_active_set {
             // Working set guess: rows active in the previous QP (or with warm multipliers)
@@ -220,13 +213,8 @@ impl SqpSolver {
                 self.active_set
                     .solve(h, &e.g, &e.ceq, &e.jeq, &e.cin, &e.jin, guess, me + mi + 2)
             {
-                return Ok(Step {
-                    d: DVector::from_column_slice(sol.d),
-                    y: DVector::from_column_slice(sol.y),
-                    z: DVector::from_vec(sol.z),
-                    elastic: false,
-                    nu_elastic,
-                });
+                out.set(sol.d, sol.y, sol.z, false, false, nu_elastic);
+                return Ok(());
             }
         }
         let s = self.settings.clone();
@@ -240,13 +228,8 @@ impl SqpSolver {
             fill_linearised_constraints(ws, e);
             match ws.solve() {
                 QpStatus::Solved => {
-                    return Ok(Step {
-                        d: DVector::from_column_slice(&ws.x),
-                        y: DVector::from_column_slice(&ws.z[..me]),
-                        z: DVector::from_iterator(mi, ws.z[me..].iter().map(|v| v.max(0.0))),
-                        elastic: false,
-                        nu_elastic,
-                    });
+                    out.set(&ws.x, &ws.z[..me], &ws.z[me..], true, false, nu_elastic);
+                    return Ok(());
                 }
                 QpStatus::Infeasible => infeasible = true,
                 QpStatus::Failed => infeasible = false,
@@ -278,13 +261,17 @@ impl SqpSolver {
             ws.b[me + mi + k] = 0.0;
         }
         match ws.solve() {
-            QpStatus::Solved => Ok(Step {
-                d: DVector::from_column_slice(&ws.x[..n]),
-                y: DVector::from_column_slice(&ws.z[..me]),
-                z: DVector::from_iterator(mi, ws.z[me..me + mi].iter().map(|v| v.max(0.0))),
-                elastic: true,
-                nu_elastic,
-            }),
+            QpStatus::Solved => {
+                out.set(
+                    &ws.x[..n],
+                    &ws.z[..me],
+                    &ws.z[me..me + mi],
+                    true,
+                    true,
+                    nu_elastic,
+                );
+                Ok(())
+            }
             _ => Err(infeasible),
         }
     }
@@ -296,10 +283,41 @@ impl SqpSolver {
         warm: Option<&Multipliers>,
     ) -> Result<SqpSolution, SqpError> {
         self.check(p, x0, warm)?;
-        let s = self.settings.clone();
         let (n, me, mi) = (p.num_vars(), p.num_eq(), p.num_ineq());
-        let mut x = DVector::from_column_slice(x0);
-        let mut e = Eval::new(n, me, mi);
+        let mut buffers = match self.buffers.take() {
+            Some(b) if b.fits(n, me, mi) => b,
+            _ => IterBuffers::new(n, me, mi),
+        };
+        let result = self.iterate(p, x0, warm, &mut buffers);
+        self.buffers = Some(buffers);
+        result
+    }
+
+    fn iterate<P: NlpProblem + ?Sized>(
+        &mut self,
+        p: &P,
+        x0: &[f64],
+        warm: Option<&Multipliers>,
+        b: &mut IterBuffers,
+    ) -> Result<SqpSolution, SqpError> {
+        let s = self.settings.clone();
+        let n = p.num_vars();
+        let IterBuffers {
+            x,
+            xt,
+            x_new,
+            e,
+            trial,
+            e_next,
+            y,
+            z,
+            lin_eq,
+            lin_in,
+            step,
+            h,
+            bfgs,
+        } = b;
+        x.copy_from_slice(x0);
         if !e.values(p, x.as_slice()) {
             return Err(SqpError::NonFiniteAtStart {
                 what: "objective or a constraint",
@@ -308,27 +326,31 @@ impl SqpSolver {
         if let Err(what) = e.derivatives(p, x.as_slice()) {
             return Err(SqpError::NonFiniteAtStart { what });
         }
-        let (mut y, mut z) = match warm {
-            Some(w) => (
-                DVector::from_column_slice(&w.eq),
-                DVector::from_iterator(mi, w.ineq.iter().map(|v| v.max(0.0))),
-            ),
-            None => (DVector::zeros(me), DVector::zeros(mi)),
-        };
+        match warm {
+            Some(w) => {
+                y.copy_from_slice(&w.eq);
+                for (zi, v) in z.iter_mut().zip(&w.ineq) {
+                    *zi = v.max(0.0);
+                }
+            }
+            None => {
+                y.fill(0.0);
+                z.fill(0.0);
+            }
+        }
         let mut nu = s.penalty_init;
-        let mut bfgs = DMatrix::identity(n, n);
+        bfgs.fill_with_identity();
         let mut bfgs_scaled = false;
-        let mut h = DMatrix::zeros(n, n);
-        let mut trial = e.clone();
+        h.fill(0.0);
         let mut elastic_iterations = 0;
         let finish =
             |status, x: &DVector<f64>, e: &Eval, y: &DVector<f64>, z: &DVector<f64>, it, el, nu| {
                 SqpSolution {
                     status,
-                    x: x.iter().copied().collect(),
+                    x: x.as_slice().to_vec(),
                     objective: e.f,
-                    multipliers_eq: y.iter().copied().collect(),
-                    multipliers_ineq: z.iter().copied().collect(),
+                    multipliers_eq: y.as_slice().to_vec(),
+                    multipliers_ineq: z.as_slice().to_vec(),
                     iterations: it,
                     elastic_iterations: el,
                     kkt: e.kkt(y, z),
@@ -354,13 +376,13 @@ impl SqpSolver {
         };
 
         for it in 0..s.max_iter {
-            if e.kkt(&y, &z).within(&s, 1.0) {
+            if e.kkt(y, z).within(&s, 1.0) {
                 return Ok(finish(
                     SolveStatus::Solved,
-                    &x,
-                    &e,
-                    &y,
-                    &z,
+                    x,
+                    e,
+                    y,
+                    z,
                     it,
                     elastic_iterations,
                     nu,
@@ -370,14 +392,15 @@ impl SqpSolver {
                 &self.settings,
                 p,
                 x.as_slice(),
-                &y,
-                &z,
-                &bfgs,
+                y,
+                z,
+                bfgs,
                 &e.jeq,
-                &mut h,
+                h,
+                &mut self.hessian,
             ) else {
-                let st = stop_status(&e, &y, &z, SolveStatus::NumericalError);
-                return Ok(finish(st, &x, &e, &y, &z, it, elastic_iterations, nu));
+                let st = stop_status(e, y, z, SolveStatus::NumericalError);
+                return Ok(finish(st, x, e, y, z, it, elastic_iterations, nu));
             };
             let lam_max = y.amax().max(z.amax());
             let nu_el = s.elastic_penalty.max(10.0 * lam_max).max(nu);
@@ -388,21 +411,20 @@ impl SqpSolver {
                 qp_eval = shifted;
                 &qp_eval
             } else {
-                &e
+                &*e
             };
-            let step = match self.qp_step(e_qp, &h, &z, nu_el) {
-                Ok(st) => st,
+            match self.qp_step(e_qp, h, z, nu_el, step) {
+                Ok(()) => {}
                 Err(infeasible) => {
                     let fallback = if infeasible {
                         SolveStatus::Infeasible
                     } else {
                         SolveStatus::NumericalError
                     };
-                    let st = stop_status(&e, &y, &z, fallback);
-                    return Ok(finish(st, &x, &e, &y, &z, it + 1, elastic_iterations, nu));
+                    let st = stop_status(e, y, z, fallback);
+                    return Ok(finish(st, x, e, y, z, it + 1, elastic_iterations, nu));
                 }
             };
-            let mut step = step;
             if rho > 0.0 {
                 // Multipliers of the unaugmented QP: y = y' + ρ (J_eq d + c_eq).
                 step.y += (&e.jeq * &step.d + &e.ceq) * rho;
@@ -414,8 +436,8 @@ impl SqpSolver {
             if !step.elastic && e.kkt(&step.y, &step.z).within(&s, 1.0) {
                 return Ok(finish(
                     SolveStatus::Solved,
-                    &x,
-                    &e,
+                    x,
+                    e,
                     &step.y,
                     &step.z,
                     it + 1,
@@ -425,9 +447,9 @@ impl SqpSolver {
             }
             let dnorm = step.d.amax();
             if dnorm <= s.tol_step * (1.0 + x.amax()) {
-                let (ny, nz, fallback) = stalled(&step, &y, &z, &e, s.tol_feasibility);
-                let st = stop_status(&e, ny, nz, fallback);
-                return Ok(finish(st, &x, &e, ny, nz, it + 1, elastic_iterations, nu));
+                let (ny, nz, fallback) = stalled(step, y, z, e, s.tol_feasibility);
+                let st = stop_status(e, ny, nz, fallback);
+                return Ok(finish(st, x, e, ny, nz, it + 1, elastic_iterations, nu));
             }
             // Penalty update.
             let lam_qp = step.y.amax().max(step.z.amax());
@@ -438,19 +460,22 @@ impl SqpSolver {
                 nu = nu.max(step.nu_elastic);
             }
             // Directional derivative (upper bound) of the ℓ1 merit along d.
-            let lin_eq = &e.ceq + &e.jeq * &step.d;
-            let lin_in = &e.cin + &e.jin * &step.d;
-            let lin_viol = lin_eq.iter().map(|c| c.abs()).sum::<f64>()
-                + lin_in.iter().map(|c| c.max(0.0)).sum::<f64>();
+            // c + J d (the bits of `&e.ceq + &e.jeq * &step.d`, in place).
+            e.jeq.mul_to(&step.d, lin_eq);
+            *lin_eq += &e.ceq;
+            e.jin.mul_to(&step.d, lin_in);
+            *lin_in += &e.cin;
+            let lin_viol = lin_eq.as_slice().iter().map(|c| c.abs()).sum::<f64>()
+                + lin_in.as_slice().iter().map(|c| c.max(0.0)).sum::<f64>();
             let viol0 = e.viol1();
             let mut dphi = e.g.dot(&step.d) + nu * (lin_viol - viol0);
             if !dphi.is_finite() {
-                let st = stop_status(&e, &y, &z, SolveStatus::NumericalError);
-                return Ok(finish(st, &x, &e, &y, &z, it + 1, elastic_iterations, nu));
+                let st = stop_status(e, y, z, SolveStatus::NumericalError);
+                return Ok(finish(st, x, e, y, z, it + 1, elastic_iterations, nu));
             }
             if dphi > 0.0 && viol0 > lin_viol && viol0 > s.tol_feasibility {
                 // Raise ν until d is a descent direction (Nocedal & Wright eq. 18.36).
-                let dhd = step.d.dot(&(&h * &step.d));
+                let dhd = step.d.dot(&(&*h * &step.d));
                 let need = (e.g.dot(&step.d) + 0.5 * dhd) / (0.9 * (viol0 - lin_viol));
                 if need.is_finite() {
                     nu = nu.max(need);
@@ -466,27 +491,32 @@ impl SqpSolver {
             let noise = 10.0 * f64::EPSILON * (1.0 + phi0.abs());
             // Backtracking line search with one second-order correction.
             let mut alpha = 1.0;
-            let mut accepted: Option<DVector<f64>> = None;
+            let mut accepted = false;
             let mut soc_tried = !s.second_order_correction;
             let mut any_finite = false;
             while alpha >= s.min_step {
-                let xt = &x + &step.d * alpha;
+                for i in 0..n {
+                    xt[i] = x[i] + step.d[i] * alpha;
+                }
                 if trial.values(p, xt.as_slice()) {
                     any_finite = true;
                     let phi = trial.f + nu * trial.viol1();
                     if phi <= phi0 + s.armijo * alpha * dphi + noise {
-                        accepted = Some(xt);
+                        x_new.copy_from(xt);
+                        accepted = true;
                         break;
                     }
                     if !soc_tried
                         && trial.viol1() > lin_viol + 1e-14
-                        && let Some(dc) = second_order_correction(&e, &trial, &lin_in)
+                        && let Some(dc) = second_order_correction(e, trial, lin_in)
                     {
-                        let xs = &xt + &dc;
-                        if trial.values(p, xs.as_slice()) {
+                        for i in 0..n {
+                            x_new[i] = xt[i] + dc[i];
+                        }
+                        if trial.values(p, x_new.as_slice()) {
                             let phi = trial.f + nu * trial.viol1();
                             if phi <= phi0 + s.armijo * dphi + noise {
-                                accepted = Some(xs);
+                                accepted = true;
                                 break;
                             }
                         }
@@ -496,53 +526,44 @@ impl SqpSolver {
                 alpha *= s.backtrack;
             }
             // A step too small to change x is no progress.
-            let accepted = accepted.filter(|xn| xn != &x);
-            let Some(x_new) = accepted else {
+            if !accepted || x_new == x {
                 if !any_finite {
                     // The problem functions were non-finite at every trial point.
-                    let st = stop_status(&e, &y, &z, SolveStatus::NumericalError);
-                    return Ok(finish(st, &x, &e, &y, &z, it + 1, elastic_iterations, nu));
+                    let st = stop_status(e, y, z, SolveStatus::NumericalError);
+                    return Ok(finish(st, x, e, y, z, it + 1, elastic_iterations, nu));
                 }
-                let (ny, nz, fallback) = stalled(&step, &y, &z, &e, s.tol_feasibility);
-                let st = stop_status(&e, ny, nz, fallback);
-                return Ok(finish(st, &x, &e, ny, nz, it + 1, elastic_iterations, nu));
-            };
-            // Evaluate the new point fully.
-            let mut e_new = e.clone();
-            if !e_new.values(p, x_new.as_slice()) || e_new.derivatives(p, x_new.as_slice()).is_err()
-            {
-                let st = stop_status(&e, &y, &z, SolveStatus::NumericalError);
-                return Ok(finish(st, &x, &e, &y, &z, it + 1, elastic_iterations, nu));
+                let (ny, nz, fallback) = stalled(step, y, z, e, s.tol_feasibility);
+                let st = stop_status(e, ny, nz, fallback);
+                return Ok(finish(st, x, e, ny, nz, it + 1, elastic_iterations, nu));
+            }
+            // Evaluate the new point fully: its values are the accepted trial's (the
+            // line search's last, finite evaluation was at x_new), so only the
+            // derivatives are new.
+            e_next.copy_values_from(trial);
+            if e_next.derivatives(p, x_new.as_slice()).is_err() {
+                let st = stop_status(e, y, z, SolveStatus::NumericalError);
+                return Ok(finish(st, x, e, y, z, it + 1, elastic_iterations, nu));
             }
             if s.hessian == HessianMode::Bfgs {
-                let sv = &x_new - &x;
+                let sv = &*x_new - &*x;
                 let yv =
-                    e_new.grad_lagrangian(&step.y, &step.z) - e.grad_lagrangian(&step.y, &step.z);
+                    e_next.grad_lagrangian(&step.y, &step.z) - e.grad_lagrangian(&step.y, &step.z);
                 if !bfgs_scaled {
                     let sy = sv.dot(&yv);
                     let yy = yv.dot(&yv);
                     if sy > 0.0 && yy > 0.0 && (yy / sy).is_finite() {
-                        bfgs *= yy / sy;
+                        *bfgs *= yy / sy;
                         bfgs_scaled = true;
                     }
                 }
-                damped_bfgs_update(&mut bfgs, &sv, &yv);
+                damped_bfgs_update(bfgs, &sv, &yv);
             }
-            x = x_new;
-            e = e_new;
-            y = step.y;
-            z = step.z;
+            std::mem::swap(x, x_new);
+            std::mem::swap(e, e_next);
+            y.copy_from(&step.y);
+            z.copy_from(&step.z);
         }
-        let st = stop_status(&e, &y, &z, SolveStatus::MaxIterations);
-        Ok(finish(
-            st,
-            &x,
-            &e,
-            &y,
-            &z,
-            s.max_iter,
-            elastic_iterations,
-            nu,
-        ))
+        let st = stop_status(e, y, z, SolveStatus::MaxIterations);
+        Ok(finish(st, x, e, y, z, s.max_iter, elastic_iterations, nu))
     }
 }
