@@ -1,13 +1,16 @@
-//! One throw of the `paper` preset without a trace (target: median ≤ 20 µs on the 2-core
-//! reference machine, and in Python no more than one Gymnasium `Pendulum-v1` step, which
-//! is about 9.5 µs there), the other presets, and traced throws: `paper-traced` with the
+//! One throw of the `paper` preset without a trace (issue 28's target: median ≤ 4 µs on the
+//! 2-core reference machine; `throw/ideal` ≤ 1.5 µs), the other presets, `paper-rk4` (the
+//! arm by RK4, `integrator.arm_scheme = "rk4"`, the scheme before issue 28), and traced
+//! throws: `paper-traced` with the
 //! default trace (the arm drawn 50 ms past the release; issue #10's target ≤ 3× `paper`),
 //! `paper-traced-full` with the arm drawn to the command's settling
 //! (`arm_after_release = ∞`).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
-use throwlab::env::{ArmCommand, EnvConfig, MAX_THROWS, NoisePreset, Step, ThrowEnv, ThrowTrace};
+use throwlab::env::{
+    ArmCommand, ArmScheme, EnvConfig, MAX_THROWS, NoisePreset, Step, ThrowEnv, ThrowTrace,
+};
 
 /// Starts a new episode after the last throw of one (every `MAX_THROWS` throws: the
 /// cost of a reset is spread over a million throws).
@@ -37,6 +40,19 @@ fn throw(c: &mut Criterion) {
             })
         });
     }
+    // The reference scheme (RK4 on every tick, the simulator before issue 28).
+    let mut config = EnvConfig::preset(NoisePreset::Paper);
+    config.max_throws = MAX_THROWS;
+    config.sim.integrator.arm_scheme = ArmScheme::Rk4;
+    let mut env = ThrowEnv::new(config).unwrap();
+    env.reset(Some(1));
+    let cmd = ArmCommand::new(-2400.0, 184.0, -0.1);
+    group.bench_function("paper-rk4", |b| {
+        b.iter(|| {
+            let s = env.step(black_box(cmd)).unwrap();
+            black_box(restart_if_over(&mut env, s))
+        })
+    });
     let config = EnvConfig {
         max_throws: MAX_THROWS,
         ..EnvConfig::default()

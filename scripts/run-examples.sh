@@ -70,6 +70,11 @@ run count_throw "instructions/throw" env THROWS_A=2 THROWS_B=4 \
 
 echo "run-examples: criterion benches, each benchmark once (test mode)"
 run benches "Success" cargo test -q --bench throw --bench vector_env --bench nlp
+# The committed baselines: listed, and one restored into a scratch criterion folder (the
+# compare itself runs the benches in release mode, minutes; not here).
+run bench_baseline_list "nlp main-59242c5" bash scripts/bench_baseline.sh list
+run bench_baseline_restore "restored 3 benchmarks of nlp/main-59242c5" \
+    env CARGO_TARGET_DIR="$out/baseline" bash scripts/bench_baseline.sh restore main-59242c5
 
 echo "run-examples: Python scripts ($("$py" -V))"
 run compare_learners "newton-ilc" "$py" bindings/examples/compare_learners.py \
