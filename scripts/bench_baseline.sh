@@ -54,7 +54,7 @@ save)
             mkdir -p "$store/$b/$name/$id"
             cp "$dir"/*.json "$store/$b/$name/$id/"
             n=$((n + 1))
-        done < <(find "$crit" -type d -name "$name" -newer "$stamp" | sort)
+        done < <(find "$crit" -path "*/$name/estimates.json" -newer "$stamp" -printf '%h\n' | sort)
         rm -f "$stamp"
         echo "bench_baseline: saved $n benchmarks of $b to $store/$b/$name"
     done
