@@ -12,6 +12,7 @@ the ``budget`` scenario's "throws to ε".
 Agents (``AGENTS``): ``sb3-ppo``, ``sb3-sac``, ``sb3-td3`` (``hyperparams/<algo>.yml`` on
 ``Throw-v0``), ``sb3-sac-her`` and ``sb3-sac-small`` (``hyperparams/sac_her.yml``, ``sac_small.yml`` on
 ``ThrowGoal-v0``: the sac-her study's best HER recipe and its best overall) and
+``sb3-td3-her`` (``td3_her.yml``: TD3 with HER, not tuned by a study) and
 ``tch-ppo`` (our PPO, the Rust ``ppo_compare`` example built with the ``torch`` feature).
 RLlib's PPO runs in its own venv (``bindings/requirements-ray.txt``): ``rllib_ppo.py
 --seed S --curve-out DIR/curves-rllib-ppo-S.csv`` writes its rows (the same checkpoints,
@@ -55,13 +56,15 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import sb3_zoo  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
-#: The agents and what they train on: (kind, recipe algo or None).
+#: The agents and what they train on: (kind, recipe algo or None). A goal agent's kind is
+#: its ``sb3_zoo.GOAL_ALGOS`` algorithm and its recipe a file in ``hyperparams``.
 AGENTS: dict[str, tuple[str, str | None]] = {
     "sb3-ppo": ("sb3", "ppo"),
     "sb3-sac": ("sb3", "sac"),
     "sb3-td3": ("sb3", "td3"),
-    "sb3-sac-her": ("sb3-her", "sac_her.yml"),
-    "sb3-sac-small": ("sb3-her", "sac_small.yml"),
+    "sb3-sac-her": ("sac-her", "sac_her.yml"),
+    "sb3-sac-small": ("sac-her", "sac_small.yml"),
+    "sb3-td3-her": ("td3-her", "td3_her.yml"),
     "tch-ppo": ("tch", None),
 }
 #: The budget of ``tch-ppo``: ``ppo.yml``'s, which ``PpoConfig::default`` follows.
@@ -101,11 +104,11 @@ def sb3_curve(agent: str, seed: int, max_budget: int | None, eval_throws: int) -
 
     kind, algo = AGENTS[agent]
     assert algo is not None
-    if kind == "sb3-her":
+    if kind in sb3_zoo.GOAL_ALGOS:
         import her_compare
 
         recipe = her_compare.load_recipe(sb3_zoo.HYPERPARAMS_DIR / algo)
-        model, budget = sb3_zoo.make_model("sac-her", recipe, seed)
+        model, budget = sb3_zoo.make_model(kind, recipe, seed)
         evaluate: Callable[..., dict[str, Any]] = her_compare.evaluate
     else:
         model, budget = sb3_zoo.make_model(algo, sb3_zoo.load_recipe(algo), seed)

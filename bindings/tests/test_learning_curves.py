@@ -80,3 +80,13 @@ def test_the_report_summarises_every_csv_in_the_folder(tmp_path: pathlib.Path) -
     # the same rows give the same figure (no date, a fixed hash salt)
     lc.report(tmp_path)
     assert (tmp_path / "curves.svg").read_text() == svg
+
+
+def test_every_goal_agent_names_a_goal_algorithm_and_an_existing_recipe() -> None:
+    lc = curves()
+    goal = {a: v for a, v in lc.AGENTS.items() if v[0] in lc.sb3_zoo.GOAL_ALGOS}
+    assert set(goal) == {"sb3-sac-her", "sb3-sac-small", "sb3-td3-her"}
+    assert goal["sb3-td3-her"] == ("td3-her", "td3_her.yml")
+    for kind, recipe in goal.values():
+        assert recipe is not None and (lc.sb3_zoo.HYPERPARAMS_DIR / recipe).is_file()
+    assert {v[0] for v in lc.AGENTS.values()} <= {"sb3", "tch", *lc.sb3_zoo.GOAL_ALGOS}
