@@ -6,7 +6,8 @@ format to ``bindings/hyperparams/<algo>.yml``:
         --budget 200000 [--sampler-seed 0] [--timeout S] [--storage sqlite:///s.db] \
         [--out bindings/hyperparams/ppo.yml]
 
-The first trial is the hand recipe (``BASELINES``); the study stops after ``--trials``
+The first trial is the hand recipe (``BASELINES``; with ``--no-hand-recipe`` the first line
+of ``--enqueue``, e.g. an earlier study's choice); the study stops after ``--trials``
 trials or once ``--timeout`` seconds have passed (the trial running then completes).
 With ``--storage`` a study can be resumed; ``--trials 0`` only writes the best trial of
 the stored study (e.g. after stopping it by hand).
@@ -97,16 +98,24 @@ HER_BUFFERS = {"her": "HerReplayBuffer", "her-G": "RegionHerReplayBuffer",
 
 def sample_her(trial: optuna.Trial, r: dict[str, Any], net: str) -> None:
     """sac-her's space: SAC's, with the update-to-data ratio, the start of learning and the
-    relabelling searched (issue 25: the ratio and relabelling only in G were what helped)."""
+    relabelling searched (issue 25: the ratio and relabelling only in G were what helped).
+
+    Widened after the first study (18 trials of 2,000 throws, sac_small.yml's header), which
+    found that learning from throw 100 (vs 1000) and 2 updates per throw mattered and put its
+    best learning rate (2.58e-3) near the top of the range: ``learning_starts`` also 25 and
+    50, ``gradient_steps`` also 24 (3 updates per throw; 32 with a learning rate of 2e-3
+    diverged), the learning rate up to 4e-3 (3e-3 before; :func:`sample`). Every earlier
+    choice is kept, so the space still holds the first study's trials."""
     buffer = trial.suggest_categorical("buffer", list(HER_BUFFERS))
     r.update(
         policy="MultiInputPolicy",
         n_envs=8,
         batch_size=trial.suggest_categorical("batch_size", [128, 256, 512]),
         buffer_size=100_000,
-        learning_starts=trial.suggest_categorical("learning_starts", [100, 250, 500, 1000]),
+        learning_starts=trial.suggest_categorical("learning_starts",
+                                                  [25, 50, 100, 250, 500, 1000]),
         train_freq=1,
-        gradient_steps=trial.suggest_categorical("gradient_steps", [4, 8, 16, 32]),
+        gradient_steps=trial.suggest_categorical("gradient_steps", [4, 8, 16, 24, 32]),
         tau=trial.suggest_categorical("tau", [0.005, 0.01, 0.02, 0.05]),
         policy_kwargs=f"dict(net_arch={net})",
         ent_coef="auto",
@@ -126,7 +135,8 @@ def sample_her(trial: optuna.Trial, r: dict[str, Any], net: str) -> None:
 def sample(algo: str, trial: optuna.Trial) -> dict[str, Any]:
     """One recipe of the search space of ``algo`` (the zoo's spaces, narrowed to a bandit)."""
     net = NETS[trial.suggest_categorical("net_arch", list(NETS))]
-    lr = trial.suggest_float("learning_rate", 1e-4, 3e-3, log=True)
+    # sac-her's range reaches 4e-3 (sample_her's docstring: its first study's best was 2.58e-3).
+    lr = trial.suggest_float("learning_rate", 1e-4, 4e-3 if algo == "sac-her" else 3e-3, log=True)
     schedule = trial.suggest_categorical("lr_schedule", ["constant", "linear"])
     r: dict[str, Any] = {
         "policy": "MlpPolicy",
@@ -223,6 +233,12 @@ def main() -> None:
         "order (e.g. the best settings of a proxy study on the tuning seeds); a new study only",
     )
     ap.add_argument(
+        "--no-hand-recipe",
+        action="store_true",
+        help="start with the --enqueue trials, not the hand recipe (BASELINES): the first "
+        "line is trial 0, e.g. the recipe an earlier study chose",
+    )
+    ap.add_argument(
         "--rescore",
         type=int,
         metavar="K",
@@ -237,6 +253,8 @@ def main() -> None:
         ap.error("--trials must be in 0..=1000 and --trial-throws in 1000..=10000000")
     if args.trials == 0 and not args.storage:
         ap.error("--trials 0 writes the best trial of a stored study: give --storage")
+    if args.no_hand_recipe and not args.enqueue:
+        ap.error("--no-hand-recipe needs --enqueue (the trials to start with)")
     torch.set_num_threads(args.threads)
     out = args.out or sb3_zoo.HYPERPARAMS_DIR / recipe_file(args.algo)
     checkpoints = [args.trial_throws * k // 4 for k in (1, 2, 3, 4)]
@@ -271,8 +289,10 @@ def main() -> None:
     )
     if not study.trials:
         # The first trial is the hand recipe (SPEC §10's γ = 0 and issue 13's log σ₀ = −1),
-        # so the result is never worse than it on the tuning score.
-        study.enqueue_trial(BASELINES[args.algo])
+        # so the result is never worse than it on the tuning score (with --no-hand-recipe:
+        # than the first enqueued trial).
+        if not args.no_hand_recipe:
+            study.enqueue_trial(BASELINES[args.algo])
         if args.enqueue:
             import json
 
@@ -370,6 +390,7 @@ def write_recipe(out: Path, args: argparse.Namespace, recipe: dict[str, Any],
                f" --sampler-seed {args.sampler_seed}"
                + (f" --timeout {args.timeout:g}" if args.timeout else "")
                + (f" --enqueue {args.enqueue}" if args.enqueue else "")
+               + (" --no-hand-recipe" if args.no_hand_recipe else "")
                + (f" --rescore {args.rescore}" if args.rescore else ""))
     header = (
         f"# {args.algo.upper()} on throwlab (rl-baselines3-zoo format), tuned with Optuna:\n"

@@ -12,7 +12,9 @@ import json
 import pathlib
 import subprocess
 import sys
+import warnings
 from types import ModuleType
+from typing import Any
 
 import pytest
 
@@ -193,3 +195,55 @@ def test_tuner_writes_a_sac_her_recipe_that_builds_its_model(tmp_path: pathlib.P
     ))
     # trial 0: sac_her.yml as it was before its study
     assert rows[0]["buffer"] == "her" and rows[0]["gradient_steps"] == "16"
+
+
+def test_the_widened_sac_her_space_still_holds_the_first_studys_trials() -> None:
+    hyperparams = load("sb3_zoo").HYPERPARAMS_DIR
+    optuna = optional("optuna")
+    tune = load("tune_sb3")
+    dists: dict[str, Any] = {}
+
+    class Record(optuna.trial.FixedTrial):  # keeps the distribution of every parameter
+        def _suggest(self, name, distribution):  # type: ignore[no-untyped-def]
+            dists[name] = distribution
+            return super()._suggest(name, distribution)
+
+    def inside(params: dict[str, object]) -> list[str]:
+        """The parameters of ``params`` outside sac-her's space."""
+        dists.clear()
+        with warnings.catch_warnings():  # FixedTrial warns of a value outside the space
+            warnings.simplefilter("ignore")
+            tune.sample("sac-her", Record(params))
+        return [k for k, v in params.items()
+                if not dists[k]._contains(dists[k].to_internal_repr(v))]
+
+    meta = {"trial", "state", "score_mm", "seed", "wall_s"}
+    ints = {"batch_size", "learning_starts", "gradient_steps", "n_sampled_goal"}
+    floats = {"learning_rate", "tau", "target_entropy", "reward_clip"}
+    rows = list(csv.DictReader((hyperparams / "sac_her.yml.trials.csv").read_text(
+        encoding="utf-8").splitlines()))
+    assert len(rows) == 18
+    for r in rows:
+        params = {k: int(v) if k in ints else float(v) if k in floats else v
+                  for k, v in r.items() if k not in meta and v != ""}
+        assert inside(params) == [], r["trial"]
+    # the new choices are in it; values outside it are not
+    assert dists["learning_starts"].choices[:2] == (25, 50)
+    assert 24 in dists["gradient_steps"].choices and dists["learning_rate"].high == 4e-3
+    assert inside({**params, "learning_rate": 5e-3}) == ["learning_rate"]
+    with pytest.raises(ValueError, match="75"):  # a choice not in the list
+        tune.sample("sac-her", optuna.trial.FixedTrial({**params, "learning_starts": 75}))
+    lines = (hyperparams / "sac_small.enqueue.jsonl").read_text(encoding="utf-8").splitlines()
+    assert len(lines) == 3
+    for line in lines:
+        assert inside(json.loads(line)) == []
+
+
+def test_the_tuner_refuses_no_hand_recipe_without_trials_to_start_with() -> None:
+    optional("optuna")
+    run = subprocess.run(
+        [sys.executable, str(EXAMPLES / "tune_sb3.py"), "--algo", "sac-her", "--trials", "1",
+         "--no-hand-recipe"],
+        capture_output=True, text=True, timeout=120,
+    )
+    assert run.returncode == 2 and "--no-hand-recipe needs --enqueue" in run.stderr
