@@ -14,6 +14,23 @@
 # NO relabelling (DictReplayBuffer). The best HER trial (sac_her.yml) scored 5.96 / 5.10 /
 # 4.96, mean 5.34. What mattered at this budget: 16 gradient steps per 8 throws (2 per
 # throw) from the 100th throw on, a constant learning rate 2.58e-3 and batches of 512.
+# A second study (2026-12-23, negative: this file is unchanged) widened the space
+# (tune_sb3.py's sample_her: learning_starts also 25, 50; gradient_steps also 24; lr up to
+# 4e-3) and began with this recipe:
+#   python bindings/examples/tune_sb3.py --algo sac-her --trials 20 --trial-throws 2000 \
+#       --budget 10000 --timeout 1500 --storage sqlite:///her2k-b.db --no-hand-recipe \
+#       --enqueue bindings/hyperparams/sac_small.enqueue.jsonl --out /tmp/sac_small.yml
+#   python bindings/examples/tune_sb3.py --algo sac-her --trials 0 --trial-throws 2000 \
+#       --budget 10000 --storage sqlite:///her2k-b.db --rescore 1 --parallel 1 --out /tmp/r.yml
+# 16 trials in the 1500 s (sac_small.yml.trials.csv; trial 0 this recipe, 1 and 2 it with
+# learning from throw 25 / 24 steps per 8 throws, then TPE). Trial 0 scored 4.68 mm (seed
+# 1000); trial 1 (from throw 25) 6.11; trial 2 (24 steps) 4.32; the best, trial 12 (32
+# steps per 8 throws, batches of 256, tau 0.05, lr 2.40e-3), 3.29, rescored 4.47 / 5.63
+# (seeds 1100 / 1101; sac_small.yml.rescore.csv): mean 4.46 against this recipe's 4.10
+# (4.97 / 4.00 on the same two seeds), so not better. 32 steps per 8 throws did not
+# diverge with tau 0.05 (it did at tau 0.02, lr 2e-3, first study); learning from throw
+# 25 did not help in the one trial of it (single seed); relabelling and reward clips
+# above 20 ε again gave nothing better.
 # The learning rate is constant, so the first 2,000 throws of a longer run are the trials'
 # run: n_timesteps is 10,000, the budget of the issue's 2 mm target; results:
 # learning_curves.py --agents sb3-sac-small.
