@@ -28,7 +28,8 @@ agent's budget (CI runs 2,000).
 
 Output in ``--out``: ``curves-<agent>.csv`` (agent, seed, throws, median_mm, p90_mm,
 miss_share, wall_s: training seconds so far), and from every such file in the folder
-``curves.json`` (per agent: the curve's median and range over seeds per checkpoint, and
+``curves.json`` (strict JSON, an infinite error as null; per agent: the curve's median
+and range over seeds per checkpoint, and
 ``throws_to_5mm`` / ``throws_to_2mm``: per seed the first checkpoint whose median is at or
 below, null if none, and their median and [min, max] over seeds), ``curves.md`` (the
 table) and ``curves.svg`` (the figure). ``--plot-only`` rewrites those three from the CSV
@@ -290,12 +291,27 @@ def plot(summary: dict[str, Any], path: Path) -> None:
     plt.close(fig)
 
 
+def finite_or_null(value: Any) -> Any:
+    """``value`` with every non-finite float replaced by None, for strict JSON."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: finite_or_null(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [finite_or_null(v) for v in value]
+    return value
+
+
 def report(folder: Path) -> dict[str, Any]:
     rows = read_rows(folder)
     if not rows:
         raise SystemExit(f"{folder}: no curves-*.csv to summarise")
     summary = summarise(rows)
-    (folder / "curves.json").write_text(json.dumps(summary, indent=1) + "\n", encoding="utf-8")
+    # Strict JSON: an error that is infinite (a checkpoint where every goal was missed) is
+    # written as null.
+    (folder / "curves.json").write_text(
+        json.dumps(finite_or_null(summary), indent=1, allow_nan=False) + "\n", encoding="utf-8"
+    )
     write_table(summary, folder / "curves.md")
     plot(summary, folder / "curves.svg")
     return summary
