@@ -24,7 +24,7 @@
 use crate::config::SimConfig;
 
 mod closed_form;
-pub use closed_form::{ArmScheme, LagMoments, StepConstants};
+pub use closed_form::{LagMoments, StepConstants};
 
 /// Speed v_s below which the Coulomb friction τ_c·sign(θ̇) is smoothed, rad/s \[ours\].
 ///

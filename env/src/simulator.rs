@@ -25,9 +25,9 @@
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 
-use crate::arm_dynamics::{ArmDynamics, ArmScheme, ArmState, CurrentLoop};
+use crate::arm_dynamics::{ArmDynamics, ArmState, CurrentLoop};
 use crate::camera::{Camera, CameraFrames, FitFailure};
-use crate::config::SimConfig;
+use crate::config::{ArmScheme, SimConfig};
 use crate::error::ConfigError;
 use crate::flight::{Ballistics, BodyState, HermiteSegment};
 use crate::release::{ContactCheck, ContactOutcome, ContactWatch, ReleaseState, locate_first_root};

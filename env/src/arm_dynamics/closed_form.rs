@@ -29,21 +29,7 @@
 //! see the smoothed sign.
 
 use super::{ArmDynamics, ArmState, COULOMB_SMOOTHING_SPEED, TorqueProfile, offset_sin_cos};
-
-/// How the arm is integrated over a substep (`integrator.arm_scheme`).
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize,
-)]
-#[serde(rename_all = "kebab-case")]
-#[non_exhaustive]
-pub enum ArmScheme {
-    /// The closed form of this module, RK4 where the speed is near zero (the default).
-    #[default]
-    ClosedForm,
-    /// Classic RK4 on every substep, the current loop's lag integrated exactly (the
-    /// reference; the scheme of every throw before issue 28).
-    Rk4,
-}
+use crate::config::ArmScheme;
 
 /// The lag response's moments over a step of length h, for the gap term q e^(−s/T):
 /// `r1` = ∫₀ʰ e^(−s/T) ds, `r2` = ∫₀ʰ r1(s) ds, `m2` = ∫₀ʰ r2(s) ds, `n2` = ∫₀ʰ m2(s) ds and
