@@ -12,17 +12,17 @@
 //! Above the Coulomb smoothing speed sign(δ̇) is exactly ±1, and the torque share is
 //! integrated exactly: that part is the zeroth-order solution δ⁰, v⁰ with
 //! A = p − b v₀ − c sign(v₀) − G(θ₀) held. What remains is small over 1 ms: the change of
-//! gravity G(θ₀ + δ) − G(θ₀) = −g_b δ − g_a δ²/2 + O(δ³) (g_a = G(θ₀), g_b = −G′(θ₀); below
-//! 0.1 rad/s² for the default arm) and of the viscous term, −b (v − v₀) (b = 0.25 /s). They
-//! enter by Picard iteration from δ⁰: the first pass exactly (the moments of δ⁰ and v⁰,
-//! below), and the second pass's b² and b g_b terms, the largest of what is left.
+//! gravity G(θ₀ + δ) − G(θ₀) = −g_b δ − g_a δ²/2 + O(δ³) (g_a = G(θ₀), g_b = −G′(θ₀);
+//! δ is at most about 0.01 rad in a tick) and of the viscous term, −b (v − v₀) (b is the
+//! viscous coefficient over the inertia, about 0.26 /s loaded). They enter by Picard
+//! iteration from δ⁰: the first pass exactly (the moments of δ⁰ and v⁰, below), and the
+//! second pass's b² and b g_b terms in the velocity.
 //!
-//! What is left out, per 1 ms step of the default arm at the release speed (7 rad/s),
-//! against the exact solution of the same equation: the second pass's g_b² and g_b b δ terms
-//! and the third pass, the δ³ term of gravity and the A² and lag parts of δ⁰² — together
-//! below 3e-10 rad/s in the velocity and 1e-12 rad in the angle. RK4's own error at this
-//! step is of the same order (`env/tests/arm_scheme.rs` compares both with a 64-substep RK4
-//! and bounds the throw-level difference). An encoder count is 4.8e-7 rad.
+//! What is left out: the second pass's g_b² and g_b b δ terms and the third pass, the δ³
+//! term of gravity and the A² and lag parts of δ⁰². Against a 64-substep RK4 over this
+//! module's test states (speeds 1.8–12 rad/s, loaded and unloaded arm, four torque
+//! profiles) one 1 ms step is off by at most 1.4e-12 rad and 5.1e-10 rad/s; an encoder
+//! count is 4.8e-7 rad. `env/tests/arm_scheme.rs` bounds what that does to whole throws.
 //!
 //! When the speed could come within the smoothing band during the step (the first ticks
 //! from rest, a reversal), the step is RK4's ([`ArmDynamics::rk4_step_trig`]), whose stages
@@ -295,10 +295,10 @@ mod tests {
                 }
             }
         }
-        // The module doc's budget at the release speed is 3e-10 rad/s and 1e-12 rad; at
-        // 12 rad/s the δ² and δ³ terms grow as v² and v³.
-        assert!(worst.0 < 1e-11, "angle off by {:e} rad", worst.0);
-        assert!(worst.1 < 5e-9, "velocity off by {:e} rad/s", worst.1);
+        eprintln!("worst: {:e} rad, {:e} rad/s", worst.0, worst.1);
+        // Measured: 1.4e-12 rad and 5.1e-10 rad/s (the module doc's figures).
+        assert!(worst.0 < 5e-12, "angle off by {:e} rad", worst.0);
+        assert!(worst.1 < 2e-9, "velocity off by {:e} rad/s", worst.1);
     }
 
     #[test]

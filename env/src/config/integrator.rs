@@ -24,8 +24,9 @@ pub struct IntegratorConfig {
     /// How the arm is integrated over a substep: `"closed-form"` (the torque, Coulomb and
     /// lag terms exactly, gravity's and viscous friction's change over the step by Picard
     /// iteration, RK4 near zero speed; `env/src/arm_dynamics/closed_form.rs`) or `"rk4"`
-    /// (classic RK4, the reference). They differ by under 1e-11 rad and 5e-9 rad/s per
-    /// step; over a throw see `env/tests/arm_scheme.rs`. Default `"closed-form"` \[ours\].
+    /// (classic RK4, the reference). A closed-form step is within 1.4e-12 rad and
+    /// 5.1e-10 rad/s of a 64-substep RK4; over a throw see `env/tests/arm_scheme.rs`.
+    /// Default `"closed-form"` \[ours\].
     pub arm_scheme: ArmScheme,
     /// Substeps of the arm per control tick. Default 1 (one 1 ms step per tick, during
     /// which the torque command is held; halving the step moves the measured apex by well
