@@ -282,6 +282,9 @@ impl Simulator {
         // detection and the on-arm accounting are live. It ends at the release, a failure
         // or the end of the command.
         let mut watching = true;
+        // Whether the throw is undecided: an untraced throw returns at its decision, so
+        // there it always is (known at compile time, so the untraced loop tests nothing).
+        let undecided = |watching: bool| !TRACED || watching;
         // θ̈ at the end of the last tick and the torque it was computed with.
         let mut carried: Option<(f64, f64)> = None;
         let (mut sin, mut cos) = state.angle.sin_cos();
@@ -305,7 +308,7 @@ impl Simulator {
             } else {
                 delivered
             };
-            if !TRACED || watching {
+            if undecided(watching) {
                 out.saturated_ticks += u32::from(clipped);
                 let err = (desired.angle - state.angle).abs();
                 // `f64::max` without its NaN handling (a NaN error is skipped either way).
@@ -320,7 +323,7 @@ impl Simulator {
             // is the end of the last tick's θ̈ plus the torque step over the inertia (a jump
             // only with an instant current loop; with the lag the step is 0).
             let mut a0 = match carried {
-                Some((a_end, old_torque)) if !TRACED || watching => {
+                Some((a_end, old_torque)) if undecided(watching) => {
                     dynamics.with_torque_step(a_end, old_torque, torque)
                 }
                 _ => dynamics.acceleration_with(state, torque, sin, cos),
@@ -328,15 +331,14 @@ impl Simulator {
             // With a lagging current loop the delivered torque is continuous across the
             // tick boundary, so the start of this tick is the end of the last one, with the
             // same θ̈, and it was checked there already.
-            let checked =
-                (!TRACED || watching) && matches!(carried, Some((_, old)) if old == torque);
+            let checked = undecided(watching) && matches!(carried, Some((_, old)) if old == torque);
             for j in 0..n_sub {
                 let t0 = t + f64::from(j) * h;
                 let profile = self.current_loop.profile(command_torque, delivered);
                 let torque = profile.start();
                 // Within a tick the start of a substep is the end of the last one, which
                 // was checked; only a torque change at the tick boundary needs a check.
-                if (!TRACED || watching) && j == 0 && !checked {
+                if undecided(watching) && j == 0 && !checked {
                     let (check, _) = watch.check(state.angle, sin, cos, state.velocity, a0);
                     if matches!(
                         check,
@@ -359,12 +361,12 @@ impl Simulator {
                     dynamics.step_trig(scheme, state, sin, cos, a0, &profile, &constants);
                 let a1 = dynamics.acceleration_with(next, torque_end, s1, c1);
                 if !(next.angle.is_finite() && next.velocity.is_finite() && a1.is_finite()) {
-                    if !TRACED || watching {
+                    if undecided(watching) {
                         out.failure = Some(ThrowStatus::NumericalFault);
                     }
                     return out;
                 }
-                if !TRACED || watching {
+                if undecided(watching) {
                     let (check, h1) = watch.check(next.angle, s1, c1, next.velocity, a1);
                     let left = match check {
                         ContactCheck::OnArm => None,
@@ -433,7 +435,7 @@ impl Simulator {
                 sin = s1;
                 cos = c1;
                 delivered = torque_end;
-                a0 = if !TRACED || watching {
+                a0 = if undecided(watching) {
                     a1
                 } else {
                     dynamics.acceleration_with(state, torque_end, sin, cos)
