@@ -92,6 +92,12 @@ else
     echo "  slsqp_compare: skipped (THROWLAB_MINIMAL_DEPS=1 and no scipy)"
 fi
 if [ "$minimal" != 1 ]; then
+    run mujoco_compare "at the control period's step" "$py" benches/peers/mujoco_compare.py \
+        --steps 1e-3 5e-4 --repeat 1 --our-throws 32
+else
+    echo "  mujoco_compare: skipped (THROWLAB_MINIMAL_DEPS=1: needs mujoco)"
+fi
+if [ "$minimal" != 1 ]; then
     run her_compare "median .* mm" "$py" bindings/examples/her_compare.py \
         --timesteps 16 --eval-throws 8
     run learning_curves "throws to 5 mm" "$py" bindings/examples/learning_curves.py \

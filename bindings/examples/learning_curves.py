@@ -7,7 +7,8 @@ the ``budget`` scenario's "throws to ε".
 
     python bindings/examples/learning_curves.py [--agents sb3-ppo sb3-sac ...] \
         [--seeds 0 1 2] [--max-budget N] [--eval-throws 512] [--out docs/rl-curves] \
-        [--ppo-compare target/release/examples/ppo_compare] [--plot-only] [--threads 1]
+        [--ppo-compare target/release/examples/ppo_compare] [--plot-only] [--threads 1] \
+        [--save DIR]
 
 Agents (``AGENTS``): ``sb3-ppo``, ``sb3-sac``, ``sb3-td3`` (``hyperparams/<algo>.yml`` on
 ``Throw-v0``), ``sb3-sac-her`` and ``sb3-sac-small`` (``hyperparams/sac_her.yml``, ``sac_small.yml`` on
@@ -99,8 +100,12 @@ def row(agent: str, seed: int, throws: int, result: dict[str, Any], wall: float)
     }
 
 
-def sb3_curve(agent: str, seed: int, max_budget: int | None, eval_throws: int) -> list[dict[str, Any]]:
-    """One training run of an SB3 agent, scored at each checkpoint."""
+def sb3_curve(agent: str, seed: int, max_budget: int | None, eval_throws: int,
+              save: Path | None = None) -> list[dict[str, Any]]:
+    """One training run of an SB3 agent, scored at each checkpoint; with ``save``, the
+    model at the end of its run is saved there as ``sb3-<agent without "sb3-">-seed<s>.zip``,
+    which for ``sb3-ppo``, ``-sac``, ``-td3``, ``-sac-her`` and ``-td3-her`` is the name
+    ``sb3_compare.py --load`` reads for its ``--algo`` (the RL board)."""
     from stable_baselines3.common.callbacks import BaseCallback
 
     kind, algo = AGENTS[agent]
@@ -131,6 +136,9 @@ def sb3_curve(agent: str, seed: int, max_budget: int | None, eval_throws: int) -
             return True
 
     model.learn(total_timesteps=budget, callback=Checkpoints())
+    if save is not None:
+        save.mkdir(parents=True, exist_ok=True)
+        model.save(save / f"sb3-{agent.removeprefix('sb3-')}-seed{seed}.zip")
     return rows
 
 
@@ -329,6 +337,8 @@ def main(argv: list[str] | None = None) -> None:
                     default=ROOT / "target" / "release" / "examples" / "ppo_compare")
     ap.add_argument("--threads", type=int, default=1, help="torch threads")
     ap.add_argument("--plot-only", action="store_true", help="summarise the CSV files only")
+    ap.add_argument("--save", type=Path,
+                    help="save each SB3 model at the end of its run here (sb3_compare.py --load)")
     args = ap.parse_args(argv)
     if any(not 0 <= s < 10_000 for s in args.seeds) or len(set(args.seeds)) != len(args.seeds):
         ap.error("--seeds must be distinct and in 0..10000 (the evaluation goals use seed 30000)")
@@ -350,7 +360,8 @@ def main(argv: list[str] | None = None) -> None:
                 if AGENTS[agent][0] == "tch":
                     rows += tch_curve(args.ppo_compare, seed, args.max_budget, args.eval_throws)
                 else:
-                    rows += sb3_curve(agent, seed, args.max_budget, args.eval_throws)
+                    rows += sb3_curve(agent, seed, args.max_budget, args.eval_throws,
+                                      args.save)
             write_rows(args.out / f"curves-{agent}.csv", rows)
     summary = report(args.out)
     print((args.out / "curves.md").read_text(encoding="utf-8"))

@@ -90,3 +90,29 @@ def test_every_goal_agent_names_a_goal_algorithm_and_an_existing_recipe() -> Non
     for kind, recipe in goal.values():
         assert recipe is not None and (lc.sb3_zoo.HYPERPARAMS_DIR / recipe).is_file()
     assert {v[0] for v in lc.AGENTS.values()} <= {"sb3", "tch", *lc.sb3_zoo.GOAL_ALGOS}
+
+
+def test_save_writes_the_model_under_the_name_sb3_compare_loads(tmp_path: pathlib.Path) -> None:
+    pytest.importorskip("stable_baselines3")
+    pytest.importorskip("matplotlib")
+    lc = curves()
+    lc.main(["--agents", "sb3-ppo", "--seeds", "3", "--max-budget", "1000", "--eval-throws", "8",
+             "--out", str(tmp_path / "curves"), "--save", str(tmp_path / "models")])
+    spec = importlib.util.spec_from_file_location("sb3_compare", EXAMPLES / "sb3_compare.py")
+    assert spec is not None and spec.loader is not None
+    compare = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(compare)
+    path = tmp_path / "models" / compare.model_file("ppo", 3)
+    assert path.is_file()
+    from stable_baselines3 import PPO
+
+    model = PPO.load(path, device="cpu")
+    # the saved model is the run's last: it trained at least the budget's throws
+    assert model.num_timesteps >= 1000
+    import csv
+
+    with open(tmp_path / "curves" / "curves-sb3-ppo.csv", encoding="utf-8") as f:
+        last = list(csv.DictReader(f))[-1]
+    # the curve's last point is scored at the first step past the budget; the saved model
+    # is the run's end (PPO finishes its rollout), whose throws the board then counts
+    assert last["seed"] == "3" and 1000 <= int(last["throws"]) <= model.num_timesteps
