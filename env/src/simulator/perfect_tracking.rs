@@ -32,7 +32,22 @@
 //! the stops' distance − V m Δ above the margin: the original scan found each of them on
 //! the arm, and only the bracket's end before the first root is needed again (evaluated
 //! exactly when it comes). The command's last point, where θ̈d jumps to the hold's 0, is
-//! never skipped. An `ideal` throw evaluates about a quarter of its grid points.
+//! never skipped.
+//!
+//! Within the cubic's forward piece (t ≤ t_stop, where θ⃛d = α) the scan also uses the
+//! second-order bound: with the point's own slopes
+//!
+//! ```text
+//! ẇ = 2 r_c θ̇ θ̈ + h_c θ⃛ − g cos θ θ̇,   ḣ = r_c θ⃛ − 2 h_c θ̇ θ̈ − g sin θ θ̇ + μ ẇ
+//! |ẅ| ≤ 2 r_c (|β|² + V |α|) + g (V² + |β|) =: C_w,
+//! |ḧ| ≤ 2 h_c (|β|² + V |α|) + g (V² + |β|) + μ C_w =: C_h
+//! ```
+//!
+//! h stays above the margin for as long as h + ḣ s − C_h s²/2 does (likewise w), which
+//! vouches for far more points while h is large and falling slowly; each condition takes
+//! the larger of its two reaches, and a second-order reach never crosses t_stop, where θ⃛d
+//! jumps. The slopes' carried-trig error, g(1 + μ) V · [`TRIG_TOLERANCE`], is taken off
+//! them. The same equality test holds the scan to libm's.
 
 use super::{ArmPhase, Simulator, TRACE_SETTLE_TIME, ThrowDisturbance};
 use crate::arm_dynamics::offset_sin_cos;
@@ -82,6 +97,20 @@ impl CarriedTrig {
             self.since_sync += 1;
         }
         (self.sin, self.cos)
+    }
+}
+
+/// How far ahead, s, a function with value `value` > 0, slope `slope` and |second
+/// derivative| ≤ `curvature` certainly stays positive: the positive root of
+/// value + slope·s − curvature·s²/2 (infinite without curvature and a falling slope).
+#[inline]
+fn quadratic_reach(value: f64, slope: f64, curvature: f64) -> f64 {
+    if curvature > 0.0 {
+        (slope + (slope * slope + 2.0 * curvature * value).sqrt()) / curvature
+    } else if slope >= 0.0 {
+        f64::INFINITY
+    } else {
+        value / -slope
     }
 }
 
@@ -168,6 +197,15 @@ impl Simulator {
         let condition_rate =
             (r * jerk + 2.0 * hc * speed * accel + g * speed) * h + mu.abs() * wall_rate;
         let angle_rate = speed * h;
+        // Bounds of ḧ and ẅ within one piece of the cubic (θ⃛ = ±α constant; module doc).
+        let (v2_plus_j, hc_signed) = (accel * accel + speed * jerk, watch.center_height);
+        let wall_curvature = 2.0 * r * v2_plus_j + g * (speed * speed + accel);
+        let condition_curvature =
+            2.0 * hc * v2_plus_j + g * (speed * speed + accel) + mu.abs() * wall_curvature;
+        // The carried trig's error in ḣ and ẇ, per second of look-ahead (module doc).
+        let rate_margin = TRIG_TOLERANCE * g * (1.0 + mu.abs()) * speed;
+        // The last grid point of the cubic's forward piece (t ≤ t_stop).
+        let forward_end = (t_stop / h).floor() as usize;
         // Grid points before this one are vouched for by an earlier point.
         let mut skip_until = 0usize;
         // Whether `h_prev` is h at `t_prev` (else it is to be evaluated if needed).
@@ -190,14 +228,41 @@ impl Simulator {
                     && s.angle > watch.lower_stop
                     && s.angle < watch.upper_stop
                 {
-                    // The points this one vouches for (a saturating cast; NaN gives 0).
-                    let ahead = ((hv - margin) / condition_rate)
-                        .min((f.wall - margin) / wall_rate)
+                    // The points this one vouches for (a saturating cast; NaN gives 0): by
+                    // the first-order bounds, and within the forward piece also by the
+                    // second-order ones, whichever vouches for more (module doc).
+                    let mut condition_ahead = (hv - margin) / condition_rate;
+                    let mut wall_ahead = (f.wall - margin) / wall_rate;
+                    let piece_end = if k < forward_end { forward_end } else { steps };
+                    if k < forward_end {
+                        let jerk = command.alpha;
+                        let (v, acc) = (s.velocity, s.acceleration);
+                        let wall_slope = 2.0 * r * v * acc + hc_signed * jerk - g * co * v;
+                        let condition_slope =
+                            r * jerk - 2.0 * hc_signed * v * acc - g * si * v + mu * wall_slope;
+                        condition_ahead = condition_ahead.max(
+                            quadratic_reach(
+                                hv - margin,
+                                condition_slope - rate_margin,
+                                condition_curvature,
+                            ) / h,
+                        );
+                        wall_ahead = wall_ahead.max(
+                            quadratic_reach(
+                                f.wall - margin,
+                                wall_slope - rate_margin,
+                                wall_curvature,
+                            ) / h,
+                        );
+                    }
+                    let ahead = condition_ahead
+                        .min(wall_ahead)
                         .min((s.angle - watch.lower_stop - margin) / angle_rate)
                         .min((watch.upper_stop - s.angle - margin) / angle_rate);
                     let ahead = (ahead as usize).saturating_sub(1);
-                    // Never past the command's last point, which is always evaluated.
-                    skip_until = (k + 1).saturating_add(ahead).min(steps);
+                    // Never past the command's last point, which is always evaluated, nor
+                    // (by the second-order bounds) past the forward piece's last point.
+                    skip_until = (k + 1).saturating_add(ahead).min(piece_end).min(steps);
                     h_prev_known = false;
                     t_prev = t;
                     continue;
@@ -248,6 +313,18 @@ mod tests {
     use crate::{ArmCommand, EnvConfig, NoisePreset, Simulator};
 
     #[test]
+    fn quadratic_reach_is_the_first_zero_of_the_lower_bound() {
+        use super::quadratic_reach;
+        // 1 − s²: zero at 1.
+        assert_eq!(quadratic_reach(1.0, 0.0, 2.0), 1.0);
+        // 2 − s − s²: zero at 1.
+        assert_eq!(quadratic_reach(2.0, -1.0, 2.0), 1.0);
+        // without curvature: linear, or never for a rising slope
+        assert_eq!(quadratic_reach(3.0, -1.5, 0.0), 2.0);
+        assert_eq!(quadratic_reach(3.0, 0.5, 0.0), f64::INFINITY);
+    }
+
+    #[test]
     fn carried_trig_scan_takes_the_libm_scans_decisions_bit_for_bit() {
         let config: SimConfig = EnvConfig::preset(NoisePreset::Ideal).sim;
         let sim = Simulator::new(config).unwrap();
@@ -258,6 +335,13 @@ mod tests {
             // Commands well beyond the usual ones too: slips, stops, no release.
             let cmd = ArmCommand::new(-300.0 - 6000.0 * u(1), 20.0 + 400.0 * u(2), -1.5 * u(3));
             d.friction_coefficient = 0.05 + 0.95 * u(4);
+            // The object on the arm's surface (h = 0, the preset's) and above it, as the
+            // other presets place it (the h_c terms of the look-ahead's bounds).
+            (d.center_radius, d.center_height) = if i % 2 == 0 {
+                (0.3, 0.0)
+            } else {
+                (0.275, 0.025 + 0.02 * u(5))
+            };
             let fast = sim.perfect_tracking_release(&cmd, &d, true);
             let exact = sim.perfect_tracking_release(&cmd, &d, false);
             let bits = |p: &super::ArmPhase| {
