@@ -31,6 +31,16 @@
 # diverge with tau 0.05 (it did at tau 0.02, lr 2e-3, first study); learning from throw
 # 25 did not help in the one trial of it (single seed); relabelling and reward clips
 # above 20 ε again gave nothing better.
+# A rescore on the closed-form arm step (issue 28; the studies ran on "rk4"), 2026-12-24:
+# this recipe with 16 and with 24 gradient steps per 8 throws (the second study's trial 2,
+# otherwise identical), each trained 2,000 throws with the tuning seeds 1000, 1002, 1100
+# and 1101 and scored as the study scores (sac_small.yml.scheme-rescore.csv):
+#   16 steps: 6.12 / 5.54 / 5.12 / 3.88 mm, mean 5.17
+#   24 steps: 3.90 / 4.57 / 2.42 / 5.31 mm, mean 4.05   <- chosen: gradient_steps 24
+# (the last two ran on 2026-12-23 and were kept to two decimals)
+# (per seed: python -c "import tune_sb3; print(tune_sb3.score_recipe('sac-her', PARAMS,
+#  SEED, 2000))" in bindings/examples, PARAMS the trial's row of sac_small.yml.trials.csv).
+# Chosen on those tuning seeds only; the evaluation seeds 0, 1, 2 are learning_curves.py's.
 # The learning rate is constant, so the first 2,000 throws of a longer run are the trials'
 # run: n_timesteps is 10,000, the budget of the issue's 2 mm target; results:
 # learning_curves.py --agents sb3-sac-small.
@@ -45,7 +55,7 @@ throwlab/ThrowGoal-v0:
   buffer_size: 100000
   learning_starts: 100
   train_freq: 1
-  gradient_steps: 16
+  gradient_steps: 24
   tau: 0.02
   policy_kwargs: dict(net_arch=[256, 256])
   ent_coef: auto
