@@ -33,14 +33,17 @@
 # above 20 ε again gave nothing better.
 # A rescore on the closed-form arm step (issue 28; the studies ran on "rk4"), 2026-12-24:
 # this recipe with 16 and with 24 gradient steps per 8 throws (the second study's trial 2,
-# otherwise identical), each trained 2,000 throws with the tuning seeds 1000, 1002, 1100
-# and 1101 and scored as the study scores (sac_small.yml.scheme-rescore.csv):
-#   16 steps: 6.12 / 5.54 / 5.12 / 3.88 mm, mean 5.17
-#   24 steps: 3.90 / 4.57 / 2.42 / 5.31 mm, mean 4.05   <- chosen: gradient_steps 24
-# (the last two ran on 2026-12-23 and were kept to two decimals)
-# (per seed: python -c "import tune_sb3; print(tune_sb3.score_recipe('sac-her', PARAMS,
-#  SEED, 2000))" in bindings/examples, PARAMS the trial's row of sac_small.yml.trials.csv).
-# Chosen on those tuning seeds only; the evaluation seeds 0, 1, 2 are learning_curves.py's.
+# otherwise identical), each trained 2,000 throws with the tuning seeds 1000, 1002 and
+# 1100-1105 and scored as the study scores (sac_small.yml.scheme-rescore.csv):
+#   16 steps: 6.12 5.54 5.12 3.88 4.30 3.13 6.13 5.20 mm, mean 4.93
+#   24 steps: 3.90 4.57 2.42 5.31 4.85 2.75 3.03 3.19 mm, mean 3.75  <- chosen: 24 steps
+# (the rule, fixed before the runs: the lower mean over the tuning seeds; 24 steps is
+# better on 6 of the 8; two 24-step rows ran on 2026-12-23 and were kept to two decimals).
+# Per seed: python -c "import tune_sb3; print(tune_sb3.score_recipe('sac-her', PARAMS,
+# SEED, 2000))" in bindings/examples, PARAMS the trial's row of sac_small.yml.trials.csv.
+# The evaluation seeds 0, 1, 2 (learning_curves.py) give 6.43 7.90 2.37 mm at 2,000 throws
+# and 1.78 2.33 2.16 at 10,000; the 16-step recipe 1.79 3.34 6.23 and 3.14 2.12 3.52: a
+# training seed moves these budgets by more than the choice does (docs/rl-curves).
 # The learning rate is constant, so the first 2,000 throws of a longer run are the trials'
 # run: n_timesteps is 10,000, the budget of the issue's 2 mm target; results:
 # learning_curves.py --agents sb3-sac-small.
