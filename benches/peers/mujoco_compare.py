@@ -9,8 +9,9 @@ The same simulated throw, side by side in one process:
   off (so that one number is the reference);
 * **MuJoCo**: an MJCF model built here from the *same config* (``config_json`` of the
   preset: nothing is restated): the arm on a hinge (inertia, link mass at its centre of
-  mass, viscous and Coulomb friction, hard stops), the beanbag as a free sphere on the
-  arm's surface (frictionless) against its wall (friction μ), the PD servo as an affine
+  mass, viscous and Coulomb friction, hard stops), the beanbag as a sphere on two slide
+  joints (it cannot roll, as SPEC §5's point mass does not) on the arm's surface
+  (frictionless) against its wall (friction μ), the PD servo as an affine
   actuator ``τ = Kp (θd + Kd/Kp θ̇d) − Kp θ − Kd θ̇`` clipped to ±τmax, its set point held
   per control period (a zero-order hold, SPEC §4), quadratic drag on the ball (MuJoCo's
   ellipsoid fluid model with its blunt-drag coefficient set to ½ C_d, no lift), rolled
