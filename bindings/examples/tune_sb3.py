@@ -44,9 +44,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import her_compare  # noqa: E402
 import sb3_zoo  # noqa: E402
 
-#: What can be tuned: the zoo's algorithms on ``Throw-v0`` and SAC with hindsight
-#: relabelling on ``ThrowGoal-v0`` (``sac-her``, recipe ``sac_her.yml``).
-ALGOS = (*sb3_zoo.ALGOS, "sac-her")
+#: What can be tuned: the zoo's algorithms on ``Throw-v0`` and SAC and TD3 with hindsight
+#: relabelling on ``ThrowGoal-v0`` (``sac-her``, ``td3-her``: recipes ``sac_her.yml``,
+#: ``td3_her.yml``).
+ALGOS = (*sb3_zoo.ALGOS, *sb3_zoo.GOAL_ALGOS)
 
 NETS = {"small": "[64, 64]", "mid": "[128, 128]", "medium": "[256, 256]"}
 
@@ -66,6 +67,11 @@ BASELINES: dict[str, dict[str, Any]] = {
                 "batch_size": 512, "learning_starts": 1000, "gradient_steps": 16,
                 "tau": 0.01, "target_entropy": -12.0, "buffer": "her", "n_sampled_goal": 4,
                 "reward_clip": 20.0},
+    # td3_her.yml before its study: td3.yml's TD3 with sac_her.yml's former HER and ratio.
+    "td3-her": {"net_arch": "medium", "learning_rate": 2.96e-4, "lr_schedule": "constant",
+                "batch_size": 512, "learning_starts": 1000, "gradient_steps": 16,
+                "tau": 0.02, "noise_std": 0.1, "policy_delay": 2, "buffer": "her",
+                "n_sampled_goal": 4, "reward_clip": 20.0},
 }
 
 
@@ -76,7 +82,7 @@ def recipe_file(algo: str) -> str:
 
 def env_id(algo: str) -> str:
     """The gymnasium id the recipe is keyed by."""
-    return her_compare.ENV_ID if algo == "sac-her" else sb3_zoo.ENV_ID
+    return her_compare.ENV_ID if algo in sb3_zoo.GOAL_ALGOS else sb3_zoo.ENV_ID
 
 
 def build(algo: str, recipe: dict[str, Any], seed: int) -> Any:
@@ -86,19 +92,21 @@ def build(algo: str, recipe: dict[str, Any], seed: int) -> Any:
 
 def score(algo: str, model: Any, n: int = 256) -> float:
     """The tuning score: median ‖e‖ (mm) at ``n`` goals of the tuning evaluation seed."""
-    evaluate = her_compare.evaluate if algo == "sac-her" else sb3_zoo.evaluate
+    evaluate = her_compare.evaluate if algo in sb3_zoo.GOAL_ALGOS else sb3_zoo.evaluate
     return float(evaluate(model, n, sb3_zoo.TUNING_EVAL_SEED)["median_error_mm"])
 
 
-#: sac-her's replay buffers: HER relabelling with any measured apex, HER relabelling only
+#: The goal algorithms' replay buffers: HER relabelling with any measured apex, HER relabelling only
 #: with apexes in G (``throwlab.her.RegionHerReplayBuffer``), no relabelling.
 HER_BUFFERS = {"her": "HerReplayBuffer", "her-G": "RegionHerReplayBuffer",
                "none": "DictReplayBuffer"}
 
 
-def sample_her(trial: optuna.Trial, r: dict[str, Any], net: str) -> None:
-    """sac-her's space: SAC's, with the update-to-data ratio, the start of learning and the
-    relabelling searched (issue 25: the ratio and relabelling only in G were what helped).
+def sample_her(trial: optuna.Trial, r: dict[str, Any], net: str, algo: str = "sac-her") -> None:
+    """The goal algorithms' space: the update-to-data ratio, the start of learning and the
+    relabelling searched (issue 25: the ratio and relabelling only in G were what helped),
+    with SAC's target entropy (``sac-her``) or TD3's exploration noise and policy delay
+    (``td3-her``, as in ``td3``'s space).
 
     Widened after the first study (18 trials of 2,000 throws, sac_small.yml's header), which
     found that learning from throw 100 (vs 1000) and 2 updates per throw mattered and put its
@@ -118,10 +126,15 @@ def sample_her(trial: optuna.Trial, r: dict[str, Any], net: str) -> None:
         gradient_steps=trial.suggest_categorical("gradient_steps", [4, 8, 16, 24, 32]),
         tau=trial.suggest_categorical("tau", [0.005, 0.01, 0.02, 0.05]),
         policy_kwargs=f"dict(net_arch={net})",
-        ent_coef="auto",
-        target_entropy=trial.suggest_categorical("target_entropy", [-6.0, -12.0, -18.0]),
         replay_buffer_class=HER_BUFFERS[buffer],
     )
+    if algo == "td3-her":
+        r["noise_type"] = "normal"
+        r["noise_std"] = trial.suggest_categorical("noise_std", [0.02, 0.05, 0.1, 0.2])
+        r["policy_delay"] = trial.suggest_categorical("policy_delay", [1, 2])
+    else:
+        r["ent_coef"] = "auto"
+        r["target_entropy"] = trial.suggest_categorical("target_entropy", [-6.0, -12.0, -18.0])
     # The ε reward's clip (20 ε = 10 cm by default): early throws land far from every goal
     # asked, and a clip of 20 gives them all the same reward.
     clip = trial.suggest_categorical("reward_clip", [20.0, 100.0, 1000.0])
@@ -135,8 +148,10 @@ def sample_her(trial: optuna.Trial, r: dict[str, Any], net: str) -> None:
 def sample(algo: str, trial: optuna.Trial) -> dict[str, Any]:
     """One recipe of the search space of ``algo`` (the zoo's spaces, narrowed to a bandit)."""
     net = NETS[trial.suggest_categorical("net_arch", list(NETS))]
-    # sac-her's range reaches 4e-3 (sample_her's docstring: its first study's best was 2.58e-3).
-    lr = trial.suggest_float("learning_rate", 1e-4, 4e-3 if algo == "sac-her" else 3e-3, log=True)
+    # The goal algorithms' range reaches 4e-3 (sample_her's docstring: the sac-her study's
+    # best was 2.58e-3).
+    high = 4e-3 if algo in sb3_zoo.GOAL_ALGOS else 3e-3
+    lr = trial.suggest_float("learning_rate", 1e-4, high, log=True)
     schedule = trial.suggest_categorical("lr_schedule", ["constant", "linear"])
     r: dict[str, Any] = {
         "policy": "MlpPolicy",
@@ -157,8 +172,8 @@ def sample(algo: str, trial: optuna.Trial) -> dict[str, Any]:
         )
         if r["batch_size"] > r["n_envs"] * r["n_steps"]:
             r["batch_size"] = r["n_envs"] * r["n_steps"]
-    elif algo == "sac-her":
-        sample_her(trial, r, net)
+    elif algo in sb3_zoo.GOAL_ALGOS:
+        sample_her(trial, r, net, algo)
     else:
         r.update(
             n_envs=trial.suggest_categorical("n_envs", [8, 16, 32]),

@@ -41,18 +41,29 @@
 # better on 6 of the 8; two 24-step rows ran on 2026-12-23 and were kept to two decimals).
 # Per seed: python -c "import tune_sb3; print(tune_sb3.score_recipe('sac-her', PARAMS,
 # SEED, 2000))" in bindings/examples, PARAMS the trial's row of sac_small.yml.trials.csv.
-# The evaluation seeds 0, 1, 2 (learning_curves.py) give 6.43 7.90 2.37 mm at 2,000 throws
+# The evaluation seeds 0, 1, 2 (learning_curves.py) gave, with the constant rate, 6.43 7.90
+# 2.37 mm at 2,000 throws
 # and 1.78 2.33 2.16 at 10,000; the 16-step recipe 1.79 3.34 6.23 and 3.14 2.12 3.52: a
 # training seed moves these budgets by more than the choice does (docs/rl-curves).
-# The learning rate is constant, so the first 2,000 throws of a longer run are the trials'
-# run: n_timesteps is 10,000, the budget of the issue's 2 mm target; results:
-# learning_curves.py --agents sb3-sac-small.
+# A rescore of the learning rate's schedule at the full budget (2026-12-24, closed-form arm
+# step): this recipe with its constant rate and with the rate falling linearly from it to
+# 0 at 10,000 throws (lr_schedule "linear"), each trained 10,000 throws with the tuning
+# seeds 1000, 1002 and 1100 and scored as the study scores (sac_small.yml.lr-rescore.csv;
+# the rule, fixed before the runs: the lower mean over those seeds):
+#   constant: 1.92 1.51 1.83 mm, mean 1.75
+#   linear:   1.31 1.23 1.46 mm, mean 1.34  <- chosen: learning_rate lin_0.00258
+# (PARAMS as above with lr_schedule "linear", score_recipe(..., SEED, 10000).) The
+# constant rate's evaluation-seed runs are docs/rl-curves/sac-small-constant-lr.csv.
+# The rate falls over the run, so the point at 2,000 throws of this 10,000-throw run is
+# the recipe part-way (80 % of its rate), not the 2,000-throw trials' recipe: n_timesteps
+# is 10,000, the budget of the issue's 2 mm target; results: learning_curves.py --agents
+# sb3-sac-small.
 throwlab/ThrowGoal-v0:
   n_timesteps: 10000.0
   policy: MultiInputPolicy
   max_throws: 1
   gamma: 0.0
-  learning_rate: 0.00258
+  learning_rate: lin_0.00258
   n_envs: 8
   batch_size: 512
   buffer_size: 100000

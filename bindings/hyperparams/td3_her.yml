@@ -4,7 +4,11 @@
 # MultiInputPolicy) with SB3's HerReplayBuffer as sac_her.yml has it ('future', 4 sampled
 # goals) and sac_her.yml's update-to-data ratio, 16 gradient steps per 8 throws (td3.yml:
 # 2), and sac_her.yml's budget of 10000 throws. Every other value is td3.yml's. A study
-# (tune_sb3.py at this budget, on tuning seeds) has yet to choose them.
+# on the tuning seeds has yet to choose them; tune_sb3.py has td3-her's space (sac-her's,
+# with TD3's noise and policy delay in place of SAC's target entropy; this file is its
+# first trial):
+#   python bindings/examples/tune_sb3.py --algo td3-her --trials 40 --trial-throws 10000 \
+#       --budget 10000 --storage sqlite:///td3her.db --rescore 4 --parallel 2
 #   python bindings/examples/sb3_compare.py --algo td3-her --seeds 0 --json
 # Measured once (2026-12-23, training seed 0, 10000 throws, 652 s on the loaded 2-core
 # machine; 512 goals of seed 30000): median 8.41 mm, p90 16.1 mm, no misses, nothing

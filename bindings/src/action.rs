@@ -56,8 +56,17 @@ fn slice3<T: numpy::Element + Copy + Into<f64>>(
     action: &Bound<'_, PyAny>,
 ) -> Option<[f64; ACTION_DIM]> {
     let arr = action.cast::<numpy::PyArray1<T>>().ok()?;
-    let ro = arr.try_readonly().ok()?;
-    match ro.as_slice().ok()? {
+    // Three elements copied at once while the GIL is held, with no Python code run between
+    // the check and the copy: no Python code can resize, free or write the buffer
+    // meanwhile, so the numpy crate's dynamic borrow (a registration in its process-wide
+    // borrow table: 620 of the binding's ~6 k instructions per step, issue 28) is skipped.
+    // The one writer it would have caught is Rust code of this crate that writes arrays
+    // with the GIL released: a vector env's `step_into`/`info_into` on its own output
+    // buffers. A view of those passed as this action from another thread during that call
+    // (using one env's buffers from two threads at once, which the docs rule out) would
+    // be read mid-write, as numpy's own copy of it would be; nothing else can.
+    // SAFETY: `as_slice` checks contiguity; the slice lives only for the copy below.
+    match unsafe { arr.as_slice() }.ok()? {
         &[a, b, c] => Some([a.into(), b.into(), c.into()]),
         _ => None,
     }

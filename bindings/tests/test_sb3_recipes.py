@@ -81,16 +81,24 @@ def test_unknown_algorithm_and_missing_entry_are_recipe_errors(tmp_path: pathlib
         zoo.load_recipe("ppo", other)
 
 
+def run_tuner(algo: str, out: pathlib.Path, trials: int, trial_throws: int, budget: int,
+              *extra: str) -> subprocess.CompletedProcess[str]:
+    """``tune_sb3.py`` as a user runs it, writing ``out`` (its exit status checked)."""
+    run = subprocess.run(
+        [sys.executable, str(EXAMPLES / "tune_sb3.py"), "--algo", algo, "--trials", str(trials),
+         "--trial-throws", str(trial_throws), "--budget", str(budget), "--out", str(out),
+         *extra],
+        capture_output=True, text=True, timeout=300,
+    )
+    assert run.returncode == 0, run.stderr[-2000:]
+    return run
+
+
 def test_tuner_writes_a_recipe_that_loads_back(tmp_path: pathlib.Path) -> None:
     load("sb3_zoo")
     optional("optuna")
     out = tmp_path / "ppo.yml"
-    run = subprocess.run(
-        [sys.executable, str(EXAMPLES / "tune_sb3.py"), "--algo", "ppo", "--trials", "2",
-         "--trial-throws", "1024", "--budget", "50000", "--out", str(out)],
-        capture_output=True, text=True, timeout=300,
-    )
-    assert run.returncode == 0, run.stderr[-2000:]
+    run_tuner("ppo", out, 2, 1024, 50_000)
     zoo = load("sb3_zoo")
     recipe = zoo.load_recipe("ppo", out)
     assert float(recipe["n_timesteps"]) == 50_000
@@ -110,13 +118,8 @@ def test_tuner_warm_starts_and_rescores_on_more_tuning_seeds(tmp_path: pathlib.P
             "log_std_init": -2.0, "n_envs": 8, "n_steps": 16, "batch_size": 128,
             "n_epochs": 5, "clip_range": 0.3}
     enqueue.write_text(json.dumps(warm) + "\n", encoding="utf-8")
-    run = subprocess.run(
-        [sys.executable, str(EXAMPLES / "tune_sb3.py"), "--algo", "ppo", "--trials", "2",
-         "--trial-throws", "1024", "--budget", "50000", "--out", str(out),
-         "--enqueue", str(enqueue), "--rescore", "2", "--parallel", "1"],
-        capture_output=True, text=True, timeout=300,
-    )
-    assert run.returncode == 0, run.stderr[-2000:]
+    run_tuner("ppo", out, 2, 1024, 50_000,
+              "--enqueue", str(enqueue), "--rescore", "2", "--parallel", "1")
     rows = list(csv.DictReader(
         (tmp_path / "ppo.yml.trials.csv").read_text(encoding="utf-8").splitlines()
     ))
@@ -176,14 +179,9 @@ def test_tuner_writes_a_sac_her_recipe_that_builds_its_model(tmp_path: pathlib.P
     load("sb3_zoo")
     optional("optuna")
     out = tmp_path / "sac_her.yml"
-    run = subprocess.run(
-        # one trial: sac_her.yml's former recipe, which starts learning at throw 1000 (a
-        # second, sampled trial trains up to 900 throws at 4 updates per throw: 40 s)
-        [sys.executable, str(EXAMPLES / "tune_sb3.py"), "--algo", "sac-her", "--trials", "1",
-         "--trial-throws", "1000", "--budget", "10000", "--out", str(out)],
-        capture_output=True, text=True, timeout=300,
-    )
-    assert run.returncode == 0, run.stderr[-2000:]
+    # one trial: sac_her.yml's former recipe, which starts learning at throw 1000 (a second,
+    # sampled trial trains up to 900 throws at 4 updates per throw: 40 s)
+    run_tuner("sac-her", out, 1, 1000, 10_000)
     compare = load("her_compare")
     recipe = compare.load_recipe(out)
     assert float(recipe["n_timesteps"]) == 10_000 and recipe["policy"] == "MultiInputPolicy"
@@ -247,3 +245,21 @@ def test_the_tuner_refuses_no_hand_recipe_without_trials_to_start_with() -> None
         capture_output=True, text=True, timeout=120,
     )
     assert run.returncode == 2 and "--no-hand-recipe needs --enqueue" in run.stderr
+
+
+def test_tuner_writes_a_td3_her_recipe_that_builds_its_model(tmp_path: pathlib.Path) -> None:
+    zoo = load("sb3_zoo")
+    optional("optuna")
+    out = tmp_path / "td3_her.yml"
+    # one trial: td3_her.yml as it stands, which starts learning at throw 1000
+    run_tuner("td3-her", out, 1, 1000, 10_000)
+    recipe = zoo.load_recipe("td3-her", out)
+    current = zoo.load_recipe("td3-her")
+    # trial 0 is the hand recipe, td3_her.yml's values
+    for key in ("learning_rate", "batch_size", "learning_starts", "gradient_steps", "tau",
+                "noise_std", "policy_delay", "replay_buffer_class", "replay_buffer_kwargs"):
+        assert recipe[key] == current[key], key
+    assert float(recipe["n_timesteps"]) == 10_000 and "target_entropy" not in recipe
+    model, budget = zoo.make_model("td3-her", recipe, 5)
+    assert budget == 10_000 and type(model).__name__ == "TD3"
+    assert model.gradient_steps == 16 and model.policy_delay == 2

@@ -116,3 +116,36 @@ def test_as_action_returns_float64_of_the_shape_and_names_what_is_wrong() -> Non
     ):
         with pytest.raises(throwlab.InvalidActionError, match=message):
             as_action(bad, (3,))
+
+
+def test_an_instances_step_is_the_native_method_and_copies_and_subclasses_keep_theirs() -> None:
+    import copy
+
+    a = np.array([0.25, -0.125, 0.5], dtype=np.float32)
+    env = throwlab.ThrowEnv(goals="paper")
+    # One call into Rust, no Python frame (issue 28): the bound native method itself.
+    assert env.step.__self__ is env._env
+    env.reset(options={"rust_seed": 5})
+    twin = copy.deepcopy(env)
+    assert twin.step.__self__ is twin._env and twin.step.__self__ is not env._env
+    # The class's step (the forwarding method) and the instance's give the same throw, and
+    # stepping the copy leaves the original's stream alone.
+    via_class = throwlab.ThrowEnv.step(twin, a)
+    via_instance = env.step(a)
+    np.testing.assert_array_equal(via_class[0], via_instance[0])
+    assert via_class[1:] == via_instance[1:]
+    assert copy.copy(env).step.__self__ is not env._env
+
+    calls = []
+
+    class Logged(throwlab.ThrowEnv):
+        def step(self, action):  # type: ignore[override]
+            calls.append(action)
+            return super().step(action)
+
+    logged = Logged(goals="paper")
+    assert "step" not in vars(logged)  # the override is kept
+    logged.reset(options={"rust_seed": 5})
+    out = logged.step(a)
+    assert len(calls) == 1 and out[1:] == via_instance[1:]
+    assert "step" not in vars(copy.deepcopy(logged))

@@ -35,13 +35,16 @@ __all__ = [
     "MAX_NUM_ENVS",
     "MAX_RENDER_SIZE",
     "EnvOptions",
+    "NATIVE_METHODS",
     "NativeEnv",
     "NativeLock",
     "Resolved",
     "StepBuffers",
+    "bind_native_methods",
     "check_index",
     "check_int",
     "exclusive",
+    "forwards_to_native",
     "native_vec",
     "resolve",
 ]
@@ -148,6 +151,32 @@ class NativeLock:
         self.release()
 
 
+#: Methods whose Python definition only forwards to the same method of ``self._env``:
+#: :func:`bind_native_methods` puts the native bound method on the instance instead.
+NATIVE_METHODS = ("step",)
+
+
+def bind_native_methods(env: Any) -> None:
+    """Makes each of :data:`NATIVE_METHODS` that ``type(env)`` does not override an
+    attribute of ``env`` holding ``env._env``'s native bound method: ``env.step(a)`` is then
+    one call into Rust with no Python frame (about 0.08 µs a step, issue 28). A subclass
+    that overrides ``step`` keeps its own; :class:`NativeEnv`'s copies bind their own
+    native env's."""
+    base = type(env).__mro__
+    for name in NATIVE_METHODS:
+        # The class that defines `name` nearest to type(env) must be the one that forwards.
+        owner = next((c for c in base if name in c.__dict__), None)
+        if owner is not None and getattr(owner.__dict__[name], "_forwards_to_native", False):
+            env.__dict__[name] = getattr(env.__dict__["_env"], name)
+
+
+def forwards_to_native(method: F) -> F:
+    """Marks a method as a pure forward to ``self._env``'s method of the same name (see
+    :func:`bind_native_methods`)."""
+    method._forwards_to_native = True  # type: ignore[attr-defined]
+    return method
+
+
 class NativeEnv:
     """Copying and pickling of an environment that holds native state: ``copy.copy`` and
     ``copy.deepcopy`` both give an independent environment (the native envs cloned: same
@@ -164,8 +193,9 @@ class NativeEnv:
         new = object.__new__(type(self))
         memo[id(self)] = new
         for key, value in self.__dict__.items():
-            if key != "_use_lock":
+            if key != "_use_lock" and key not in NATIVE_METHODS:
                 new.__dict__[key] = copy.deepcopy(value, memo)
+        bind_native_methods(new)
         # A fresh use lock, of the copy's own native env for a NativeLock.
         lock = self.__dict__.get("_use_lock")
         new.__dict__["_use_lock"] = (

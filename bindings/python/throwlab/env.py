@@ -16,8 +16,10 @@ from ._options import (
     EnvOptions,
     NativeEnv,
     NativeLock,
+    bind_native_methods,
     check_int,
     exclusive,
+    forwards_to_native,
     resolve,
 )
 
@@ -245,6 +247,7 @@ class ThrowEnv(gym.Env[ObsArray, NDArray[np.float32]], NativeEnv):
         self._env = _native.ThrowEnv(resolved.toml, info)
         # Held in Rust, so that `step` (no Python lock) sees it (see NativeLock).
         self._use_lock = NativeLock(self._env)
+        bind_native_methods(self)
         #: The complete configuration (the Rust ``EnvConfig``) as a dict.
         self.config: dict[str, Any] = resolved.config
         self.observation_space = resolved.observation_space
@@ -293,6 +296,7 @@ class ThrowEnv(gym.Env[ObsArray, NDArray[np.float32]], NativeEnv):
         obs = self._env.reset(native_seed)
         return obs, {"goal": self._env.goal}
 
+    @forwards_to_native
     def step(
         self, action: Any
     ) -> tuple[ObsArray, SupportsFloat, bool, bool, dict[str, Any]]:
@@ -300,7 +304,9 @@ class ThrowEnv(gym.Env[ObsArray, NDArray[np.float32]], NativeEnv):
         # Rust (a float32/float64 vector is read directly; anything else as `as_action`
         # converts it), range and NaN checks are the Rust env's, and so is the use lock
         # (the native step refuses while another thread holds `_use_lock` or is inside a
-        # native call), so no Python decorator or lock wraps it.
+        # native call), so no Python decorator or lock wraps it. An instance's `step` is
+        # the native method itself, without this frame (`_options.bind_native_methods`);
+        # this one runs where a subclass calls `super().step`.
         return self._env.step(action)
 
     def step_command(

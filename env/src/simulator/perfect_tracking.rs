@@ -32,7 +32,8 @@
 //! the stops' distance − V m Δ above the margin: the original scan found each of them on
 //! the arm, and only the bracket's end before the first root is needed again (evaluated
 //! exactly when it comes). The command's last point, where θ̈d jumps to the hold's 0, is
-//! never skipped.
+//! never skipped. The scan jumps straight to the first point not vouched for (walking
+//! the vouched ones one by one cost 2.4 k of an `ideal` throw's 14.35 k instructions).
 //!
 //! Within the cubic's forward piece (t ≤ t_stop, where θ⃛d = α) the scan also uses the
 //! second-order bound: with the point's own slopes
@@ -206,18 +207,15 @@ impl Simulator {
         let rate_margin = TRIG_TOLERANCE * g * (1.0 + mu.abs()) * speed;
         // The last grid point of the cubic's forward piece (t ≤ t_stop).
         let forward_end = (t_stop / h).floor() as usize;
-        // Grid points before this one are vouched for by an earlier point.
-        let mut skip_until = 0usize;
         // Whether `h_prev` is h at `t_prev` (else it is to be evaluated if needed).
         let mut h_prev_known = true;
         let mut t_prev = 0.0;
-        for k in 1..=steps {
-            let t = (k as f64 * h).min(t_end);
-            if k < skip_until {
-                h_prev_known = false;
-                t_prev = t;
-                continue;
-            }
+        // The grid's time of point k.
+        let grid = |k: usize| (k as f64 * h).min(t_end);
+        let mut k = 0;
+        while k < steps {
+            k += 1;
+            let t = grid(k);
             if carried_trig {
                 let s = command.desired_with_stop_time(t, t_stop);
                 let (si, co) = trig.advance(s.angle);
@@ -262,9 +260,16 @@ impl Simulator {
                     let ahead = (ahead as usize).saturating_sub(1);
                     // Never past the command's last point, which is always evaluated, nor
                     // (by the second-order bounds) past the forward piece's last point.
-                    skip_until = (k + 1).saturating_add(ahead).min(piece_end).min(steps);
+                    let skip_until = (k + 1).saturating_add(ahead).min(piece_end).min(steps);
+                    // Jump over the points vouched for: the scan resumes at `skip_until`
+                    // with the last of them as its previous point, h there unevaluated.
                     h_prev_known = false;
-                    t_prev = t;
+                    if skip_until > k + 1 {
+                        k = skip_until - 1;
+                        t_prev = grid(k);
+                    } else {
+                        t_prev = t;
+                    }
                     continue;
                 }
             }
