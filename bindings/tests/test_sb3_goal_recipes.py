@@ -50,9 +50,38 @@ def test_goal_recipe_builds_a_her_model_on_the_goal_env(algo: str) -> None:
     assert len(z.evaluate_paper(model)) == 2
 
 
-def test_td3_her_header_says_it_is_not_tuned() -> None:
-    text = (EXAMPLES.parent / "hyperparams" / "td3_her.yml").read_text(encoding="utf-8")
-    assert "NOT TUNED BY A STUDY" in text
+def test_td3_her_recipe_is_its_studys_rescored_choice() -> None:
+    """td3_her.yml is the trial of td3_her.yml.rescore.csv with the lowest mean, as the
+    tuner's sampler writes that trial's row of td3_her.yml.trials.csv."""
+    import csv
+    import statistics
+
+    z = zoo()
+    optuna = optional("optuna")
+    spec = importlib.util.spec_from_file_location("tune_sb3", EXAMPLES / "tune_sb3.py")
+    assert spec is not None and spec.loader is not None
+    tune_sb3 = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tune_sb3)
+
+    folder = EXAMPLES.parent / "hyperparams"
+    scores: dict[str, list[float]] = {}
+    with open(folder / "td3_her.yml.rescore.csv", encoding="utf-8") as f:
+        for r in csv.DictReader(f):
+            scores.setdefault(r["trial"], []).append(float(r["score_mm"]))
+    chosen = min(scores, key=lambda t: statistics.mean(scores[t]))
+    with open(folder / "td3_her.yml.trials.csv", encoding="utf-8") as f:
+        row = next(r for r in csv.DictReader(f) if r["trial"] == chosen)
+    ints = {"batch_size", "learning_starts", "gradient_steps", "policy_delay", "n_sampled_goal"}
+    floats = {"learning_rate", "tau", "noise_std", "reward_clip"}
+    params = {k: int(v) if k in ints else float(v) if k in floats else v
+              for k, v in row.items()
+              if k not in {"trial", "state", "score_mm", "seed", "wall_s"} and v != ""}
+    sampled = tune_sb3.sample("td3-her", optuna.trial.FixedTrial(params))
+    recipe = z.load_recipe("td3-her")
+    for key, value in sampled.items():
+        assert recipe[key] == value, key
+    text = (folder / "td3_her.yml").read_text(encoding="utf-8")
+    assert f"Chosen: trial {chosen}," in text
 
 
 def test_goal_evaluation_uses_the_flat_evaluations_goals() -> None:

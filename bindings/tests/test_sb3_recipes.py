@@ -254,11 +254,14 @@ def test_tuner_writes_a_td3_her_recipe_that_builds_its_model(tmp_path: pathlib.P
     # one trial: td3_her.yml as it stands, which starts learning at throw 1000
     run_tuner("td3-her", out, 1, 1000, 10_000)
     recipe = zoo.load_recipe("td3-her", out)
-    current = zoo.load_recipe("td3-her")
-    # trial 0 is the hand recipe, td3_her.yml's values
+    # trial 0 is the hand recipe (td3_her.yml before its study), the one trial written
+    tune = load("tune_sb3")
+    fixed = optional("optuna").trial.FixedTrial(tune.BASELINES["td3-her"])
+    hand = tune.sample("td3-her", fixed)
     for key in ("learning_rate", "batch_size", "learning_starts", "gradient_steps", "tau",
                 "noise_std", "policy_delay", "replay_buffer_class", "replay_buffer_kwargs"):
-        assert recipe[key] == current[key], key
+        assert recipe[key] == hand[key], key
+    assert hand["learning_rate"] == 2.96e-4 and hand["replay_buffer_class"] == "HerReplayBuffer"
     assert float(recipe["n_timesteps"]) == 10_000 and "target_entropy" not in recipe
     model, budget = zoo.make_model("td3-her", recipe, 5)
     assert budget == 10_000 and type(model).__name__ == "TD3"
