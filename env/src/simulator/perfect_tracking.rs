@@ -264,12 +264,8 @@ impl Simulator {
                     // Jump over the points vouched for: the scan resumes at `skip_until`
                     // with the last of them as its previous point, h there unevaluated.
                     h_prev_known = false;
-                    if skip_until > k + 1 {
-                        k = skip_until - 1;
-                        t_prev = grid(k);
-                    } else {
-                        t_prev = t;
-                    }
+                    k = skip_until.max(k + 1) - 1;
+                    t_prev = grid(k);
                     continue;
                 }
             }
