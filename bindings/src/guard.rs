@@ -1,6 +1,7 @@
 //! One use at a time: every `#[pymethods]` method of a mutable native class (`ThrowEnv`,
 //! `VecThrowEnv`, `Learner`) borrows its object through [`shared`] or [`exclusive`], so a
-//! call while another thread is inside one (a `step` runs with the GIL released) raises
+//! call while another thread is inside one (a batch step, a run or `bench_steps` releases the
+//! GIL; a call that holds it can still run Python code, a finaliser say) raises
 //! `throwlab.ConcurrentUseError` naming the method, never PyO3's bare "Already borrowed"
 //! `RuntimeError`. No method takes `&self` or `&mut self` (PyO3 would borrow it
 //! itself); `bindings/tests/test_concurrent_use.py` checks the sources for that.

@@ -7,7 +7,8 @@
 //! Python reads the resolved configuration back as JSON ([`config_json`]) and the
 //! observation bounds from Rust ([`observation_bounds_of`]): it parses no TOML.
 //! Batch steps release the GIL and run on rayon; their outputs are written into numpy
-//! arrays that the caller allocated once.
+//! arrays that the caller allocated once. One env's step (a few microseconds) holds it
+//! (`ThrowEnv.step` says why).
 
 mod action;
 mod byo;
@@ -205,12 +206,17 @@ impl PyThrowEnv {
 
     /// Throws a normalised action in [-1, 1]^3: a float32/float64 array of length 3, or
     /// anything `as_action` accepts (converted and checked in Rust, [`action`]).
+    ///
+    /// The throw runs with the GIL held: it lasts a few microseconds, less than giving the
+    /// GIL up and taking it back costs a waiting thread, and a thread that gives the GIL
+    /// up for so short a call waits for it behind any busy Python thread, up to the
+    /// interpreter's switch interval (5 ms) a step: the convoy effect. Many throws in
+    /// parallel are `ThrowVectorEnv`'s, which releases it.
     fn step<'py>(slf: &Bound<'py, Self>, action: &Bound<'py, PyAny>) -> PyResult<StepTuple<'py>> {
         let py = slf.py();
         let a = read_action(py, action)?;
         let mut this = exclusive_unlocked(slf, "step", |t: &Self| t.busy.load(Ordering::Acquire))?;
-        let env = &mut this.env;
-        let step = py.detach(|| env.step_normalized(a));
+        let step = this.env.step_normalized(a);
         this.finish(py, step)
     }
 
@@ -254,8 +260,8 @@ impl PyThrowEnv {
         let mut this = exclusive_unlocked(slf, "step_command", |t: &Self| {
             t.busy.load(Ordering::Acquire)
         })?;
-        let env = &mut this.env;
-        let step = py.detach(|| env.step(ArmCommand::new(alpha, beta, theta_s)));
+        // With the GIL held, as `step` says why.
+        let step = this.env.step(ArmCommand::new(alpha, beta, theta_s));
         this.finish(py, step)
     }
 

@@ -1,5 +1,5 @@
 """Issue 24 item 7: while another thread is inside a native call that holds an object
-(a step runs with the GIL released), every other method and property of that object
+(a batch step or ``bench_steps`` runs with the GIL released), every other method and property of that object
 raises :class:`throwlab.ConcurrentUseError`, never PyO3's bare "Already borrowed"
 ``RuntimeError``; and every ``#[pymethods]`` borrow of a mutable class in
 ``bindings/src`` goes through ``guard::shared`` / ``guard::exclusive`` (checked on the

@@ -215,7 +215,10 @@ class ThrowEnv(gym.Env[ObsArray, NDArray[np.float32]], NativeEnv):
     Threads and copies: one environment must not be stepped from two threads at once; a
     call while another thread is inside one raises :class:`throwlab.ConcurrentUseError`.
     ``step`` is one call into Rust with no Python lock (the Rust side holds the use lock,
-    :class:`throwlab._options.NativeLock`) and releases the GIL during the throw.
+    :class:`throwlab._options.NativeLock`) and holds the GIL through the throw: a throw lasts
+    microseconds, and a thread that gave the GIL up for so short a call would wait to take it
+    back behind any busy Python thread (the convoy effect); :class:`throwlab.ThrowVectorEnv`
+    steps many throws with the GIL released.
     ``copy.copy`` and ``copy.deepcopy`` give an independent environment (native state
     cloned); pickling raises ``TypeError``.
 
