@@ -266,3 +266,22 @@ def test_tuner_writes_a_td3_her_recipe_that_builds_its_model(tmp_path: pathlib.P
     model, budget = zoo.make_model("td3-her", recipe, 5)
     assert budget == 10_000 and type(model).__name__ == "TD3"
     assert model.gradient_steps == 16 and model.policy_delay == 2
+
+
+@pytest.mark.parametrize("algo", ["sac", "td3"])
+def test_the_full_budget_study_starts_from_the_committed_recipe(algo: str) -> None:
+    """``<algo>.enqueue.jsonl`` is the first trial of the study at 100k throws per trial
+    (``--enqueue ... --no-hand-recipe``, docs/site/rl-recipes.md): the recipe the short
+    study chose, as the file holds it, so that the new study is never worse than it on the
+    tuning score."""
+    zoo = load("sb3_zoo")
+    optuna = optional("optuna")
+    tune = load("tune_sb3")
+    hyperparams = zoo.HYPERPARAMS_DIR
+    lines = (hyperparams / f"{algo}.enqueue.jsonl").read_text(encoding="utf-8").splitlines()
+    assert len(lines) == 1
+    first = tune.sample(algo, optuna.trial.FixedTrial(json.loads(lines[0])))
+    committed = zoo.load_recipe(algo, hyperparams / f"{algo}.yml")
+    assert set(first) == set(committed) - {"n_timesteps"}
+    for key, value in first.items():
+        assert str(committed[key]) == str(value), key
