@@ -268,20 +268,59 @@ def test_tuner_writes_a_td3_her_recipe_that_builds_its_model(tmp_path: pathlib.P
     assert model.gradient_steps == 16 and model.policy_delay == 2
 
 
+def _trial_params(row: dict[str, str]) -> dict[str, Any]:
+    """A row of a ``*.trials.csv`` as the trial's parameters: its columns after
+    ``wall_s``, an empty cell (a parameter the trial did not draw) left out, numbers as
+    numbers (int where the cell has no point), so that ``FixedTrial`` can replay it."""
+    names = list(row)
+    params: dict[str, Any] = {}
+    for name in names[names.index("wall_s") + 1:]:
+        cell = row[name]
+        if cell == "":
+            continue
+        try:
+            params[name] = int(cell)
+        except ValueError:
+            try:
+                params[name] = float(cell)
+            except ValueError:
+                params[name] = cell
+    return params
+
+
 @pytest.mark.parametrize("algo", ["sac", "td3"])
-def test_the_full_budget_study_starts_from_the_committed_recipe(algo: str) -> None:
-    """``<algo>.enqueue.jsonl`` is the first trial of the study at 100k throws per trial
-    (``--enqueue ... --no-hand-recipe``, docs/site/rl-recipes.md): the recipe the short
-    study chose, as the file holds it, so that the new study is never worse than it on the
-    tuning score."""
+def test_the_full_budget_study_started_from_the_old_recipe_and_chose_the_committed_one(
+    algo: str,
+) -> None:
+    """The study at 100k throws per trial (``--enqueue ... --no-hand-recipe``, the
+    header of ``<algo>.yml``): its trial 0 is ``<algo>.enqueue.jsonl`` (the recipe of the
+    short study before it, so the new study is never worse than that on the tuning
+    score), and the committed ``<algo>.yml`` is the trial its rescore chose, by the lowest
+    mean over the three training seeds of ``<algo>.study-100k.rescore.csv``."""
     zoo = load("sb3_zoo")
     optuna = optional("optuna")
     tune = load("tune_sb3")
     hyperparams = zoo.HYPERPARAMS_DIR
     lines = (hyperparams / f"{algo}.enqueue.jsonl").read_text(encoding="utf-8").splitlines()
     assert len(lines) == 1
-    first = tune.sample(algo, optuna.trial.FixedTrial(json.loads(lines[0])))
+    rows = list(csv.DictReader(
+        (hyperparams / f"{algo}.study-100k.trials.csv").read_text(encoding="utf-8").splitlines()
+    ))
+    assert rows[0]["trial"] == "0" and rows[0]["state"] == "COMPLETE"
+    for key, value in json.loads(lines[0]).items():
+        assert rows[0][key] == str(value), key
+    scores: dict[str, list[float]] = {}
+    for r in csv.DictReader((hyperparams / f"{algo}.study-100k.rescore.csv")
+                            .read_text(encoding="utf-8").splitlines()):
+        scores.setdefault(r["trial"], []).append(float(r["score_mm"]))
+    assert all(len(s) == 3 for s in scores.values())
+    chosen = min(scores, key=lambda t: sum(scores[t]) / 3)
+    row = next(r for r in rows if r["trial"] == chosen)
+    assert float(row["score_mm"]) == scores[chosen][0]
+    recipe = tune.sample(algo, optuna.trial.FixedTrial(_trial_params(row)))
     committed = zoo.load_recipe(algo, hyperparams / f"{algo}.yml")
-    assert set(first) == set(committed) - {"n_timesteps"}
-    for key, value in first.items():
+    assert set(recipe) == set(committed) - {"n_timesteps"}
+    for key, value in recipe.items():
         assert str(committed[key]) == str(value), key
+    assert float(committed["n_timesteps"]) == 100_000
+
