@@ -345,6 +345,44 @@ def main() -> None:
 
 RESCORE_SEEDS = (sb3_zoo.TUNING_TRAIN_SEED + 100, sb3_zoo.TUNING_TRAIN_SEED + 101)
 
+# The parameters whose choices are strings ("0.001" is one of SAC's ent_coef choices, not
+# a number); every other parameter is an int where its cell has no point, else a float.
+STRING_PARAMS = frozenset({"net_arch", "lr_schedule", "buffer", "ent_coef"})
+RECORD_COLUMNS = ("trial", "state", "score_mm", "seed", "wall_s")
+
+
+def trial_params(row: dict[str, str]) -> dict[str, Any]:
+    """A row of ``<out>.trials.csv`` back as the trial's parameters, typed as the space
+    draws them, so that ``sample(algo, FixedTrial(...))`` replays it; an empty cell (a
+    parameter the trial did not draw) is left out."""
+    params: dict[str, Any] = {}
+    for name, cell in row.items():
+        if name in RECORD_COLUMNS or cell == "":
+            continue
+        if name in STRING_PARAMS:
+            params[name] = cell
+        else:
+            try:
+                params[name] = int(cell)
+            except ValueError:
+                params[name] = float(cell)
+    return params
+
+
+def rescored_choice(trials_csv: Path, rescore_csv: Path) -> tuple[dict[str, str], list[float]]:
+    """The trial a study's rescore chose (the lowest mean over its seeds in
+    ``<out>.rescore.csv``, as :func:`rescore` chooses): its row of ``<out>.trials.csv``
+    and its scores, its own seed's first."""
+    scores: dict[str, list[float]] = {}
+    with open(rescore_csv, encoding="utf-8") as f:
+        for r in csv.DictReader(f):
+            scores.setdefault(r["trial"], []).append(float(r["score_mm"]))
+    chosen = min(scores, key=lambda t: sum(scores[t]) / len(scores[t]))
+    with open(trials_csv, encoding="utf-8") as f:
+        row = next(r for r in csv.DictReader(f) if r["trial"] == chosen)
+    return row, scores[chosen]
+
+
 
 def score_recipe(algo: str, params: dict[str, Any], seed: int, throws: int) -> float:
     """The tuning score (median mm at 256 goals of the tuning evaluation seed) of the

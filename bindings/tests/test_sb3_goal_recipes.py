@@ -53,8 +53,6 @@ def test_goal_recipe_builds_a_her_model_on_the_goal_env(algo: str) -> None:
 def test_td3_her_recipe_is_its_studys_rescored_choice() -> None:
     """td3_her.yml is the trial of td3_her.yml.rescore.csv with the lowest mean, as the
     tuner's sampler writes that trial's row of td3_her.yml.trials.csv."""
-    import csv
-    import statistics
 
     z = zoo()
     optuna = optional("optuna")
@@ -64,18 +62,11 @@ def test_td3_her_recipe_is_its_studys_rescored_choice() -> None:
     spec.loader.exec_module(tune_sb3)
 
     folder = EXAMPLES.parent / "hyperparams"
-    scores: dict[str, list[float]] = {}
-    with open(folder / "td3_her.yml.rescore.csv", encoding="utf-8") as f:
-        for r in csv.DictReader(f):
-            scores.setdefault(r["trial"], []).append(float(r["score_mm"]))
-    chosen = min(scores, key=lambda t: statistics.mean(scores[t]))
-    with open(folder / "td3_her.yml.trials.csv", encoding="utf-8") as f:
-        row = next(r for r in csv.DictReader(f) if r["trial"] == chosen)
-    ints = {"batch_size", "learning_starts", "gradient_steps", "policy_delay", "n_sampled_goal"}
-    floats = {"learning_rate", "tau", "noise_std", "reward_clip"}
-    params = {k: int(v) if k in ints else float(v) if k in floats else v
-              for k, v in row.items()
-              if k not in {"trial", "state", "score_mm", "seed", "wall_s"} and v != ""}
+    row, scores = tune_sb3.rescored_choice(folder / "td3_her.yml.trials.csv",
+                                           folder / "td3_her.yml.rescore.csv")
+    assert len(scores) == 3
+    chosen = row["trial"]
+    params = tune_sb3.trial_params(row)
     sampled = tune_sb3.sample("td3-her", optuna.trial.FixedTrial(params))
     recipe = z.load_recipe("td3-her")
     for key, value in sampled.items():

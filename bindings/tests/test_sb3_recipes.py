@@ -268,26 +268,6 @@ def test_tuner_writes_a_td3_her_recipe_that_builds_its_model(tmp_path: pathlib.P
     assert model.gradient_steps == 16 and model.policy_delay == 2
 
 
-def _trial_params(row: dict[str, str]) -> dict[str, Any]:
-    """A row of a ``*.trials.csv`` as the trial's parameters: its columns after
-    ``wall_s``, an empty cell (a parameter the trial did not draw) left out, numbers as
-    numbers (int where the cell has no point), so that ``FixedTrial`` can replay it."""
-    names = list(row)
-    params: dict[str, Any] = {}
-    for name in names[names.index("wall_s") + 1:]:
-        cell = row[name]
-        if cell == "":
-            continue
-        try:
-            params[name] = int(cell)
-        except ValueError:
-            try:
-                params[name] = float(cell)
-            except ValueError:
-                params[name] = cell
-    return params
-
-
 @pytest.mark.parametrize("algo", ["sac", "td3"])
 def test_the_full_budget_study_started_from_the_old_recipe_and_chose_the_committed_one(
     algo: str,
@@ -309,15 +289,10 @@ def test_the_full_budget_study_started_from_the_old_recipe_and_chose_the_committ
     assert rows[0]["trial"] == "0" and rows[0]["state"] == "COMPLETE"
     for key, value in json.loads(lines[0]).items():
         assert rows[0][key] == str(value), key
-    scores: dict[str, list[float]] = {}
-    for r in csv.DictReader((hyperparams / f"{algo}.study-100k.rescore.csv")
-                            .read_text(encoding="utf-8").splitlines()):
-        scores.setdefault(r["trial"], []).append(float(r["score_mm"]))
-    assert all(len(s) == 3 for s in scores.values())
-    chosen = min(scores, key=lambda t: sum(scores[t]) / 3)
-    row = next(r for r in rows if r["trial"] == chosen)
-    assert float(row["score_mm"]) == scores[chosen][0]
-    recipe = tune.sample(algo, optuna.trial.FixedTrial(_trial_params(row)))
+    row, scores = tune.rescored_choice(hyperparams / f"{algo}.study-100k.trials.csv",
+                                       hyperparams / f"{algo}.study-100k.rescore.csv")
+    assert len(scores) == 3 and float(row["score_mm"]) == scores[0]
+    recipe = tune.sample(algo, optuna.trial.FixedTrial(tune.trial_params(row)))
     committed = zoo.load_recipe(algo, hyperparams / f"{algo}.yml")
     assert set(recipe) == set(committed) - {"n_timesteps"}
     for key, value in recipe.items():
