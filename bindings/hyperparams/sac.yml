@@ -16,8 +16,8 @@
 #   trial 15: 1.12, 1.19, 1.07 mm, mean 1.13
 #   trial 0:  1.19, 1.23, 1.21 mm, mean 1.21  (the recipe before: learning rate lin_0.00107, tau 0.01)
 # The change: a linear learning rate from 2.86e-3 (was 1.07e-3) and tau 0.005 (was 0.01);
-# better on each of the three seeds. Random trials with 16-32 envs, small nets or one
-# gradient step per 8 throws scored 2.4-20 mm. n_timesteps is the documented budget;
+# better on each of the three seeds. The random start-up trials 1-7 (16-32 envs, small or
+# mid nets, or one gradient step per 8 throws) scored 2.4-20 mm. n_timesteps is the documented budget;
 # results: learning_curves.py --agents sb3-sac, sb3_compare.py --algo sac.
 throwlab/Throw-v0:
   n_timesteps: 100000.0
