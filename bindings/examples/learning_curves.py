@@ -20,9 +20,12 @@ RLlib's PPO runs in its own venv (``bindings/requirements-ray.txt``): ``rllib_pp
 scored after the first training iteration that reaches each), and ``--plot-only`` here
 adds them to the summary.
 The SB3 agents are scored during one training run per seed, when its throw count first
-reaches each checkpoint (a recipe with a decaying learning rate is, at a checkpoint, not
-what the same recipe trained to that budget would be: this is the usual RL learning
-curve). ``tch-ppo`` trains once per checkpoint with that budget (19 s for 200 k throws):
+reaches each checkpoint below the budget (a recipe with a decaying learning rate is, at a
+checkpoint, not what the same recipe trained to that budget would be: this is the usual
+RL learning curve), and at the budget once training has ended: the model ``--save``
+writes and the RL board ranks. (SB3 calls a callback after each env step and trains after
+the step, so a callback at the budget scores the model before its last update: TD3 with
+a constant rate moved 1.72 → 1.35 mm on seed 0 in those 2 gradient steps.) ``tch-ppo`` trains once per checkpoint with that budget (19 s for 200 k throws):
 its points are the recipe run at that budget. Checkpoints: 1000 · 2^(k/2) throws (1 k,
 1.4 k, 2 k, 2.8 k, 4 k, ...) below the budget, and the budget; ``--max-budget`` caps every
 agent's budget (CI runs 2,000).
@@ -124,18 +127,23 @@ def sb3_curve(agent: str, seed: int, max_budget: int | None, eval_throws: int,
     rows: list[dict[str, Any]] = []
     t0 = time.perf_counter()
 
+    def score(throws: int) -> None:
+        wall = time.perf_counter() - t0
+        rows.append(row(agent, seed, throws, evaluate(model, eval_throws, sb3_zoo.EVAL_SEED),
+                        wall))
+        print(f"{agent} seed {seed}: {throws} throws, median {rows[-1]['median_mm']:.2f} mm "
+              f"({wall:.0f} s)", flush=True)
+
     class Checkpoints(BaseCallback):
         def _on_step(self) -> bool:
-            while points and self.num_timesteps >= points[0]:
+            # the budget's point is scored after learn(), on the trained model
+            while len(points) > 1 and self.num_timesteps >= points[0]:
                 points.pop(0)
-                wall = time.perf_counter() - t0
-                rows.append(row(agent, seed, self.num_timesteps,
-                                evaluate(self.model, eval_throws, sb3_zoo.EVAL_SEED), wall))
-                print(f"{agent} seed {seed}: {self.num_timesteps} throws, median "
-                      f"{rows[-1]['median_mm']:.2f} mm ({wall:.0f} s)", flush=True)
+                score(self.num_timesteps)
             return True
 
     model.learn(total_timesteps=budget, callback=Checkpoints())
+    score(model.num_timesteps)
     if save is not None:
         save.mkdir(parents=True, exist_ok=True)
         model.save(save / f"sb3-{agent.removeprefix('sb3-')}-seed{seed}.zip")

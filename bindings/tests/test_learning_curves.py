@@ -113,6 +113,9 @@ def test_save_writes_the_model_under_the_name_sb3_compare_loads(tmp_path: pathli
 
     with open(tmp_path / "curves" / "curves-sb3-ppo.csv", encoding="utf-8") as f:
         last = list(csv.DictReader(f))[-1]
-    # the curve's last point is scored at the first step past the budget; the saved model
-    # is the run's end (PPO finishes its rollout), whose throws the board then counts
-    assert last["seed"] == "3" and 1000 <= int(last["throws"]) <= model.num_timesteps
+    # the curve's last point is the saved model (PPO finishes its rollout past the
+    # budget), whose throws the board then counts, scored after its last update
+    assert last["seed"] == "3" and int(last["throws"]) == model.num_timesteps >= 1000
+    again = lc.sb3_zoo.evaluate(model, 8, lc.sb3_zoo.EVAL_SEED)
+    assert float(last["median_mm"]) == again["median_error_mm"]
+    assert float(last["p90_mm"]) == again["p90_error_mm"]
