@@ -62,14 +62,14 @@ import sb3_zoo  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 #: The agents and what they train on: (kind, recipe algo or None). A goal agent's kind is
-#: its ``sb3_zoo.GOAL_ALGOS`` algorithm and its recipe a file in ``hyperparams``.
+#: its ``sb3_zoo.GOAL_ALGOS`` algorithm and its recipe a file in ``hyperparams`` (the goal
+#: recipes and their variants as ``sb3_zoo`` names them).
 AGENTS: dict[str, tuple[str, str | None]] = {
     "sb3-ppo": ("sb3", "ppo"),
     "sb3-sac": ("sb3", "sac"),
     "sb3-td3": ("sb3", "td3"),
-    "sb3-sac-her": ("sac-her", "sac_her.yml"),
-    "sb3-sac-small": ("sac-her", "sac_small.yml"),
-    "sb3-td3-her": ("td3-her", "td3_her.yml"),
+    **{f"sb3-{name}": (sb3_zoo.algorithm(name), sb3_zoo.recipe_path(name).name)
+       for name in (*sb3_zoo.GOAL_ALGOS, *sb3_zoo.GOAL_VARIANTS)},
     "tch-ppo": ("tch", None),
 }
 #: The budget of ``tch-ppo``: ``ppo.yml``'s, which ``PpoConfig::default`` follows.
@@ -107,8 +107,9 @@ def sb3_curve(agent: str, seed: int, max_budget: int | None, eval_throws: int,
               save: Path | None = None) -> list[dict[str, Any]]:
     """One training run of an SB3 agent, scored at each checkpoint; with ``save``, the
     model at the end of its run is saved there as ``sb3-<agent without "sb3-">-seed<s>.zip``,
-    which for ``sb3-ppo``, ``-sac``, ``-td3``, ``-sac-her`` and ``-td3-her`` is the name
-    ``sb3_compare.py --load`` reads for its ``--algo`` (the RL board)."""
+    which for every SB3 agent (``sb3-ppo``, ``-sac``, ``-td3``, ``-sac-her``, ``-sac-small``,
+    ``-td3-her``) is the name ``sb3_compare.py --load`` reads for its ``--algo`` (the RL
+    board)."""
     from stable_baselines3.common.callbacks import BaseCallback
 
     kind, algo = AGENTS[agent]

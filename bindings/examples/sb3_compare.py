@@ -4,9 +4,11 @@
 random goals never used in training or tuning, and on the paper scenario (32 throws, goal
 switch at throw 18). ``--algo sac-her td3-her``: the goal-conditioned recipes
 (``sac_her.yml``, ``td3_her.yml``: ``throwlab/ThrowGoal-v0``, ``MultiInputPolicy``, a HER
-replay buffer), evaluated on the same goals and the same paper episodes in the goal form.
+replay buffer), evaluated on the same goals and the same paper episodes in the goal form;
+``--algo sac-small``: ``sac_small.yml``, the small-budget recipe (SAC on the goal form
+without relabelling, ``sb3_zoo.GOAL_VARIANTS``).
 
-    python bindings/examples/sb3_compare.py [--algo ppo sac td3 sac-her td3-her] \
+    python bindings/examples/sb3_compare.py [--algo ppo sac td3 sac-her td3-her sac-small] \
         [--timesteps N] [--eval-throws 512] [--seeds 0 1 2] [--json] [--out rows.jsonl] \
         [--episodes episodes.jsonl] [--preset paper] [--hyperparams DIR] \
         [--rust-learners virtual-goal model-inverse ...] [--no-sb3] \
@@ -264,7 +266,7 @@ def trained_model(
     else:
         path = args.load / model_file(algo, seed)
         env = None
-        if algo in sb3_zoo.GOAL_ALGOS:  # a HER buffer needs its env to load
+        if sb3_zoo.is_goal(algo):  # a HER buffer needs its env to load
             from throwlab.sb3_goal import ThrowGoalVecEnv
 
             env = ThrowGoalVecEnv(int(recipe.get("n_envs", 1)), goals="random",

@@ -45,8 +45,13 @@ ALGOS = ("ppo", "sac", "td3")
 #: The goal-conditioned recipes (issue 25): algorithm -> its SB3 class name.
 GOAL_ENV_ID = "throwlab/ThrowGoal-v0"
 GOAL_ALGOS = ("sac-her", "td3-her")
+#: Further recipes of a goal algorithm, by name -> the algorithm: ``sac-small`` is
+#: ``sac_small.yml``, the sac-her study's best recipe overall (SAC on the goal form without
+#: relabelling, 10,000 throws; issue 25). Trained, evaluated and ranked as ``sac-her`` is;
+#: not a search space of ``tune_sb3.py``.
+GOAL_VARIANTS = {"sac-small": "sac-her"}
 #: Every recipe ``sb3_compare.py`` trains.
-ALL_ALGOS = ALGOS + GOAL_ALGOS
+ALL_ALGOS = ALGOS + GOAL_ALGOS + tuple(GOAL_VARIANTS)
 HYPERPARAMS_DIR = Path(__file__).resolve().parent.parent / "hyperparams"
 #: Evaluation goals of the tuning (Optuna's objective).
 TUNING_EVAL_SEED = 20_000
@@ -94,6 +99,16 @@ def parse_policy_kwargs(text: str | dict[str, Any]) -> dict[str, Any]:
     return value
 
 
+def algorithm(name: str) -> str:
+    """The algorithm a recipe name trains: the name, or a variant's (:data:`GOAL_VARIANTS`)."""
+    return GOAL_VARIANTS.get(name, name)
+
+
+def is_goal(name: str) -> bool:
+    """Whether the recipe ``name`` is goal-conditioned (``throwlab/ThrowGoal-v0``)."""
+    return algorithm(name) in GOAL_ALGOS
+
+
 def recipe_path(algo: str, folder: Path = HYPERPARAMS_DIR) -> Path:
     """``<folder>/<algo>.yml``, ``-`` written ``_`` (``sac-her`` -> ``sac_her.yml``)."""
     return folder / f"{algo.replace('-', '_')}.yml"
@@ -107,7 +122,7 @@ def load_recipe(algo: str, path: Path | None = None) -> dict[str, Any]:
     if algo not in ALL_ALGOS:
         raise RecipeError(f"unknown algorithm {algo!r}: use one of {', '.join(ALL_ALGOS)}")
     path = path or recipe_path(algo)
-    env_id = GOAL_ENV_ID if algo in GOAL_ALGOS else ENV_ID
+    env_id = GOAL_ENV_ID if is_goal(algo) else ENV_ID
     with open(path, encoding="utf-8") as f:
         data = yaml.safe_load(f)
     if not isinstance(data, dict) or env_id not in data:
@@ -132,7 +147,7 @@ def make_model(
 
     from throwlab.sb3 import ThrowVecEnv
 
-    goal = algo in GOAL_ALGOS
+    goal = is_goal(algo)
     r = dict(recipe)
     timesteps = int(float(r.pop("n_timesteps")))
     n_envs = int(r.pop("n_envs", 1))
@@ -167,14 +182,14 @@ def make_model(
 
 
 def model_class(algo: str) -> Any:
-    """The SB3 class of a recipe (``sac-her`` is SAC with a HER buffer)."""
+    """The SB3 class of a recipe (``sac-her`` is SAC with a HER buffer, ``sac-small`` SAC)."""
     import stable_baselines3 as sb3
 
     classes = {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3, "sac-her": sb3.SAC,
                "td3-her": sb3.TD3}
-    if algo not in classes:
+    if algorithm(algo) not in classes:
         raise RecipeError(f"unknown algorithm {algo!r}: use one of {', '.join(ALL_ALGOS)}")
-    return classes[algo]
+    return classes[algorithm(algo)]
 
 
 #: The replay buffers a goal recipe's ``replay_buffer_class`` may name.

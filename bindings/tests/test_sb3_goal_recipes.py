@@ -50,6 +50,29 @@ def test_goal_recipe_builds_a_her_model_on_the_goal_env(algo: str) -> None:
     assert len(z.evaluate_paper(model)) == 2
 
 
+def test_a_goal_variant_is_its_own_file_trained_as_its_algorithm() -> None:
+    """``sac-small`` (``sac_small.yml``) is SAC on the goal env with no relabelling, and
+    ``sb3_compare.py`` accepts it as an ``--algo``; an unknown name is refused by name."""
+    z = zoo()
+    from stable_baselines3.common.buffers import DictReplayBuffer
+
+    from throwlab.sb3_goal import ThrowGoalVecEnv
+
+    assert z.algorithm("sac-small") == "sac-her" and z.algorithm("td3") == "td3"
+    assert "sac-small" in z.ALL_ALGOS and z.is_goal("sac-small") and not z.is_goal("sac")
+    assert z.recipe_path("sac-small").name == "sac_small.yml"
+    recipe = z.load_recipe("sac-small")
+    assert recipe["replay_buffer_class"] == "DictReplayBuffer"
+    model, budget = z.make_model("sac-small", recipe, seed=2)
+    assert type(model).__name__ == "SAC" and budget == 10_000
+    assert isinstance(model.get_env(), ThrowGoalVecEnv)
+    assert type(model.replay_buffer) is DictReplayBuffer
+    with pytest.raises(z.RecipeError, match="'sac-big'"):
+        z.load_recipe("sac-big")
+    with pytest.raises(z.RecipeError, match="'sac-big'"):
+        z.model_class("sac-big")
+
+
 def test_td3_her_recipe_is_its_studys_rescored_choice() -> None:
     """td3_her.yml is the trial of td3_her.yml.rescore.csv with the lowest mean, as the
     tuner's sampler writes that trial's row of td3_her.yml.trials.csv."""
