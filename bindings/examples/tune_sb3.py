@@ -262,8 +262,22 @@ def main() -> None:
         "score over the three seeds; one training seed per trial is noisy (the same recipe "
         "scores 3-7 mm on different seeds)",
     )
+    ap.add_argument(
+        "--rescore-where",
+        metavar="PARAM=V[,V...]",
+        help="rescore (and choose from) only the trials whose PARAM is one of the values, "
+        "e.g. buffer=her,her-G: the best relabelling recipe of a study whose space also "
+        "holds none",
+    )
     ap.add_argument("--parallel", type=int, default=2, help="processes of --rescore")
     args = ap.parse_args()
+    if args.rescore_where is not None:
+        param, sep, values = args.rescore_where.partition("=")
+        if not sep or not param or not values:
+            ap.error(f"--rescore-where {args.rescore_where!r}: give PARAM=V[,V...]")
+        if not args.rescore:
+            ap.error("--rescore-where needs --rescore K")
+        args.rescore_where = (param, values.split(","))
     if not 0 <= args.trials <= 1000 or not 1000 <= args.trial_throws <= 10_000_000:
         ap.error("--trials must be in 0..=1000 and --trial-throws in 1000..=10000000")
     if args.trials == 0 and not args.storage:
@@ -398,12 +412,19 @@ def score_recipe(algo: str, params: dict[str, Any], seed: int, throws: int) -> f
 def rescore(
     args: argparse.Namespace, study: optuna.Study, out: Path
 ) -> tuple[optuna.trial.FrozenTrial, float, str]:
-    """The best of the study's ``args.rescore`` best trials by the mean tuning score over
-    their own seed and :data:`RESCORE_SEEDS`; writes ``<out>.rescore.csv``."""
+    """The best of the study's ``args.rescore`` best trials (those of ``--rescore-where``
+    only, when given) by the mean tuning score over their own seed and
+    :data:`RESCORE_SEEDS`; writes ``<out>.rescore.csv``."""
     import concurrent.futures
     import multiprocessing
 
     done = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
+    if args.rescore_where is not None:
+        param, values = args.rescore_where
+        done = [t for t in done if str(t.params.get(param)) in values]
+        if not done:
+            raise SystemExit(f"--rescore-where {param}={','.join(values)}: no complete trial "
+                             "of the study has it")
     top = sorted(done, key=lambda t: float(t.value))[: args.rescore]
     jobs = [(t, seed) for t in top for seed in RESCORE_SEEDS]
     with concurrent.futures.ProcessPoolExecutor(
@@ -428,7 +449,9 @@ def rescore(
             print(f"trial {t.number}: {', '.join(f'{x:.2f}' for x in own)} mm, "
                   f"mean {means[t.number]:.2f}", flush=True)
     chosen = min(top, key=lambda t: means[t.number])
-    note = (f"# Rescored: the {len(top)} best trials, also trained with seeds "
+    where = ("" if args.rescore_where is None else
+             f" with {args.rescore_where[0]} in {{{', '.join(args.rescore_where[1])}}}")
+    note = (f"# Rescored: the {len(top)} best trials{where}, also trained with seeds "
             f"{RESCORE_SEEDS[0]} and {RESCORE_SEEDS[1]}; chosen by the mean over the three "
             f"seeds ({out.name}.rescore.csv).\n")
     return chosen, means[chosen.number], note
@@ -444,7 +467,9 @@ def write_recipe(out: Path, args: argparse.Namespace, recipe: dict[str, Any],
                + (f" --timeout {args.timeout:g}" if args.timeout else "")
                + (f" --enqueue {args.enqueue}" if args.enqueue else "")
                + (" --no-hand-recipe" if args.no_hand_recipe else "")
-               + (f" --rescore {args.rescore}" if args.rescore else ""))
+               + (f" --rescore {args.rescore}" if args.rescore else "")
+               + (f" --rescore-where {args.rescore_where[0]}={','.join(args.rescore_where[1])}"
+                  if args.rescore_where else ""))
     header = (
         f"# {args.algo.upper()} on throwlab (rl-baselines3-zoo format), tuned with Optuna:\n"
         f"#   {command}\n"

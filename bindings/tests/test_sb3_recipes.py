@@ -145,6 +145,49 @@ def test_tuner_warm_starts_and_rescores_on_more_tuning_seeds(tmp_path: pathlib.P
         assert float(recipe["learning_rate"]) == 1e-3
 
 
+def test_rescore_where_rescores_and_chooses_only_the_trials_it_names(
+    tmp_path: pathlib.Path,
+) -> None:
+    """``--rescore-where n_steps=16`` on a stored study: only the enqueued trial (n_steps
+    16; the hand recipe, trial 0, has 32) is rescored and chosen, whichever scored better;
+    a malformed filter, one without --rescore and one no trial has are refused."""
+    load("sb3_zoo")
+    optional("optuna")
+    storage = f"sqlite:///{tmp_path / 'study.db'}"
+    enqueue = tmp_path / "enqueue.jsonl"
+    warm = {"net_arch": "mid", "learning_rate": 7e-4, "lr_schedule": "linear",
+            "log_std_init": -2.0, "n_envs": 8, "n_steps": 16, "batch_size": 128,
+            "n_epochs": 5, "clip_range": 0.3}
+    enqueue.write_text(json.dumps(warm) + "\n", encoding="utf-8")
+    run_tuner("ppo", tmp_path / "all.yml", 2, 1024, 50_000, "--storage", storage,
+              "--enqueue", str(enqueue))
+    out = tmp_path / "ppo.yml"
+    run_tuner("ppo", out, 0, 1024, 50_000, "--storage", storage, "--rescore", "1",
+              "--rescore-where", "n_steps=16", "--parallel", "1")
+    rescored = list(csv.DictReader(
+        (tmp_path / "ppo.yml.rescore.csv").read_text(encoding="utf-8").splitlines()
+    ))
+    assert [(r["trial"], r["training_seed"]) for r in rescored] == [
+        ("1", "1001"), ("1", "1100"), ("1", "1101")]
+    text = out.read_text(encoding="utf-8")
+    assert "best trial 1:" in text and "--rescore-where n_steps=16" in text
+    assert "with n_steps in {16}" in text
+    assert load("sb3_zoo").load_recipe("ppo", out)["n_steps"] == 16
+    for bad, code, message in (
+        (["--rescore", "1", "--rescore-where", "n_steps"], 2, "PARAM=V"),
+        (["--rescore-where", "n_steps=16"], 2, "needs --rescore"),
+        (["--rescore", "1", "--rescore-where", "n_steps=7"], 1, "no complete trial"),
+    ):
+        run = subprocess.run(
+            [sys.executable, str(EXAMPLES / "tune_sb3.py"), "--algo", "ppo", "--trials", "0",
+             "--trial-throws", "1024", "--storage", storage, "--out",
+             str(tmp_path / "bad.yml"), "--parallel", "1", *bad],
+            capture_output=True, text=True, timeout=300,
+        )
+        assert run.returncode == code and message in run.stderr, (bad, run.stderr[-500:])
+    assert not (tmp_path / "bad.yml").exists()
+
+
 def test_compare_json_line_has_the_documented_fields(tmp_path: pathlib.Path) -> None:
     load("sb3_zoo")
     run = subprocess.run(
