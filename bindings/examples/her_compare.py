@@ -1,6 +1,7 @@
 """SAC with and without hindsight experience replay (HER) on the goal-conditioned form
 ``throwlab/ThrowGoal-v0`` (issue 25), with the recipe of ``bindings/hyperparams/sac_her.yml``
-(sac.yml's SAC, 16 gradient steps per 8 throws), evaluated as ``sb3_compare.py`` evaluates:
+(its full-budget study's choice: 24 gradient steps per 8 throws, 'future' with 2 sampled
+goals; the file's header), evaluated as ``sb3_compare.py`` evaluates:
 one deterministic throw at each of 512 random goals of seed 30000 (``sb3_zoo.EVAL_SEED``;
 the same goals as ``sb3_compare.py``'s), median and 90th percentile of ‖e‖ (a throw
 without measurement counts as infinite).
@@ -15,8 +16,10 @@ without measurement counts as infinite).
 object (``median_error_mm``, ``p90_error_mm``, ``miss_share``, ``training_throws``,
 ``wall_seconds``, ``per_seed``).
 
-Measured (issue 25; training seed 0, 10,000 throws, 16 gradient steps per 8 throws, 512
-goals of seed 30000; 2-core machine shared with other runs, so wall times are loose):
+Measured with ``sac_her.yml``'s first recipe, before its studies (issue 25, 2026-12-22:
+sac.yml's SAC with 16 gradient steps per 8 throws; training seed 0, 10,000 throws, 512
+goals of seed 30000; 2-core machine shared with other runs, so wall times are loose; the
+study's paired comparison of relabelling on today's recipe is in ``sac_her.yml``'s header):
 
 | variant | median mm | p90 mm | misses | training s |
 |---|---|---|---|---|

@@ -1,8 +1,8 @@
 """Hindsight experience replay works on the goal-conditioned form (issue 25, part 4): SB3's
-SAC with its unmodified ``HerReplayBuffer`` on ``ThrowGoalVecEnv`` (the recipe of
-``bindings/hyperparams/sac_her.yml``: sac.yml's SAC, 16 gradient steps per 8 throws,
-'future' relabelling, one throw per episode), trained briefly on random goals in G, throws
-clearly better than the model alone.
+SAC with its unmodified ``HerReplayBuffer`` on ``ThrowGoalVecEnv`` (the first recipe of
+``bindings/hyperparams/sac_her.yml``, before its studies: sac.yml's SAC, 16 gradient steps
+per 8 throws, 'future' relabelling, one throw per episode), trained briefly on random goals
+in G, throws clearly better than the model alone.
 
 The model-alone floor is ~54 mm over G (the ``model-inverse`` learner: 54.1 mm median on
 the random-goal scenario; ``test_rl_learns.py``'s ``MODEL_FLOOR``). The budget here is
@@ -99,10 +99,11 @@ def test_the_sac_her_recipe_builds_its_model(her: str, region: str) -> None:
     compare = her_compare()
     recipe = compare.load_recipe()
     assert recipe["gamma"] == 0.0 and recipe["max_throws"] == 1
-    assert recipe["gradient_steps"] == 16 and recipe["n_envs"] == 8
+    # the full-budget study's choice: 24 gradient steps per 8 throws, 'future', 2 goals
+    assert recipe["gradient_steps"] == 24 and recipe["n_envs"] == 8
     assert recipe["replay_buffer_class"] == "HerReplayBuffer"
     model, budget = compare.make_model(recipe, seed=3, her=her, region=region)
-    assert budget == 10_000 and model.gradient_steps == 16
+    assert budget == 10_000 and model.gradient_steps == 24
     buffer = type(model.replay_buffer).__name__
     if her == "none":
         assert buffer == "DictReplayBuffer"

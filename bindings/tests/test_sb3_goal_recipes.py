@@ -5,7 +5,9 @@ episodes as the others (tiny budgets: plumbing, not learning)."""
 
 from __future__ import annotations
 
+import csv
 import importlib.util
+import json
 import pathlib
 from types import ModuleType
 
@@ -38,8 +40,10 @@ def test_goal_recipe_builds_a_her_model_on_the_goal_env(algo: str) -> None:
     assert z.recipe_path(algo).name == algo.replace("-", "_") + ".yml"
     recipe = z.load_recipe(algo)
     assert recipe["policy"] == "MultiInputPolicy" and recipe["gamma"] == 0.0
-    # sac_her.yml's update-to-data ratio: 16 gradient steps per 8 throws
-    assert recipe["gradient_steps"] == 16 and recipe["n_envs"] == 8
+    # the studies' update-to-data ratios: sac_her.yml 24 gradient steps per 8 throws,
+    # td3_her.yml 16
+    assert recipe["gradient_steps"] == {"sac-her": 24, "td3-her": 16}[algo]
+    assert recipe["n_envs"] == 8
     model, budget = z.make_model(algo, recipe, seed=2)
     assert budget == int(float(recipe["n_timesteps"]))
     assert type(model).__name__ == algo.split("-")[0].upper()
@@ -73,9 +77,14 @@ def test_a_goal_variant_is_its_own_file_trained_as_its_algorithm() -> None:
         z.model_class("sac-big")
 
 
-def test_td3_her_recipe_is_its_studys_rescored_choice() -> None:
-    """td3_her.yml is the trial of td3_her.yml.rescore.csv with the lowest mean, as the
-    tuner's sampler writes that trial's row of td3_her.yml.trials.csv."""
+@pytest.mark.parametrize("algo, record", [("td3-her", "td3_her.yml"),
+                                          ("sac-her", "sac_her.study-10k")])
+def test_goal_recipe_is_its_studys_rescored_choice(algo: str, record: str) -> None:
+    """td3_her.yml (sac_her.yml) is the trial of its study's ``<record>.rescore.csv`` with
+    the lowest mean, as the tuner's sampler writes that trial's row of
+    ``<record>.trials.csv``; sac_her.yml's full-budget study began with its enqueued
+    trials (``sac_her.enqueue.jsonl``, trial 0 sac_small.yml's recipe) and rescored HER
+    trials only."""
 
     z = zoo()
     optuna = optional("optuna")
@@ -85,17 +94,31 @@ def test_td3_her_recipe_is_its_studys_rescored_choice() -> None:
     spec.loader.exec_module(tune_sb3)
 
     folder = EXAMPLES.parent / "hyperparams"
-    row, scores = tune_sb3.rescored_choice(folder / "td3_her.yml.trials.csv",
-                                           folder / "td3_her.yml.rescore.csv")
+    row, scores = tune_sb3.rescored_choice(folder / f"{record}.trials.csv",
+                                           folder / f"{record}.rescore.csv")
     assert len(scores) == 3
     chosen = row["trial"]
     params = tune_sb3.trial_params(row)
-    sampled = tune_sb3.sample("td3-her", optuna.trial.FixedTrial(params))
-    recipe = z.load_recipe("td3-her")
+    sampled = tune_sb3.sample(algo, optuna.trial.FixedTrial(params))
+    recipe = z.load_recipe(algo)
     for key, value in sampled.items():
         assert recipe[key] == value, key
-    text = (folder / "td3_her.yml").read_text(encoding="utf-8")
+    text = z.recipe_path(algo).read_text(encoding="utf-8")
     assert f"Chosen: trial {chosen}," in text
+    if algo == "sac-her":
+        assert float(recipe["n_timesteps"]) == 10_000 and params["buffer"] != "none"
+        with open(folder / f"{record}.trials.csv", encoding="utf-8") as f:
+            rows = list(csv.DictReader(f))
+        enqueued = [json.loads(line) for line in
+                    (folder / "sac_her.enqueue.jsonl").read_text(encoding="utf-8").splitlines()]
+        for trial, given in enumerate(enqueued):
+            assert tune_sb3.trial_params(rows[trial]) == given, trial
+        small = z.load_recipe("sac-small")
+        first = tune_sb3.sample(algo, optuna.trial.FixedTrial(enqueued[0]))
+        assert all(small[key] == value for key, value in first.items())
+        with open(folder / f"{record}.rescore.csv", encoding="utf-8") as f:
+            rescored = {r["trial"] for r in csv.DictReader(f)}
+        assert all(rows[int(r)]["buffer"] != "none" for r in rescored)
 
 
 def test_goal_evaluation_uses_the_flat_evaluations_goals() -> None:
