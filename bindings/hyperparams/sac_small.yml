@@ -11,7 +11,8 @@
 # gradient steps; then TPE), training seeds 1000+trial, scored on 256 throws at the goals
 # of seed 20000; the 4 best rescored with seeds 1100 and 1101 (sac_her.yml.trials.csv and
 # sac_her.yml.rescore.csv). Chosen: trial 17, 3.33 / 4.97 / 4.00 mm, mean 4.10 mm, with
-# NO relabelling (DictReplayBuffer). The best HER trial (sac_her.yml) scored 5.96 / 5.10 /
+# NO relabelling (DictReplayBuffer). The best HER trial (sac_her.yml until its own study at
+# 10,000 throws per trial, 2026-12-24) scored 5.96 / 5.10 /
 # 4.96, mean 5.34. What mattered at this budget: 16 gradient steps per 8 throws (2 per
 # throw) from the 100th throw on, a constant learning rate 2.58e-3 and batches of 512.
 # A second study (2026-12-23, negative: this file is unchanged) widened the space
