@@ -26,8 +26,9 @@ checkpoint, not what the same recipe trained to that budget would be: this is th
 RL learning curve), and at the budget once training has ended: the model ``--save``
 writes and the RL board ranks. (SB3 calls a callback after each env step and trains after
 the step, so a callback at the budget scores the model before its last update: TD3 with
-a constant rate moved 1.72 → 1.35 mm on seed 0 in those 2 gradient steps.) ``tch-ppo`` trains once per checkpoint with that budget (19 s for 200 k throws):
-its points are the recipe run at that budget. Checkpoints: 1000 · 2^(k/2) throws (1 k,
+a constant rate moved 1.72 → 1.35 mm on seed 0 in those 2 gradient steps.) ``tch-ppo``
+trains once per checkpoint with that budget (19 s for 200 k throws): its points are the
+recipe run at that budget. Checkpoints: 1000 · 2^(k/2) throws (1 k,
 1.4 k, 2 k, 2.8 k, 4 k, ...) below the budget, and the budget; ``--max-budget`` caps every
 agent's budget (CI runs 2,000).
 
