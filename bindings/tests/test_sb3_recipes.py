@@ -109,15 +109,18 @@ def test_tuner_writes_a_recipe_that_loads_back(tmp_path: pathlib.Path) -> None:
     assert len(rows) == 3  # header + 2 trials
 
 
+#: An enqueued PPO setting (n_steps 16; the hand recipe, trial 0, has 32).
+WARM_PPO = {"net_arch": "mid", "learning_rate": 7e-4, "lr_schedule": "linear",
+            "log_std_init": -2.0, "n_envs": 8, "n_steps": 16, "batch_size": 128,
+            "n_epochs": 5, "clip_range": 0.3}
+
+
 def test_tuner_warm_starts_and_rescores_on_more_tuning_seeds(tmp_path: pathlib.Path) -> None:
     load("sb3_zoo")
     optional("optuna")
     out = tmp_path / "ppo.yml"
     enqueue = tmp_path / "enqueue.jsonl"
-    warm = {"net_arch": "mid", "learning_rate": 7e-4, "lr_schedule": "linear",
-            "log_std_init": -2.0, "n_envs": 8, "n_steps": 16, "batch_size": 128,
-            "n_epochs": 5, "clip_range": 0.3}
-    enqueue.write_text(json.dumps(warm) + "\n", encoding="utf-8")
+    enqueue.write_text(json.dumps(WARM_PPO) + "\n", encoding="utf-8")
     run_tuner("ppo", out, 2, 1024, 50_000,
               "--enqueue", str(enqueue), "--rescore", "2", "--parallel", "1")
     rows = list(csv.DictReader(
@@ -155,10 +158,7 @@ def test_rescore_where_rescores_and_chooses_only_the_trials_it_names(
     optional("optuna")
     storage = f"sqlite:///{tmp_path / 'study.db'}"
     enqueue = tmp_path / "enqueue.jsonl"
-    warm = {"net_arch": "mid", "learning_rate": 7e-4, "lr_schedule": "linear",
-            "log_std_init": -2.0, "n_envs": 8, "n_steps": 16, "batch_size": 128,
-            "n_epochs": 5, "clip_range": 0.3}
-    enqueue.write_text(json.dumps(warm) + "\n", encoding="utf-8")
+    enqueue.write_text(json.dumps(WARM_PPO) + "\n", encoding="utf-8")
     run_tuner("ppo", tmp_path / "all.yml", 2, 1024, 50_000, "--storage", storage,
               "--enqueue", str(enqueue))
     out = tmp_path / "ppo.yml"
