@@ -14,7 +14,7 @@ Agents (``AGENTS``): ``sb3-ppo``, ``sb3-sac``, ``sb3-td3`` (``hyperparams/<algo>
 ``Throw-v0``), ``sb3-sac-her`` and ``sb3-sac-small`` (``hyperparams/sac_her.yml``, ``sac_small.yml`` on
 ``ThrowGoal-v0``: the best HER recipe of the sac-her study at the full budget, and the
 small-budget recipe without relabelling) and
-``sb3-td3-her`` (``td3_her.yml``: TD3 with HER, the choice of a short study) and
+``sb3-td3-her`` (``td3_her.yml``: TD3 with HER, the choice of its study at the full budget) and
 ``tch-ppo`` (our PPO, the Rust ``ppo_compare`` example built with the ``torch`` feature).
 RLlib's PPO runs in its own venv (``bindings/requirements-ray.txt``): ``rllib_ppo.py
 --seed S --curve-out DIR/curves-rllib-ppo-S.csv`` writes its rows (the same checkpoints,

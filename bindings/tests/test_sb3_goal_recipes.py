@@ -77,14 +77,15 @@ def test_a_goal_variant_is_its_own_file_trained_as_its_algorithm() -> None:
         z.model_class("sac-big")
 
 
-@pytest.mark.parametrize("algo, record", [("td3-her", "td3_her.yml"),
+@pytest.mark.parametrize("algo, record", [("td3-her", "td3_her.study-10k"),
                                           ("sac-her", "sac_her.study-10k")])
 def test_goal_recipe_is_its_studys_rescored_choice(algo: str, record: str) -> None:
-    """td3_her.yml (sac_her.yml) is the trial of its study's ``<record>.rescore.csv`` with
-    the lowest mean, as the tuner's sampler writes that trial's row of
-    ``<record>.trials.csv``; sac_her.yml's full-budget study began with its enqueued
-    trials (``sac_her.enqueue.jsonl``, trial 0 sac_small.yml's recipe) and rescored HER
-    trials only."""
+    """td3_her.yml (sac_her.yml) is the trial of its full-budget study's
+    ``<record>.rescore.csv`` with the lowest mean, as the tuner's sampler writes that
+    trial's row of ``<record>.trials.csv``; the study began with its enqueued trials
+    (``<algo>.enqueue.jsonl``: trial 0 the recipe before, for td3-her the short study's
+    rescored choice, for sac-her sac_small.yml's recipe) and rescored relabelling trials
+    only."""
 
     z = zoo()
     optuna = optional("optuna")
@@ -105,20 +106,24 @@ def test_goal_recipe_is_its_studys_rescored_choice(algo: str, record: str) -> No
         assert recipe[key] == value, key
     text = z.recipe_path(algo).read_text(encoding="utf-8")
     assert f"Chosen: trial {chosen}," in text
+    assert float(recipe["n_timesteps"]) == 10_000 and params["buffer"] != "none"
+    with open(folder / f"{record}.trials.csv", encoding="utf-8") as f:
+        rows = list(csv.DictReader(f))
+    enqueue = folder / f"{algo.replace('-', '_')}.enqueue.jsonl"
+    enqueued = [json.loads(line) for line in enqueue.read_text(encoding="utf-8").splitlines()]
+    for trial, given in enumerate(enqueued):
+        assert tune_sb3.trial_params(rows[trial]) == given, trial
     if algo == "sac-her":
-        assert float(recipe["n_timesteps"]) == 10_000 and params["buffer"] != "none"
-        with open(folder / f"{record}.trials.csv", encoding="utf-8") as f:
-            rows = list(csv.DictReader(f))
-        enqueued = [json.loads(line) for line in
-                    (folder / "sac_her.enqueue.jsonl").read_text(encoding="utf-8").splitlines()]
-        for trial, given in enumerate(enqueued):
-            assert tune_sb3.trial_params(rows[trial]) == given, trial
         small = z.load_recipe("sac-small")
         first = tune_sb3.sample(algo, optuna.trial.FixedTrial(enqueued[0]))
         assert all(small[key] == value for key, value in first.items())
-        with open(folder / f"{record}.rescore.csv", encoding="utf-8") as f:
-            rescored = {r["trial"] for r in csv.DictReader(f)}
-        assert all(rows[int(r)]["buffer"] != "none" for r in rescored)
+    else:
+        before, _ = tune_sb3.rescored_choice(folder / "td3_her.yml.trials.csv",
+                                             folder / "td3_her.yml.rescore.csv")
+        assert tune_sb3.trial_params(before) == enqueued[0]
+    with open(folder / f"{record}.rescore.csv", encoding="utf-8") as f:
+        rescored = {r["trial"] for r in csv.DictReader(f)}
+    assert all(rows[int(r)]["buffer"] != "none" for r in rescored)
 
 
 def test_goal_evaluation_uses_the_flat_evaluations_goals() -> None:
