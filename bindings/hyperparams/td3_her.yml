@@ -16,8 +16,8 @@
 # The rescore (td3_her.study-10k.rescore.csv) first took the 2 best relabelling trials,
 # as sac_her.yml's did; both collapsed on one of the two other tuning seeds (trial 28:
 # 1.42 / 3.72 / 87.96 mm, trial 16: 1.85 / inf / 2.59), so it was widened to the 6 best
-# (the 4 more rescored with the same code and seeds; --rescore 6 gives these rows), the
-# lowest mean chosen:
+# (the 4 more trained by tune_sb3.score_recipe, the function --rescore runs, on the same
+# seeds; --rescore 6 runs these 12 trainings), the lowest mean chosen:
 #   trial 29 (in G, 4 goals, 16 steps, lr lin 2.0e-3): 1.99 / 3.73 / 1.96 mm, mean 2.56  <- chosen
 #   trial 25 (in G, 4 goals, 32 steps, lr 1.68e-3):    2.06 / 3.14 / 2.72 mm, mean 2.64
 #   trial 15: 2.27 / 4.33 / 2.65, mean 3.08; trial 18: 2.33 / 20.89 / 4.35, mean 9.19

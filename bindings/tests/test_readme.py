@@ -7,6 +7,7 @@ import re
 from pathlib import Path
 
 import pytest
+from conftest import optional
 
 README = Path(__file__).resolve().parents[2] / "README.md"
 
@@ -36,3 +37,24 @@ def test_the_readme_python_example_runs_as_printed(capsys: pytest.CaptureFixture
         got = re.fullmatch(rf"{seed} \[(\d+), (\d+)\]", line)
         assert got is not None, line
         assert all(1 <= int(n) <= 6 for n in got.groups()), line
+
+
+BINDINGS_README = Path(__file__).resolve().parents[1] / "README.md"
+
+
+def test_the_bindings_readme_sb3_example_runs_at_a_small_budget(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    """The package README's stable-baselines3 block runs as printed but for its budget
+    (200,000 throws there, 2,048 here: plumbing, not learning; as printed it scored 1.7
+    mm on 2026-12-24) and prints its median error over the 512 unseen goals."""
+    optional("stable_baselines3")
+    text = BINDINGS_README.read_text(encoding="utf-8")
+    section = text[text.index("## stable-baselines3 in ten lines") :]
+    block = section.split("```python\n", 1)[1].split("```", 1)[0]
+    assert "total_timesteps=200_000" in block
+    block = block.replace("total_timesteps=200_000", "total_timesteps=2_048")
+    exec(compile(block, str(BINDINGS_README), "exec"), {"__name__": "readme"})
+    line = capsys.readouterr().out.strip()
+    got = re.fullmatch(r"median error (\d+\.\d|inf) mm", line)
+    assert got is not None, line
