@@ -130,20 +130,18 @@ impl PdServo {
 /// `x.round()` (half away from zero) without the libm call that `f64::round` is on the
 /// baseline x86-64 target: the truncation is an SSE2 conversion and `x − trunc(x)` is exact.
 /// Values beyond ±2^52 are integers already (and NaN stays NaN).
+///
+/// The step of ±1 is added without a branch: the fraction of an encoder reading is as good
+/// as random from tick to tick, so a branch on it is mispredicted about every other tick.
 #[inline]
 fn round_half_away(x: f64) -> f64 {
     if x.is_nan() || x.abs() >= 4_503_599_627_370_496.0 {
         return x;
     }
-    let t = x as i64 as f64;
-    let frac = x - t;
-    if frac >= 0.5 {
-        t + 1.0
-    } else if frac <= -0.5 {
-        t - 1.0
-    } else {
-        t
-    }
+    let t = x as i64;
+    let frac = x - t as f64;
+    let step = i64::from(frac >= 0.5) - i64::from(frac <= -0.5);
+    (t + step) as f64
 }
 
 #[cfg(test)]

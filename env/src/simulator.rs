@@ -35,6 +35,7 @@ use crate::report::{ThrowReport, ThrowStatus, ThrowTrace};
 use crate::servo::{MotorEnvelope, PdServo};
 use crate::trajectory::ArmCommand;
 
+mod cpu_features;
 mod perfect_tracking;
 
 /// How long the arm is traced after the command ends when the object never left it
@@ -164,13 +165,18 @@ impl Simulator {
             tr.arm_radius = self.config.arm.radius;
         }
         let arm = if self.config.servo.perfect_tracking {
-            self.arm_perfect_tracking(command, disturbance, trace.as_deref_mut())
+            self.arm_perfect_tracking_dispatched(command, disturbance, trace.as_deref_mut())
         } else {
             // Monomorphised on whether there is a trace: without one the loop carries none of
-            // a trace's bookkeeping (the arithmetic, and so the bits, are the same).
-            match trace.as_deref_mut() {
-                Some(tr) => self.arm_servo::<true>(command, disturbance, Some(tr)),
-                None => self.arm_servo::<false>(command, disturbance, None),
+            // a trace's bookkeeping (the arithmetic, and so the bits, are the same). The same
+            // for one substep per tick (the default), whose substep loop then compiles away.
+            // Each is compiled for AVX2 as well (`simulator/cpu_features.rs`).
+            let single = self.config.integrator.arm_substeps == 1;
+            let d = disturbance;
+            match (trace.as_deref_mut(), single) {
+                (Some(tr), _) => self.arm_servo_dispatched::<true, false>(command, d, Some(tr)),
+                (None, true) => self.arm_servo_dispatched::<false, true>(command, d, None),
+                (None, false) => self.arm_servo_dispatched::<false, false>(command, d, None),
             }
         };
         let mut report = ThrowReport {
@@ -223,7 +229,8 @@ impl Simulator {
     /// [`ThrowTrace::arm_after_release`] after the release, or for [`TRACE_SETTLE_TIME`]
     /// after the command when there was none: nothing after the release or the command's
     /// end changes the throw (SPEC §5: no release before 2 t_stop is `NoRelease`).
-    fn arm_servo<const TRACED: bool>(
+    #[inline(always)]
+    fn arm_servo<const TRACED: bool, const ONE_SUBSTEP: bool>(
         &self,
         command: &ArmCommand,
         d: &ThrowDisturbance,
@@ -247,7 +254,11 @@ impl Simulator {
             velocity: 0.0,
         };
         let period = c.servo.control_period;
-        let n_sub = c.integrator.arm_substeps;
+        let n_sub = if ONE_SUBSTEP {
+            1
+        } else {
+            c.integrator.arm_substeps
+        };
         let h = period / f64::from(n_sub);
         let scheme = c.integrator.arm_scheme;
         let constants = self.current_loop.step_constants(h);

@@ -118,6 +118,7 @@ fn quadratic_reach(value: f64, slope: f64, curvature: f64) -> f64 {
 impl Simulator {
     /// The `ideal` arm: it follows θd exactly, so only the release is computed. A trace
     /// draws θd for as long as [`Simulator::arm_servo`] draws the arm.
+    #[inline(always)]
     pub(super) fn arm_perfect_tracking(
         &self,
         command: &ArmCommand,
@@ -144,7 +145,9 @@ impl Simulator {
     }
 
     /// The release (or failure) of the `ideal` arm; `carried_trig` scans the grid with
-    /// carried sin/cos (module doc), else with libm's at every point.
+    /// carried sin/cos (module doc), else with libm's at every point. Inlined into both
+    /// builds of `simulator/cpu_features.rs`.
+    #[inline(always)]
     fn perfect_tracking_release(
         &self,
         command: &ArmCommand,
