@@ -308,7 +308,9 @@ impl Simulator {
                 // on drawing the arm with the object still on it.
                 watching = false;
             }
-            let t = k as f64 * period;
+            // Through i64: one conversion instruction where usize → f64 takes five, and the
+            // same value (k is far below 2^53).
+            let t = k as i64 as f64 * period;
             let desired = command.desired_with_stop_time(t, t_stop);
             let requested = servo.tick(&desired, state.angle);
             // The held torque command of this tick, within the motor's envelope.
@@ -408,10 +410,18 @@ impl Simulator {
                                     dynamics.acceleration_with(s, profile.at(tau), trig.0, trig.1);
                                 (s, a, trig)
                             };
+                            // The root is the bracket's released end: the last point
+                            // evaluated with a finite h ≤ 0 (or the substep's end). That
+                            // point's state is kept rather than evaluated again.
+                            let mut last_released = None;
                             let tau = locate_first_root(
                                 |tau| {
                                     let (s, a, (si, co)) = at(tau);
-                                    watch.condition(si, co, s.velocity, a)
+                                    let condition = watch.condition(si, co, s.velocity, a);
+                                    if condition <= 0.0 && condition.is_finite() {
+                                        last_released = Some((tau, (s, a, (si, co))));
+                                    }
+                                    condition
                                 },
                                 0.0,
                                 h,
@@ -419,7 +429,10 @@ impl Simulator {
                                 h1,
                                 tol,
                             );
-                            let (s, a, trig) = at(tau);
+                            let (s, a, trig) = match last_released {
+                                Some((kept, state)) if kept.to_bits() == tau.to_bits() => state,
+                                _ => at(tau),
+                            };
                             Some(watch.leave(t0 + tau, s.angle, trig, s.velocity, a))
                         }
                         ContactCheck::Slipped => Some(ContactOutcome::Slipped),

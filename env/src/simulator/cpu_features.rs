@@ -4,19 +4,24 @@
 //! A wheel or a `cargo install` is built for the baseline x86-64 target (SSE2), whose
 //! two-operand instructions make the compiler copy a register before nearly every
 //! arithmetic operation that must keep its input. The arm's tick is a long chain of scalar
-//! floating-point arithmetic, so those copies were about a sixth of a `paper` throw's
-//! instructions (53.3 k → 44.6 k per throw under callgrind with the three-operand VEX
-//! encoding). The same code compiled with `#[target_feature(enable = "avx2")]` uses it; the
-//! CPU is asked once (`is_x86_feature_detected!` caches the answer) and every other target
-//! runs the baseline build.
+//! floating-point arithmetic, so those copies were a seventh of a `paper` throw's
+//! instructions: 53.3 k → 46.3 k per throw under callgrind (`scripts/count_throw.sh`) with
+//! the arm phase in the three-operand VEX encoding of AVX, 44.6 k with the whole program
+//! built for `x86-64-v3`. The flight stays in the baseline build: compiled for AVX2 it
+//! saved nothing, as its steps call functions the compiler does not inline. The arm phase
+//! compiled with `#[target_feature(enable = "avx2")]` is picked when the CPU has AVX2 (asked
+//! once: `is_x86_feature_detected!` caches the answer); every other CPU and target runs
+//! the baseline build.
 //!
 //! **The bits are the same on both paths.** Rust never contracts a multiply and an add into
-//! a fused multiply-add by itself (it has no fast-math), and AVX2 implies no FMA here; the
-//! libm functions the tick calls are the same either way (glibc picks their variant by
+//! a fused multiply-add by itself (it has no fast-math), and AVX2 does not bring FMA in;
+//! the libm functions the tick calls are the same either way (glibc picks their variant by
 //! itself). Every scalar operation is the same IEEE operation in another encoding, so the
-//! two builds give the same reports bit for bit: this module's test checks that over
-//! thousands of varied throws of every preset, and the determinism tests check the bits
-//! against the values committed before the dispatch existed.
+//! two builds give the same reports bit for bit. This module's test compares them over
+//! thousands of throws of every preset (released, slipped, saturated and not),
+//! `env/tests/current_loop.rs` holds nine throws to bits committed long before the
+//! dispatch, and the bits hash of `callgrind_throw` (plain and `--varied`, every preset)
+//! was unchanged by it.
 //!
 //! Written by hand: it is one check and one wrapper, where a multiversioning crate would
 //! bring a procedural macro for it.
