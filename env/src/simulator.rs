@@ -9,7 +9,9 @@
 //!    tick the servo ([`crate::servo`]) computes the torque and the arm dynamics
 //!    ([`crate::arm_dynamics`]) integrate it; after every substep the contact watch
 //!    ([`crate::release::ContactWatch`]) decides whether the object stays, leaves
-//!    (the release instant located by root finding), slips or hits a joint stop.
+//!    (the release instant located by root finding), slips or hits a joint stop. The arm
+//!    phase is compiled for the baseline CPU and for AVX2, picked at run time with the
+//!    same bits (`simulator/cpu_features.rs`).
 //! 3. **Flight** (`flight`). The object flies ([`crate::flight`]) while the camera's own
 //!    frame clock ([`crate::camera::FrameClock::run_between`]) hands out the run of frame
 //!    times of each flight step, found without visiting them; the camera keeps the frames in
@@ -229,6 +231,8 @@ impl Simulator {
     /// [`ThrowTrace::arm_after_release`] after the release, or for [`TRACE_SETTLE_TIME`]
     /// after the command when there was none: nothing after the release or the command's
     /// end changes the throw (SPEC §5: no release before 2 t_stop is `NoRelease`).
+    /// `ONE_SUBSTEP` is for a config of one arm substep per tick: the substep loop then
+    /// compiles away. Inlined into both builds of `simulator/cpu_features.rs`.
     #[inline(always)]
     fn arm_servo<const TRACED: bool, const ONE_SUBSTEP: bool>(
         &self,
