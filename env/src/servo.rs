@@ -65,7 +65,7 @@ pub struct PdServo {
     kp: f64,
     kd: f64,
     inverse_period: f64,
-    counts_per_radian: f64,
+    twice_counts_per_radian: f64,
     radians_per_count: f64,
     delay: usize,
     /// Ring buffer of computed torques; slot `head` is the oldest.
@@ -81,7 +81,8 @@ impl PdServo {
             kp: c.kp,
             kd: c.kd,
             inverse_period: 1.0 / c.control_period,
-            counts_per_radian: c.encoder_counts_per_rev as f64 / TAU,
+            // Exactly twice the counts per radian (a power-of-two scaling).
+            twice_counts_per_radian: 2.0 * (c.encoder_counts_per_rev as f64 / TAU),
             radians_per_count: TAU / c.encoder_counts_per_rev as f64,
             delay: c.delay_ticks as usize,
             pending: [0.0; MAX_DELAY_TICKS as usize + 1],
@@ -93,7 +94,8 @@ impl PdServo {
     /// The encoder's reading of the true angle, rad.
     #[inline]
     pub fn quantise(&self, angle: f64) -> f64 {
-        round_half_away(angle * self.counts_per_radian) * self.radians_per_count
+        // angle · 2c is exactly twice angle · c: scaling by two rounds nowhere.
+        round_half_away_of_half(angle * self.twice_counts_per_radian) * self.radians_per_count
     }
 
     /// Puts the servo at rest holding `angle` with `holding_torque` in every pending slot,
@@ -127,26 +129,42 @@ impl PdServo {
     }
 }
 
-/// `x.round()` (half away from zero) without the libm call that `f64::round` is on the
-/// baseline x86-64 target: the truncation is an SSE2 conversion and `x − trunc(x)` is exact.
-/// Values beyond ±2^52 are integers already (and NaN stays NaN).
+/// `(y / 2).round()` (half away from zero) from y = 2x, without the libm call that
+/// `f64::round` is on the baseline x86-64 target and without a branch on the fraction (an
+/// encoder reading's fraction is as good as random from tick to tick, so a branch on it is
+/// mispredicted about every other tick).
 ///
-/// The step of ±1 is added without a branch: the fraction of an encoder reading is as good
-/// as random from tick to tick, so a branch on it is mispredicted about every other tick.
+/// With i = trunc(y), round(x) = (i + sign i) / 2 in integers, the division truncating:
+/// for y ≥ 0, floor((floor(y) + 1) / 2) = floor(x + ½), and the negative side is its
+/// mirror. The arithmetic after the truncation is on integers, which leaves the tick's
+/// floating-point units (its bottleneck) two conversions and two comparisons fewer than
+/// rounding x by its fraction did. |y| ≥ 2^53 means x is an integer already, and NaN
+/// stays NaN.
 #[inline]
-fn round_half_away(x: f64) -> f64 {
-    if x.is_nan() || x.abs() >= 4_503_599_627_370_496.0 {
-        return x;
+fn round_half_away_of_half(y: f64) -> f64 {
+    // Negated so that NaN takes this branch too, in one comparison.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    if !(y.abs() < 9_007_199_254_740_992.0) {
+        return 0.5 * y;
     }
-    let t = x as i64;
-    let frac = x - t as f64;
-    let step = i64::from(frac >= 0.5) - i64::from(frac <= -0.5);
-    (t + step) as f64
+    let i = y as i64;
+    ((i + i.signum()) / 2) as f64
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `x.round()` the way the servo did it before (d926d86): truncation, then a step of ±1
+    /// by the fraction. The reference for the bits.
+    fn round_by_fraction(x: f64) -> f64 {
+        if x.is_nan() || x.abs() >= 4_503_599_627_370_496.0 {
+            return x;
+        }
+        let t = x as i64;
+        let frac = x - t as f64;
+        (t + i64::from(frac >= 0.5) - i64::from(frac <= -0.5)) as f64
+    }
 
     #[test]
     fn fast_round_equals_f64_round() {
@@ -156,24 +174,63 @@ mod tests {
             0.5,
             -0.5,
             1.5,
+            -1.5,
             2.5,
             -2.5,
+            1e-300,
+            -1e-300,
             0.49999999999999994,
             -0.49999999999999994,
             123456.5,
             -98765.49999,
+            2_251_799_813_685_247.5,
+            -2_251_799_813_685_248.5,
             4_503_599_627_370_495.5,
+            -4_503_599_627_370_495.5,
+            4_503_599_627_370_496.0,
             1e300,
             f64::INFINITY,
+            f64::NEG_INFINITY,
         ];
         for x in cases {
-            assert_eq!(round_half_away(x), x.round(), "{x}");
+            assert_eq!(round_half_away_of_half(2.0 * x), x.round(), "{x}");
         }
-        assert!(round_half_away(f64::NAN).is_nan());
+        assert!(round_half_away_of_half(f64::NAN).is_nan());
         let mut x = -3.7e5;
         while x < 3.7e5 {
-            assert_eq!(round_half_away(x), x.round(), "{x}");
+            assert_eq!(round_half_away_of_half(2.0 * x), x.round(), "{x}");
             x += 0.123_456_7;
+        }
+    }
+
+    #[test]
+    fn rounding_from_twice_the_value_gives_the_former_bits() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(28);
+        for _ in 0..200_000 {
+            // Magnitudes from 1e-3 to 1e17 of either sign, with halves and near-halves.
+            let sign = if rng.random() { 1.0 } else { -1.0 };
+            let x = sign * 10f64.powf(rng.random_range(-3.0..17.0));
+            let t = x.trunc();
+            for x in [x, t + 0.5, t - 0.5, t + 0.499_999_999_999_9, -x] {
+                let got = round_half_away_of_half(2.0 * x);
+                assert_eq!(got.to_bits(), round_by_fraction(x).to_bits(), "{x:e}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_reading_is_the_nearest_count() {
+        let servo = PdServo::new(&ServoConfig::default());
+        let count = TAU / ServoConfig::default().encoder_counts_per_rev as f64;
+        for angle in [-1.2, -0.1, 0.0, 0.3, 1.4] {
+            let reading = servo.quantise(angle);
+            assert!(
+                (reading - angle).abs() <= 0.5 * count * (1.0 + 1e-9),
+                "{angle}"
+            );
+            let counts = reading / count;
+            assert!((counts - counts.round()).abs() < 1e-6, "{angle}: {counts}");
         }
     }
 
