@@ -137,8 +137,8 @@ impl PdServo {
 /// With i = trunc(y), round(x) = (i + sign i) / 2 in integers, the division truncating:
 /// for y ≥ 0, floor((floor(y) + 1) / 2) = floor(x + ½), and the negative side is its
 /// mirror. The arithmetic after the truncation is on integers, which leaves the tick's
-/// floating-point units (its bottleneck) two conversions and two comparisons fewer than
-/// rounding x by its fraction did. |y| ≥ 2^53 means x is an integer already, and NaN
+/// floating-point units (where its time seems to go, `docs/site/speed.md`) two conversions
+/// and two comparisons fewer than rounding x by its fraction did. |y| ≥ 2^53 means x is an integer already, and NaN
 /// stays NaN.
 #[inline]
 fn round_half_away_of_half(y: f64) -> f64 {

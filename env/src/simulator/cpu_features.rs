@@ -18,7 +18,8 @@
 //! the libm functions the tick calls are the same either way (glibc picks their variant by
 //! itself). Every scalar operation is the same IEEE operation in another encoding, so the
 //! two builds give the same reports bit for bit. This module's test compares them over
-//! thousands of throws of every preset (released, slipped, saturated and not),
+//! thousands of throws of every preset (released and stopped at a joint limit, saturated
+//! and not),
 //! `env/tests/current_loop.rs` holds nine throws to bits committed long before the
 //! dispatch, and the bits hash of `callgrind_throw` (plain and `--varied`, every preset)
 //! was unchanged by it.
@@ -147,7 +148,7 @@ mod tests {
             eprintln!("this CPU has no AVX2: only the baseline build runs here");
             return;
         }
-        let (mut released, mut saturated) = (0, 0);
+        let (mut released, mut failed, mut saturated) = (0, 0, 0);
         let mut throws = 0;
         for (name, config) in configs() {
             let sim = Simulator::new(config).expect("valid");
@@ -156,8 +157,8 @@ mod tests {
             let mut trace = ThrowTrace::default();
             for i in 0..500u64 {
                 let u = |k: u64| ((i * 2_654_435_761 + k * 40_503) % 1000) as f64 / 1000.0;
-                // Around the paper's commands and far beyond them: saturation, slips and
-                // throws with no release.
+                // Around the paper's commands and far beyond them: saturation and joint
+                // limits.
                 let command = ArmCommand::new(
                     -300.0 - 6000.0 * u(1),
                     40.0 + 600.0 * u(2),
@@ -193,19 +194,22 @@ mod tests {
                 assert_eq!(bits(&base), bits(&fast), "{name}, throw {i}");
                 assert_eq!(bits(&base), bits(&fast_traced), "{name}, throw {i}, traced");
                 released += usize::from(base.release.is_some());
+                failed += usize::from(base.failure.is_some());
                 saturated += usize::from(base.saturated_ticks > 0);
                 throws += 1;
             }
         }
-        // The commands span releases and failures, saturated and unsaturated throws.
+        // The commands span releases and failures (joint limits), saturated and unsaturated
+        // throws.
         assert!(
             released > throws / 4 && released < throws,
             "{released} of {throws}"
         );
+        assert!(failed > throws / 4, "{failed} of {throws} failed");
         assert!(
             saturated > 0 && saturated < throws,
             "{saturated} of {throws}"
         );
-        eprintln!("{throws} throws: {released} released, {saturated} saturated");
+        eprintln!("{throws} throws: {released} released, {failed} failed, {saturated} saturated");
     }
 }
