@@ -83,6 +83,10 @@ run floor_family "." "$py" bindings/examples/floor_family.py --goal 0.30 0.42 \
     --start -2647.34 241.616 -1.01453 --members 1 --throws 8
 run step_overhead "ThrowVectorEnv\\(8\\) >= 400,000 throws/s: (met|NOT met)" "$py" bindings/bench/step_overhead.py \
     --envs 8 --seconds 0.02
+# An A/A run: the installed native module against itself.
+native=$("$py" -c "import throwlab._native as m; print(m.__file__)")
+run compare_builds "the same bits over 200 throws" "$py" bindings/bench/compare_builds.py \
+    "$native" "$native" --seconds 0.02
 # The CLI as cargo test --workspace built it for the integration tests (`cargo run` would
 # rebuild it without the dev-dependencies' features).
 run nlp_instances "wrote 4 instances" target/debug/throwlab nlp-instances --count 4 --out "$out/nlp.json"
