@@ -1,6 +1,6 @@
 """Two builds of the native module, side by side in one process (a script, not a test).
 
-    python bindings/bench/compare_builds.py A.so B.so [--seconds 2] [--preset paper]
+    python bindings/bench/compare_builds.py A.so B.so [--seconds 2] [--preset paper] [--new-bits]
 
 On a shared machine a build's speed moves by tens of percent from one minute to the next
 (`docs/site/speed.md`), so two builds timed in two processes compare two moments, not two
@@ -16,10 +16,17 @@ times two things per build:
 
 Both envs throw the same action from the same seed, so the script also checks that the
 builds give the same observations, rewards and infos over the first throws (a build
-setting must not change the bits) and exits 1 if they do not. Build a variant with, for
-example, ``CARGO_PROFILE_RELEASE_CODEGEN_UNITS=1 maturin develop --release -m
-bindings/Cargo.toml`` and copy ``bindings/python/throwlab/_native*.so`` aside before
-building the other. CI runs it with the installed module against itself (an A/A run).
+setting must not change the bits) and exits 1 if they do not; ``--new-bits`` times them
+anyway, for a change of code that means to change the bits. Both envs are built from the
+installed package's config of the preset, every field written out: what differs is the
+code, not a default, and the two builds must read the same config fields.
+
+Build a variant with, for example, ``CARGO_PROFILE_RELEASE_CODEGEN_UNITS=1 maturin develop
+--release -m bindings/Cargo.toml`` and copy ``bindings/python/throwlab/_native*.so`` aside
+before building the other (or ``maturin build`` a wheel of another checkout and take the
+``.so`` out of it). Measured with it: one codegen unit instead of 16 made a step 2-4 %
+slower (``bindings/Cargo.toml``). CI runs it with the installed module against itself (an
+A/A run).
 """
 
 from __future__ import annotations
@@ -86,6 +93,11 @@ def main() -> None:
     ap.add_argument("builds", nargs=2, type=Path, help="the two native modules (.so)")
     ap.add_argument("--seconds", type=float, default=2.0, help="timing per function")
     ap.add_argument("--preset", default="paper")
+    ap.add_argument(
+        "--new-bits",
+        action="store_true",
+        help="time the builds even if their steps differ (a change meant to change the bits)",
+    )
     args = ap.parse_args()
     for path in args.builds:
         if not path.is_file():
@@ -102,10 +114,13 @@ def main() -> None:
         checked = [m.ThrowEnv(toml) for m in modules]
         for env in checked:
             env.reset(0)
-        if not same_bits(checked, action):
-            print("compare_builds: the two builds give different steps")
+        if same_bits(checked, action):
+            print(f"the same bits over {CHECKED_THROWS} throws")
+        elif args.new_bits:
+            print(f"different bits within {CHECKED_THROWS} throws (--new-bits: timed anyway)")
+        else:
+            print("compare_builds: the two builds give different steps (--new-bits times them)")
             sys.exit(1)
-        print(f"the same bits over {CHECKED_THROWS} throws")
         envs = [m.ThrowEnv(toml) for m in modules]
         for env in envs:
             env.reset(0)
