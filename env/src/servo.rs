@@ -138,8 +138,8 @@ impl PdServo {
 /// for y ≥ 0, floor((floor(y) + 1) / 2) = floor(x + ½), and the negative side is its
 /// mirror. The arithmetic after the truncation is on integers, which leaves the tick's
 /// floating-point units (where its time seems to go, `docs/site/speed.md`) two conversions
-/// and two comparisons fewer than rounding x by its fraction did. |y| ≥ 2^53 means x is an integer already, and NaN
-/// stays NaN.
+/// and two comparisons fewer than rounding x by its fraction did. |y| ≥ 2^53 means x is an
+/// integer already, and NaN stays NaN.
 #[inline]
 fn round_half_away_of_half(y: f64) -> f64 {
     // Negated so that NaN takes this branch too, in one comparison.

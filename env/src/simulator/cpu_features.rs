@@ -19,10 +19,9 @@
 //! itself). Every scalar operation is the same IEEE operation in another encoding, so the
 //! two builds give the same reports bit for bit. This module's test compares them over
 //! thousands of throws of every preset (released and stopped at a joint limit, saturated
-//! and not),
-//! `env/tests/current_loop.rs` holds nine throws to bits committed long before the
-//! dispatch, and the bits hash of `callgrind_throw` (plain and `--varied`, every preset)
-//! was unchanged by it.
+//! and not), `env/tests/current_loop.rs` holds nine throws to bits committed long before
+//! the dispatch, and the bits hash of `callgrind_throw` (plain and `--varied`, every
+//! preset) was unchanged by it.
 //!
 //! Written by hand: it is one check and one wrapper, where a multiversioning crate would
 //! bring a procedural macro for it.
